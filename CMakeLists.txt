@@ -1,0 +1,41 @@
+cmake_minimum_required(VERSION 3.22)
+# C is enabled because find_package(PCL) on Debian 12 fails in VTK's MPI lookup without it.
+project(flowcalib VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(FLOWCALIB_BUILD_TESTS "Build the Catch2 test suite" ON)
+option(FLOWCALIB_WERROR "Treat warnings in the project's own code as errors" ON)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(GNUInstallDirs)
+include(FlowcalibWarnings)
+include(FlowcalibPlugin)
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(FLOWCALIB_PLUGIN_OUTPUT_DIR ${CMAKE_BINARY_DIR}/lib/flowcalib/plugins)  # as installed
+set(FLOWCALIB_PLUGIN_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/flowcalib/plugins)
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR};$ORIGIN/../..")
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(Boost 1.74 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(PCL 1.13 REQUIRED COMPONENTS common sample_consensus kdtree search registration filters)
+
+add_subdirectory(core)
+add_subdirectory(plugins)
+add_subdirectory(apps)
+if(FLOWCALIB_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+include(FlowcalibInstall)

@@ -1,0 +1,78 @@
+#include "commands.hpp"
+
+#include <iostream>
+
+#include "flowcalib/error.hpp"
+#include "flowcalib/runner.hpp"
+
+namespace flowcalib::cli {
+namespace {
+
+RunRequest parse_request(const Args& args, bool allow_run_options) {
+  RunRequest r;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const auto& a = args[i];
+    const auto value = [&]() -> const std::string& {
+      if (i + 1 >= args.size()) throw Error(a + ": expects a value");
+      return args[++i];
+    };
+    if (a == "--set") r.overrides.push_back(value());
+    else if (a.starts_with("--set=")) r.overrides.push_back(a.substr(6));
+    else if (allow_run_options && a == "--out") r.out_dir = value();
+    else if (allow_run_options && a == "--variant") r.variant = value();
+    else if (a.starts_with("-")) throw Error("unknown option '" + a + "'");
+    else if (r.file.empty()) r.file = a;
+    else throw Error("unexpected argument '" + a + "'");
+  }
+  if (r.file.empty()) throw Error("an experiment file is required");
+  return r;
+}
+
+std::string param_line(const ParamSpec& p) {
+  std::string line = "  " + p.name + " (" + to_string(p.type) + ", default " + p.default_value + ")";
+  if (!p.choices.empty()) {
+    line += " one of:";
+    for (const auto& c : p.choices) line += " " + c;
+  }
+  return line + "\n      " + p.doc + "\n";
+}
+
+}  // namespace
+
+int run(const Args& args) {
+  run_experiment(parse_request(args, true));
+  return 0;
+}
+
+int validate(const Args& args) {
+  const auto request = parse_request(args, false);
+  const auto experiments = load_experiment(request);
+  std::cout << request.file.string() << ": valid; " << experiments.size() << " variant(s):";
+  for (const auto& e : experiments) std::cout << " " << e.variant;
+  std::cout << "\n";
+  return 0;
+}
+
+int plugins(const Args& args) {
+  const PluginRegistry registry(PluginRegistry::default_search_path());
+  if (args.empty()) {
+    for (const auto* p : registry.plugins())
+      std::cout << to_string(p->kind) << "\t" << p->name << "\t" << p->description << "\n";
+    for (const auto& problem : registry.problems()) std::cerr << "flowcalib: warning: " << problem << "\n";
+    return registry.problems().empty() ? 0 : 1;
+  }
+  if (args[0] != "describe" || args.size() != 2) throw Error("usage: flowcalib plugins [describe NAME]");
+  for (const auto* p : registry.plugins())
+    if (p->name == args[1]) {
+      std::cout << p->name << " (" << to_string(p->kind) << " plugin, " << registry.library_of(*p).string() << ")\n"
+                << p->description << "\nparameters:\n";
+      for (const auto& spec : p->params) std::cout << param_line(spec);
+      if (p->params.empty()) std::cout << "  (none)\n";
+      return 0;
+    }
+  std::string known;
+  for (const auto* p : registry.plugins()) known += (known.empty() ? "" : ", ") + p->name;
+  throw Error("unknown plugin '" + args[1] + "'; available: " + (known.empty() ? "none" : known));
+}
+
+}  // namespace flowcalib::cli

@@ -1,0 +1,12 @@
+#pragma once
+#include <string>
+#include <vector>
+
+namespace flowcalib::cli {
+
+using Args = std::vector<std::string>;
+int run(const Args& args);
+int validate(const Args& args);
+int plugins(const Args& args);
+
+}  // namespace flowcalib::cli

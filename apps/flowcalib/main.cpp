@@ -1,0 +1,44 @@
+// flowcalib: the command line. Every error ends as one line on stderr and exit code 1.
+#include <malloc.h>
+
+#include <iostream>
+
+#include "commands.hpp"
+#include "flowcalib/error.hpp"
+
+namespace {
+
+constexpr const char* kUsage = R"(usage: flowcalib COMMAND ...
+  run FILE [--set key.path=value ...] [--out DIR] [--variant NAME]
+                             run an experiment file and print its tables
+  validate FILE [--set key.path=value ...]
+                             check an experiment file (keys, types, plugins) without running it
+  plugins                    list the plugins found on the search path
+  plugins describe NAME      the parameters of one plugin
+Plugins are searched in the build's and the install's plugin folder, FLOWCALIB_PLUGIN_PATH
+(':'-separated) and the experiment's plugin_paths.)";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // Per-sample clouds and KD-trees are a few MB each: keep them on the heap rather than
+  // mapping and unmapping fresh pages for every one (that cost a third of the run in sys).
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+  const flowcalib::cli::Args args(argv + 1, argv + argc);
+  if (args.empty() || args[0] == "-h" || args[0] == "--help") {
+    std::cout << kUsage << "\n";
+    return args.empty() ? 2 : 0;
+  }
+  const flowcalib::cli::Args rest(args.begin() + 1, args.end());
+  try {
+    if (args[0] == "run") return flowcalib::cli::run(rest);
+    if (args[0] == "validate") return flowcalib::cli::validate(rest);
+    if (args[0] == "plugins") return flowcalib::cli::plugins(rest);
+    std::cerr << "flowcalib: unknown command '" << args[0] << "' (run, validate, plugins)\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "flowcalib: error: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,16 @@
+# `cmake --install` exports a CMake package: find_package(flowcalib) gives flowcalib::core
+# and flowcalib_add_plugin() for out-of-tree plugins.
+include(CMakePackageConfigHelpers)
+install(TARGETS flowcalib_core EXPORT flowcalibTargets
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY core/include/flowcalib DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS flowcalib RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(EXPORT flowcalibTargets NAMESPACE flowcalib:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/flowcalib)
+configure_package_config_file(cmake/flowcalibConfig.cmake.in
+  ${CMAKE_BINARY_DIR}/flowcalibConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/flowcalib)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/flowcalibConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/flowcalibConfig.cmake ${CMAKE_BINARY_DIR}/flowcalibConfigVersion.cmake
+              cmake/FlowcalibPlugin.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/flowcalib)

@@ -1,0 +1,14 @@
+# Warnings for the project's own targets; third-party headers come in as SYSTEM includes.
+option(FLOWCALIB_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+
+function(flowcalib_set_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
+                                           -Wconversion-null -Wno-psabi)
+  if(FLOWCALIB_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+  if(FLOWCALIB_SANITIZE)
+    target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer)
+    target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+  endif()
+endfunction()

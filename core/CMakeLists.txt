@@ -1,0 +1,33 @@
+# flowcalib_core: the library every plugin and the app link (DESIGN.md section 3).
+# PCL stays private: only src/pipeline/ground_ransac.cpp includes it.
+add_library(flowcalib_core SHARED
+  src/geometry/geometry.cpp
+  src/geometry/types.cpp
+  src/config/config.cpp
+  src/config/params.cpp
+  src/config/experiment.cpp
+  src/plugin/registry.cpp
+  src/data/synthetic_scene.cpp
+  src/data/synthetic_lidar.cpp
+  src/data/synthetic_dataset.cpp
+  src/pipeline/preprocess.cpp
+  src/pipeline/ground_ransac.cpp
+  src/pipeline/injection.cpp
+  src/pipeline/samples.cpp
+  src/pipeline/flow_chain.cpp
+  src/pipeline/record_cache.cpp
+  src/pipeline/runner.cpp
+  src/eval/metrics.cpp
+  src/eval/tables.cpp)
+add_library(flowcalib::core ALIAS flowcalib_core)
+target_include_directories(flowcalib_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_definitions(flowcalib_core PUBLIC BOOST_DLL_USE_STD_FS)
+target_link_libraries(flowcalib_core
+  PUBLIC Eigen3::Eigen Boost::headers ${CMAKE_DL_LIBS} Threads::Threads
+  PRIVATE yaml-cpp ${PCL_LIBRARIES})
+target_include_directories(flowcalib_core SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(flowcalib_core PRIVATE ${PCL_DEFINITIONS})
+set_target_properties(flowcalib_core PROPERTIES OUTPUT_NAME flowcalib_core)
+flowcalib_set_warnings(flowcalib_core)

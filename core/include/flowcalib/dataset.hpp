@@ -1,0 +1,40 @@
+#pragma once
+// A dataset is a list of scenes, each a chain of LiDAR sweeps with ego poses, the sensor
+// extrinsic and boxes (DESIGN.md section 2). Sources: synthetic (synthetic_world.hpp).
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "flowcalib/params.hpp"
+#include "flowcalib/types.hpp"
+
+namespace flowcalib {
+
+struct SweepInfo {
+  double timestamp = 0.0;                                   // seconds
+  Eigen::Isometry3d ego_pose = Eigen::Isometry3d::Identity();  // vehicle -> world
+  bool keyframe = false;
+};
+
+struct SceneInfo {
+  std::string name;
+  std::string split;                                          // train, val or test
+  Eigen::Isometry3d extrinsic = Eigen::Isometry3d::Identity();  // sensor -> vehicle
+  std::vector<SweepInfo> sweeps;                              // in time order
+};
+
+class Dataset {
+ public:
+  virtual ~Dataset() = default;
+  [[nodiscard]] virtual const std::vector<SceneInfo>& scenes() const = 0;
+  // The sweep's points in the sensor frame. Thread-safe.
+  [[nodiscard]] virtual PointCloud load_sweep(std::size_t scene, std::size_t sweep) const = 0;
+  // Boxes of the objects at the sweep's time, in the world frame. Thread-safe.
+  [[nodiscard]] virtual std::vector<Box> boxes(std::size_t scene, std::size_t sweep) const = 0;
+};
+
+// The parameters of the `dataset` section for `source` (they differ by source).
+std::vector<ParamSpec> dataset_param_specs(const std::string& source);
+std::unique_ptr<Dataset> make_dataset(const Params& params);
+
+}  // namespace flowcalib

@@ -1,0 +1,36 @@
+#pragma once
+// One experiment file resolved: every section checked against its parameters (core's
+// sections here, plugins' from their descriptors), defaults filled in, variants expanded.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "flowcalib/params.hpp"
+#include "flowcalib/registry.hpp"
+
+namespace flowcalib {
+
+struct ModuleConfig {
+  const PluginDescriptor* descriptor = nullptr;
+  Params params;
+};
+
+struct Experiment {
+  std::string name;
+  std::string variant;
+  ConfigNode resolved;  // what ran, defaults included
+  Params run, dataset, sample, preprocessing, injection, evaluation;
+  ModuleConfig flow, detector;
+  std::vector<ModuleConfig> features;
+};
+
+// The top-level keys an experiment file may have.
+const std::vector<std::string>& experiment_sections();
+// `plugin_paths` of the file, each relative to the file that names it.
+std::vector<std::filesystem::path> experiment_plugin_paths(const ConfigNode& root);
+// (variant name, config) pairs: the `variants` map applied one at a time over the rest of
+// the file (each entry a nested map or "dotted.key: value"), or ("default", root) alone.
+std::vector<std::pair<std::string, ConfigNode>> expand_variants(const ConfigNode& root);
+Experiment resolve_experiment(const ConfigNode& root, const std::string& variant, const PluginRegistry& registry);
+
+}  // namespace flowcalib

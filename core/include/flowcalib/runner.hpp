@@ -1,0 +1,47 @@
+#pragma once
+// Runs an experiment file end to end and writes its run folder (DESIGN.md section 5).
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "flowcalib/experiment.hpp"
+#include "flowcalib/metrics.hpp"
+#include "flowcalib/preprocess.hpp"
+
+namespace flowcalib {
+
+struct RunRequest {
+  std::filesystem::path file;
+  std::vector<std::string> overrides;  // "key.path=value"
+  std::filesystem::path out_dir;       // empty: runs/<experiment name>
+  std::optional<std::string> variant;  // run only this one
+  bool print_tables = true;
+};
+
+// What one sample became; a skipped sample keeps its reason and no input.
+struct SampleRecord {
+  std::string id, split;
+  SampleTruth truth;
+  DetectorSample input;
+  PreprocessStats stats;
+  std::string skip_reason;
+  double seconds = 0;  // preprocessing, flow and features
+};
+
+struct VariantResult {
+  std::string name;
+  Metrics metrics;
+  long train = 0, test = 0, skipped = 0;
+  double seconds_per_sample = 0;
+};
+
+// Loads, overrides, expands variants and checks everything (plugins included) without
+// running; the resolved experiments in variant order.
+std::vector<Experiment> load_experiment(const RunRequest& request);
+std::vector<VariantResult> run_experiment(const RunRequest& request);
+
+// Atomic: written to a temporary file beside `path`, then renamed over it.
+void write_file_atomic(const std::filesystem::path& path, const std::string& content);
+
+}  // namespace flowcalib

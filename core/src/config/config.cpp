@@ -1,0 +1,221 @@
+#include "flowcalib/config.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "flowcalib/error.hpp"
+
+namespace flowcalib {
+namespace {
+
+ConfigNode from_yaml(const YAML::Node& node, const std::string& file) {
+  ConfigNode out;
+  out.origin = {file, node.Mark().line + 1};
+  switch (node.Type()) {
+    case YAML::NodeType::Scalar:
+      out.kind = ConfigNode::Kind::Scalar;
+      out.value = node.Scalar();
+      break;
+    case YAML::NodeType::Sequence:
+      out.kind = ConfigNode::Kind::List;
+      for (const auto& item : node) out.items.push_back(from_yaml(item, file));
+      break;
+    case YAML::NodeType::Map:
+      out.kind = ConfigNode::Kind::Map;
+      for (const auto& kv : node) {
+        const auto key = kv.first.Scalar();
+        if (out.find(key) != nullptr)
+          throw Error(file + ":" + std::to_string(kv.first.Mark().line + 1) + ": duplicate key '" + key + "'");
+        out.keys.emplace_back(key, from_yaml(kv.second, file));
+      }
+      break;
+    default:
+      out.kind = ConfigNode::Kind::Null;
+  }
+  return out;
+}
+
+YAML::Node to_yaml_node(const ConfigNode& node) {
+  switch (node.kind) {
+    case ConfigNode::Kind::Scalar: return YAML::Node(node.value);
+    case ConfigNode::Kind::List: {
+      YAML::Node out(YAML::NodeType::Sequence);
+      for (const auto& item : node.items) out.push_back(to_yaml_node(item));
+      return out;
+    }
+    case ConfigNode::Kind::Map: {
+      YAML::Node out(YAML::NodeType::Map);
+      for (const auto& [key, child] : node.keys) out[key] = to_yaml_node(child);
+      return out;
+    }
+    default: return YAML::Node();
+  }
+}
+
+std::string read_text(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(path.string() + ": cannot open file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+ConfigNode load_with_bases(const std::filesystem::path& path, std::set<std::filesystem::path>& stack) {
+  const auto canonical = std::filesystem::weakly_canonical(path);
+  if (stack.count(canonical)) throw Error(path.string() + ": _base_ includes itself");
+  stack.insert(canonical);
+  ConfigNode own = parse_yaml(read_text(path), path.string());
+  if (own.kind == ConfigNode::Kind::Null) own = ConfigNode::map({path.string(), 1});
+  if (!own.is_map()) throw Error(path.string() + ":" + std::to_string(own.origin.line) + ": an experiment file is a map of sections");
+  ConfigNode merged = ConfigNode::map(own.origin);
+  if (const auto* bases = own.find("_base_")) {
+    std::vector<const ConfigNode*> list;
+    if (bases->kind == ConfigNode::Kind::Scalar) list.push_back(bases);
+    else if (bases->kind == ConfigNode::Kind::List) for (const auto& b : bases->items) list.push_back(&b);
+    for (const auto* b : list) {
+      if (b->kind != ConfigNode::Kind::Scalar) throw Error(b->origin.str() + ": _base_ entries are file paths");
+      const auto base_path = path.parent_path() / b->value;
+      if (!std::filesystem::exists(base_path))
+        throw Error(b->origin.str() + ": _base_ file '" + base_path.string() + "' does not exist");
+      merged.merge(load_with_bases(base_path, stack));
+    }
+    own.erase("_base_");
+  }
+  merged.merge(own);
+  stack.erase(canonical);
+  return merged;
+}
+
+}  // namespace
+
+std::string Origin::str() const {
+  return line > 0 ? file + ":" + std::to_string(line) : file;
+}
+
+ConfigNode ConfigNode::scalar(std::string value, Origin origin) {
+  ConfigNode n;
+  n.kind = Kind::Scalar;
+  n.value = std::move(value);
+  n.origin = std::move(origin);
+  return n;
+}
+
+ConfigNode ConfigNode::map(Origin origin) {
+  ConfigNode n;
+  n.kind = Kind::Map;
+  n.origin = std::move(origin);
+  return n;
+}
+
+const ConfigNode* ConfigNode::find(std::string_view key) const {
+  for (const auto& [k, v] : keys)
+    if (k == key) return &v;
+  return nullptr;
+}
+
+ConfigNode* ConfigNode::find(std::string_view key) {
+  return const_cast<ConfigNode*>(std::as_const(*this).find(key));
+}
+
+ConfigNode& ConfigNode::child(std::string_view key) {
+  if (kind != Kind::Map) {
+    kind = Kind::Map;
+    items.clear();
+    value.clear();
+  }
+  if (auto* c = find(key)) return *c;
+  keys.emplace_back(std::string(key), ConfigNode::map(origin));
+  keys.back().second.kind = Kind::Null;
+  return keys.back().second;
+}
+
+const ConfigNode* ConfigNode::find_path(std::string_view path) const {
+  const ConfigNode* node = this;
+  while (node != nullptr && !path.empty()) {
+    const auto dot = path.find('.');
+    node = node->find(path.substr(0, dot));
+    path = dot == std::string_view::npos ? std::string_view() : path.substr(dot + 1);
+  }
+  return node;
+}
+
+void ConfigNode::erase(std::string_view key) {
+  std::erase_if(keys, [&](const auto& kv) { return kv.first == key; });
+}
+
+void ConfigNode::merge(const ConfigNode& over) {
+  if (over.kind == Kind::Map && kind == Kind::Map) {
+    for (const auto& [key, theirs] : over.keys) {
+      if (auto* mine = find(key)) mine->merge(theirs);
+      else keys.emplace_back(key, theirs);
+    }
+    return;
+  }
+  *this = over;
+}
+
+std::string ConfigNode::to_yaml() const {
+  YAML::Emitter out;
+  out << to_yaml_node(*this);
+  return std::string(out.c_str()) + "\n";
+}
+
+ConfigNode parse_yaml(const std::string& text, const std::string& file) {
+  try {
+    return from_yaml(YAML::Load(text), file);
+  } catch (const YAML::Exception& e) {
+    throw Error(file + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
+  }
+}
+
+ConfigNode load_config_file(const std::filesystem::path& path) {
+  std::set<std::filesystem::path> stack;
+  return load_with_bases(path, stack);
+}
+
+void apply_override(ConfigNode& root, const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw Error("--set '" + assignment + "': expected key.path=value");
+  const std::string path = assignment.substr(0, eq);
+  ConfigNode value = parse_yaml(assignment.substr(eq + 1), "--set " + path);
+  value.origin = {"--set " + path, 0};
+  ConfigNode* node = &root;
+  std::string_view rest = path;
+  while (true) {
+    const auto dot = rest.find('.');
+    node = &node->child(rest.substr(0, dot));
+    if (dot == std::string_view::npos) break;
+    rest = rest.substr(dot + 1);
+  }
+  node->merge(value);
+}
+
+std::string closest_match(std::string_view word, const std::vector<std::string>& candidates) {
+  std::string best;
+  std::size_t best_distance = std::string::npos;
+  for (const auto& c : candidates) {
+    std::vector<std::size_t> row(c.size() + 1);
+    for (std::size_t j = 0; j <= c.size(); ++j) row[j] = j;
+    for (std::size_t i = 1; i <= word.size(); ++i) {
+      std::size_t diagonal = row[0];
+      row[0] = i;
+      for (std::size_t j = 1; j <= c.size(); ++j) {
+        const std::size_t up = row[j];
+        row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (word[i - 1] == c[j - 1] ? 0 : 1)});
+        diagonal = up;
+      }
+    }
+    if (row[c.size()] < best_distance) {
+      best_distance = row[c.size()];
+      best = c;
+    }
+  }
+  return best;
+}
+
+}  // namespace flowcalib

@@ -1,0 +1,177 @@
+#include "flowcalib/experiment.hpp"
+
+#include <algorithm>
+
+#include "flowcalib/dataset.hpp"
+#include "flowcalib/error.hpp"
+#include "flowcalib/injection.hpp"
+#include "flowcalib/preprocess.hpp"
+
+namespace flowcalib {
+namespace fs = std::filesystem;
+namespace {
+
+const std::vector<ParamSpec>& run_specs() {
+  static const std::vector<ParamSpec> specs = {
+      {"threads", ParamType::Int, "0", "worker threads (0: one per core)", {}},
+      {"seed", ParamType::Int, "7", "seed of the injected errors", {}},
+      {"cache", ParamType::Bool, "true", "keep per-sample flows and features under OUT/cache to resume and share", {}},
+  };
+  return specs;
+}
+
+const std::vector<ParamSpec>& sample_specs() {
+  static const std::vector<ParamSpec> specs = {
+      {"frames", ParamType::Int, "5", "n_t: frames per sample over the keyframe interval, the keyframe last", {}},
+      {"keyframe_stride", ParamType::Int, "1", "use every k-th keyframe", {}},
+  };
+  return specs;
+}
+
+const std::vector<ParamSpec>& evaluation_specs() {
+  static const std::vector<ParamSpec> specs = {
+      {"calibration_bins", ParamType::Int, "10", "bins of the expected calibration error of P(misaligned)", {}},
+  };
+  return specs;
+}
+
+const ConfigNode& section(const ConfigNode& root, const std::string& name) {
+  static const ConfigNode null;
+  const auto* node = root.find(name);
+  return node ? *node : null;
+}
+
+ModuleConfig resolve_module(const ConfigNode& node, const std::string& where, PluginKind kind,
+                            const PluginRegistry& registry) {
+  if (!node.is_map()) throw Error(node.origin.str() + ": " + where + ": expected {plugin: NAME, params: {...}}");
+  for (const auto& [key, value] : node.keys)
+    if (key != "plugin" && key != "params") {
+      const auto near = closest_match(key, {"plugin", "params"});
+      throw Error(value.origin.str() + ": unknown key '" + where + "." + key + "'; did you mean '" + where + "." + near + "'?");
+    }
+  const auto* plugin = node.find("plugin");
+  if (plugin == nullptr || plugin->kind != ConfigNode::Kind::Scalar)
+    throw Error(node.origin.str() + ": " + where + ".plugin: a plugin name is required");
+  ModuleConfig m;
+  try {
+    m.descriptor = &registry.find(kind, plugin->value);
+  } catch (const Error& e) {
+    throw Error(plugin->origin.str() + ": " + where + ".plugin: " + e.what());
+  }
+  const auto* params = node.find("params");
+  m.params = Params(m.descriptor->params, params ? *params : ConfigNode(), where + ".params");
+  return m;
+}
+
+ConfigNode module_node(const ModuleConfig& m) {
+  ConfigNode n = ConfigNode::map();
+  n.child("plugin") = ConfigNode::scalar(m.descriptor->name);
+  n.child("params") = m.params.node();
+  return n;
+}
+
+}  // namespace
+
+const std::vector<std::string>& experiment_sections() {
+  static const std::vector<std::string> keys = {"name",  "description", "plugin_paths", "run",       "dataset",
+                                                "sample", "preprocessing", "injection", "flow",      "features",
+                                                "detector", "evaluation", "variants"};
+  return keys;
+}
+
+std::vector<fs::path> experiment_plugin_paths(const ConfigNode& root) {
+  std::vector<fs::path> out;
+  const auto* paths = root.find("plugin_paths");
+  if (paths == nullptr || paths->kind == ConfigNode::Kind::Null) return out;
+  if (paths->kind != ConfigNode::Kind::List) throw Error(paths->origin.str() + ": plugin_paths: expected a list of folders");
+  for (const auto& p : paths->items) {
+    fs::path dir = p.value;
+    if (dir.is_relative()) dir = fs::path(p.origin.file).parent_path() / dir;
+    if (!fs::is_directory(dir)) throw Error(p.origin.str() + ": plugin_paths: plugin folder '" + dir.string() + "' does not exist");
+    out.push_back(dir);
+  }
+  return out;
+}
+
+std::vector<std::pair<std::string, ConfigNode>> expand_variants(const ConfigNode& root) {
+  ConfigNode base = root;
+  base.erase("variants");
+  const auto* variants = root.find("variants");
+  if (variants == nullptr || variants->kind == ConfigNode::Kind::Null) return {{"default", base}};
+  if (!variants->is_map() || variants->keys.empty())
+    throw Error(variants->origin.str() + ": variants: expected a map of NAME: {overrides}");
+  std::vector<std::pair<std::string, ConfigNode>> out;
+  for (const auto& [name, overrides] : variants->keys) {
+    ConfigNode config = base;
+    if (overrides.kind != ConfigNode::Kind::Null) {
+      if (!overrides.is_map()) throw Error(overrides.origin.str() + ": variants." + name + ": expected a map of overrides");
+      for (const auto& [key, value] : overrides.keys) {
+        ConfigNode* node = &config;
+        std::string_view rest = key;
+        while (true) {
+          const auto dot = rest.find('.');
+          node = &node->child(rest.substr(0, dot));
+          if (dot == std::string_view::npos) break;
+          rest = rest.substr(dot + 1);
+        }
+        node->merge(value);
+      }
+    }
+    out.emplace_back(name, config);
+  }
+  return out;
+}
+
+Experiment resolve_experiment(const ConfigNode& root, const std::string& variant, const PluginRegistry& registry) {
+  const auto& sections = experiment_sections();
+  for (const auto& [key, value] : root.keys)
+    if (std::find(sections.begin(), sections.end(), key) == sections.end())
+      throw Error(value.origin.str() + ": unknown key '" + key + "'; did you mean '" + closest_match(key, sections) + "'?");
+  Experiment e;
+  e.variant = variant;
+  const auto* name = root.find("name");
+  e.name = name && name->kind == ConfigNode::Kind::Scalar ? name->value : "experiment";
+  e.run = Params(run_specs(), section(root, "run"), "run");
+  std::string source = "synthetic";
+  if (const auto* s = section(root, "dataset").find("source"); s && s->kind == ConfigNode::Kind::Scalar) source = s->value;
+  e.dataset = Params(dataset_param_specs(source), section(root, "dataset"), "dataset");
+  e.sample = Params(sample_specs(), section(root, "sample"), "sample");
+  e.preprocessing = Params(preprocess_param_specs(), section(root, "preprocessing"), "preprocessing");
+  e.injection = Params(injection_param_specs(), section(root, "injection"), "injection");
+  e.evaluation = Params(evaluation_specs(), section(root, "evaluation"), "evaluation");
+  // Semantic checks of the core sections, so `validate` catches them too.
+  (void)preprocess_options(e.preprocessing);
+  (void)injection_options(e.injection);
+
+  const auto& flow = section(root, "flow");
+  if (flow.kind == ConfigNode::Kind::Null) throw Error("experiment: the flow section is required");
+  e.flow = resolve_module(flow, "flow", PluginKind::Flow, registry);
+  const auto& detector = section(root, "detector");
+  if (detector.kind == ConfigNode::Kind::Null) throw Error("experiment: the detector section is required");
+  e.detector = resolve_module(detector, "detector", PluginKind::Detector, registry);
+  const auto& features = section(root, "features");
+  if (features.kind != ConfigNode::Kind::Null) {
+    if (features.kind != ConfigNode::Kind::List)
+      throw Error(features.origin.str() + ": features: expected a list of {plugin: NAME, params: {...}}");
+    for (std::size_t i = 0; i < features.items.size(); ++i)
+      e.features.push_back(resolve_module(features.items[i], "features[" + std::to_string(i) + "]",
+                                          PluginKind::Features, registry));
+  }
+
+  e.resolved = ConfigNode::map();
+  e.resolved.child("name") = ConfigNode::scalar(e.name);
+  e.resolved.child("variant") = ConfigNode::scalar(variant);
+  for (const auto& [key, p] : std::vector<std::pair<std::string, const Params*>>{
+           {"run", &e.run}, {"dataset", &e.dataset}, {"sample", &e.sample}, {"preprocessing", &e.preprocessing},
+           {"injection", &e.injection}})
+    e.resolved.child(key) = p->node();
+  e.resolved.child("flow") = module_node(e.flow);
+  auto& list = e.resolved.child("features");
+  list.kind = ConfigNode::Kind::List;
+  for (const auto& f : e.features) list.items.push_back(module_node(f));
+  e.resolved.child("detector") = module_node(e.detector);
+  e.resolved.child("evaluation") = e.evaluation.node();
+  return e;
+}
+
+}  // namespace flowcalib

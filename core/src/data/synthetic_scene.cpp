@@ -1,0 +1,311 @@
+// Scene layout and ego trajectory of the synthetic world: a street with buildings, poles,
+// trees and parked cars along a path of straights and curves, driven at varying speed.
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+
+#include "flowcalib/geometry.hpp"
+#include "flowcalib/rng.hpp"
+#include "flowcalib/synthetic_world.hpp"
+
+namespace flowcalib {
+namespace {
+
+constexpr double kLeadIn = 90.0;      // path before the start: the sensor sees 70 m back
+constexpr double kRightEdge = -2.5;   // road corridor, lateral metres from the ego lane centre
+constexpr double kLeftEdge = 9.5;     // (ego lane, a second lane, an oncoming lane)
+constexpr double kMaxLateralAcc = 3.0;
+
+// Curvature per station: straights and constant-radius curves joined by linear ramps.
+std::vector<double> plan_curvature(Rng& rng, double length, double step) {
+  std::vector<double> kappa;
+  const auto push_until = [&](double metres, double from, double to) {
+    const int n = std::max(1, static_cast<int>(metres / step));
+    for (int i = 0; i < n; ++i) kappa.push_back(from + (to - from) * (i + 1.0) / n);
+  };
+  push_until(kLeadIn, 0.0, 0.0);
+  while (static_cast<double>(kappa.size()) * step < length) {
+    if (rng.chance(0.45)) {
+      push_until(rng.uniform(20.0, 70.0), 0.0, 0.0);
+    } else {
+      const double radius = rng.uniform(20.0, 80.0);
+      const double k = (rng.chance(0.5) ? 1.0 : -1.0) / radius;
+      const double angle = rng.uniform(20.0, 90.0) * kDegToRad;
+      const double ramp = 8.0;
+      push_until(ramp, 0.0, k);
+      push_until(std::max(0.0, angle * radius - ramp), k, k);
+      push_until(ramp, k, 0.0);
+    }
+  }
+  return kappa;
+}
+
+Path integrate_path(const std::vector<double>& kappa, double step) {
+  Path path;
+  path.step = step;
+  Eigen::Vector2d p = Eigen::Vector2d::Zero();
+  double heading = 0.0;
+  path.points.push_back(p);
+  path.headings.push_back(heading);
+  for (const double k : kappa) {
+    const double mid = heading + 0.5 * k * step;
+    p += step * Eigen::Vector2d(std::cos(mid), std::sin(mid));
+    heading += k * step;
+    path.points.push_back(p);
+    path.headings.push_back(heading);
+  }
+  return path;
+}
+
+// Stations of the path hashed on a 4 m grid: which station is nearest to a point.
+class PathIndex {
+ public:
+  explicit PathIndex(const Path& path) : path_(path) {
+    for (std::size_t i = 0; i < path.points.size(); ++i) cells_[key(cell(path.points[i]))].push_back(i);
+  }
+  // Lateral offset of p from the path at its nearest station, or NaN when none is near.
+  [[nodiscard]] double lateral(const Eigen::Vector2d& p) const {
+    const auto c = cell(p);
+    double best = 1e18;
+    long best_i = -1;
+    for (long dx = -4; dx <= 4; ++dx)
+      for (long dy = -4; dy <= 4; ++dy) {
+        const auto it = cells_.find(key({c.first + dx, c.second + dy}));
+        if (it == cells_.end()) continue;
+        for (const auto i : it->second) {
+          const double d = (path_.points[i] - p).squaredNorm();
+          if (d < best) best = d, best_i = static_cast<long>(i);
+        }
+      }
+    if (best_i < 0) return std::nan("");
+    const double h = path_.headings[static_cast<std::size_t>(best_i)];
+    return (p - path_.points[static_cast<std::size_t>(best_i)]).dot(Eigen::Vector2d(-std::sin(h), std::cos(h)));
+  }
+
+ private:
+  static std::pair<long, long> cell(const Eigen::Vector2d& p) {
+    return {static_cast<long>(std::floor(p.x() / 4.0)), static_cast<long>(std::floor(p.y() / 4.0))};
+  }
+  static long key(std::pair<long, long> c) { return c.first * 1000003L + c.second; }
+  const Path& path_;
+  std::unordered_map<long, std::vector<std::size_t>> cells_;
+};
+
+// The shape's footprint stays off the road corridor.
+bool clear_of_road(const PathIndex& index, const Eigen::Vector2d& center, double heading, double l, double w) {
+  const Eigen::Vector2d ax(std::cos(heading), std::sin(heading));
+  const Eigen::Vector2d ay(-ax.y(), ax.x());
+  const int nl = std::max(1, static_cast<int>(l / 2.0));
+  const int nw = std::max(1, static_cast<int>(w / 2.0));
+  for (int i = 0; i <= nl; ++i)
+    for (int j = 0; j <= nw; ++j) {
+      const Eigen::Vector2d p = center + (i / double(nl) - 0.5) * l * ax + (j / double(nw) - 0.5) * w * ay;
+      const double lat = index.lateral(p);
+      if (std::isfinite(lat) && lat > kRightEdge - 0.3 && lat < kLeftEdge + 0.3) return false;
+    }
+  return true;
+}
+
+struct Placer {
+  const Path& path;
+  const PathIndex& index;
+  SyntheticScene& scene;
+
+  Eigen::Vector2d place(double s, double lateral) const {
+    const Eigen::Vector3d a = path.at(s);
+    return a.head<2>() + lateral * Eigen::Vector2d(-std::sin(a.z()), std::cos(a.z()));
+  }
+  void box(double s, double lateral, double l, double w, double h, double heading_offset, float intensity,
+           const char* category) {
+    const Eigen::Vector2d c = place(s, lateral);
+    const double heading = path.at(s).z() + heading_offset;
+    if (!clear_of_road(index, c, heading, l, w)) return;
+    WorldShape shape;
+    shape.type = WorldShape::Type::Box;
+    shape.center = {c.x(), c.y(), 0.5 * h};
+    shape.size = {l, w, h};
+    shape.heading = heading;
+    shape.intensity = intensity;
+    scene.shapes.push_back(shape);
+    if (category != nullptr) {
+      Box b;
+      b.center = shape.center;
+      b.size = shape.size;
+      b.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()));
+      b.category = category;
+      scene.parked.push_back(b);
+    }
+  }
+  void cylinder(double s, double lateral, double radius, double height, float intensity) {
+    const Eigen::Vector2d c = place(s, lateral);
+    if (!clear_of_road(index, c, 0.0, 2 * radius, 2 * radius)) return;
+    WorldShape shape;
+    shape.type = WorldShape::Type::Cylinder;
+    shape.center = {c.x(), c.y(), 0.0};
+    shape.size = {radius, radius, height};
+    shape.intensity = intensity;
+    scene.shapes.push_back(shape);
+  }
+  void tree(Rng& rng, double s, double lateral) {
+    const double trunk = rng.uniform(1.8, 3.0);
+    const double crown = rng.uniform(1.2, 2.8);
+    const Eigen::Vector2d c = place(s, lateral);
+    if (!clear_of_road(index, c, 0.0, 2 * crown, 2 * crown)) return;
+    cylinder(s, lateral, rng.uniform(0.15, 0.3), trunk + 0.5, 25.0F);
+    WorldShape canopy;
+    canopy.type = WorldShape::Type::Sphere;
+    canopy.center = {c.x(), c.y(), trunk + 0.6 * crown};
+    canopy.size = {crown, crown, crown};
+    canopy.intensity = 15.0F;
+    canopy.foliage = true;
+    scene.shapes.push_back(canopy);
+  }
+};
+
+void lay_out_side(Rng& rng, const Placer& placer_in, double length, double side) {
+  Placer placer = placer_in;
+  const double edge = side < 0 ? kRightEdge : kLeftEdge;
+  const auto out = [&](double d) { return edge + side * d; };
+  for (double s = 0.0; s < length;) {  // buildings and open areas
+    if (rng.chance(0.15)) {
+      s += rng.uniform(20.0, 50.0);
+      continue;
+    }
+    const double l = rng.uniform(8.0, 30.0);
+    const double depth = rng.uniform(8.0, 15.0);
+    placer.box(s + 0.5 * l, out(rng.uniform(4.0, 10.0) + 0.5 * depth), l, depth, rng.uniform(4.0, 18.0), 0.0,
+               static_cast<float>(rng.uniform(20.0, 60.0)), nullptr);
+    s += l + rng.uniform(0.0, 6.0);
+  }
+  for (double s = rng.uniform(0.0, 20.0); s < length; s += rng.uniform(18.0, 35.0))
+    placer.cylinder(s, out(2.5), rng.uniform(0.1, 0.18), rng.uniform(4.0, 9.0), 80.0F);
+  for (double w = 0.0; w < length; w += 50.0) {
+    if (rng.chance(0.5))
+      for (double s = w + rng.uniform(0.0, 10.0); s < w + 50.0; s += rng.uniform(8.0, 15.0))
+        placer.tree(rng, s, out(rng.uniform(3.2, 4.0)));
+    if (rng.chance(0.5)) {
+      double s = w + rng.uniform(0.0, 20.0);
+      for (int n = rng.integer(2, 6); n > 0; --n, s += rng.uniform(5.5, 8.0))
+        placer.box(s, out(1.2), rng.uniform(4.2, 4.9), rng.uniform(1.75, 1.95), rng.uniform(1.45, 1.75),
+                   rng.uniform(-0.05, 0.05), 60.0F, "vehicle.car");
+    }
+  }
+}
+
+// Speed along the path: targets that change every few seconds, capped in curves by the
+// lateral acceleration, reached with limited acceleration and jerk.
+void drive(Rng& rng, const SyntheticOptions& o, const std::vector<double>& kappa, SyntheticScene& scene) {
+  const double dt = scene.track_dt;
+  const auto steps = static_cast<std::size_t>(std::ceil(o.seconds / dt)) + 2;
+  const auto curvature = [&](double s) {
+    const auto i = std::min(kappa.size() - 1, static_cast<std::size_t>(std::max(0.0, s / scene.path.step)));
+    return kappa[i];
+  };
+  double s = scene.start_station;
+  double target = rng.chance(0.15) ? 0.0 : rng.uniform(2.0, o.max_speed);
+  double v = rng.chance(0.2) ? 0.0 : target;
+  double acc = 0.0;
+  double next_change = rng.uniform(2.0, 6.0);
+  const double tilt = o.body_tilt_deg_per_mps2 * kDegToRad;
+  const double max_tilt = 0.5 * kDegToRad;
+  for (std::size_t i = 0; i < steps; ++i) {
+    const double t = static_cast<double>(i) * dt;
+    if (t >= next_change) {
+      target = rng.chance(0.1) ? 0.0 : rng.uniform(2.0, o.max_speed);
+      next_change = t + rng.uniform(3.0, 6.0);
+    }
+    double limit = target;
+    for (double ahead = 0.0; ahead <= 30.0; ahead += 5.0)
+      limit = std::min(limit, std::sqrt(kMaxLateralAcc / std::max(1e-6, std::abs(curvature(s + ahead)))));
+    const double command = std::clamp(0.8 * (limit - v), -3.0, 2.0);
+    acc += (command - acc) * dt / 0.4;
+    const Eigen::Vector3d a = scene.path.at(s);
+    const double lateral_acc = v * v * curvature(s);
+    scene.track.push_back({a.x(), a.y(), a.z(), std::clamp(tilt * lateral_acc, -max_tilt, max_tilt),
+                           std::clamp(-tilt * acc, -max_tilt, max_tilt)});
+    v = std::max(0.0, v + acc * dt);
+    s += v * dt;
+  }
+}
+
+}  // namespace
+
+Eigen::Vector3d Path::at(double s) const {
+  const double u = std::clamp(s / step, 0.0, static_cast<double>(points.size() - 1));
+  const auto i = std::min(points.size() - 2, static_cast<std::size_t>(u));
+  const double f = u - static_cast<double>(i);
+  const Eigen::Vector2d p = (1 - f) * points[i] + f * points[i + 1];
+  return {p.x(), p.y(), (1 - f) * headings[i] + f * headings[i + 1]};
+}
+
+Eigen::Isometry3d ego_pose_at(const SyntheticScene& scene, double t) {
+  const double u = std::clamp(t / scene.track_dt, 0.0, static_cast<double>(scene.track.size() - 1));
+  const auto i = std::min(scene.track.size() - 2, static_cast<std::size_t>(u));
+  const double f = u - static_cast<double>(i);
+  std::array<double, 5> x{};
+  for (int k = 0; k < 5; ++k) x[k] = (1 - f) * scene.track[i][k] + f * scene.track[i + 1][k];
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = rotation_from_rpy(x[3], x[4], x[2]);
+  T.translation() = Eigen::Vector3d(x[0], x[1], 0.0);
+  return T;
+}
+
+std::vector<Box> moving_boxes(const SyntheticScene& scene, double t) {
+  std::vector<Box> out;
+  for (const auto& m : scene.movers) {
+    const double s = m.station0 + m.speed * t;
+    const Eigen::Vector3d a = scene.path.at(s);
+    const double heading = a.z() + (m.speed < 0 ? M_PI : 0.0);
+    Box b;
+    b.center = Eigen::Vector3d(a.x(), a.y(), 0.5 * m.size.z()) +
+               m.lateral * Eigen::Vector3d(-std::sin(a.z()), std::cos(a.z()), 0.0);
+    b.size = m.size;
+    b.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()));
+    b.moving = true;
+    b.category = m.category;
+    out.push_back(b);
+  }
+  return out;
+}
+
+SyntheticScene make_synthetic_scene(const SyntheticOptions& o, int index, const std::string& split) {
+  Rng rng(mix(o.seed, static_cast<std::uint64_t>(index)));
+  SyntheticScene scene;
+  scene.seed = mix(o.seed ^ 0x5ce7e, static_cast<std::uint64_t>(index));
+  scene.info.name = "synthetic-" + std::to_string(index);
+  scene.info.split = split;
+  scene.info.extrinsic = make_isometry(
+      o.mount_translation, Eigen::Quaterniond(Eigen::AngleAxisd(o.mount_yaw_deg * kDegToRad, Eigen::Vector3d::UnitZ())));
+  scene.start_station = kLeadIn;
+  const double length = kLeadIn + o.max_speed * o.seconds + kLeadIn;
+  const auto kappa = plan_curvature(rng, length, 0.5);
+  scene.path = integrate_path(kappa, 0.5);
+  drive(rng, o, kappa, scene);
+
+  const PathIndex index_of_path(scene.path);
+  const Placer placer{scene.path, index_of_path, scene};
+  lay_out_side(rng, placer, scene.path.length(), -1.0);
+  lay_out_side(rng, placer, scene.path.length(), +1.0);
+  for (int i = 0; i < o.moving_objects; ++i) {
+    MovingObject m;
+    const bool oncoming = rng.chance(0.5);
+    m.lateral = oncoming ? 7.0 : 3.5;
+    m.speed = (oncoming ? -1.0 : 1.0) * rng.uniform(4.0, o.max_speed);
+    m.station0 = scene.start_station + rng.uniform(-40.0, 80.0);
+    m.size = {rng.uniform(4.0, 5.0), rng.uniform(1.75, 2.0), rng.uniform(1.45, 1.9)};
+    scene.movers.push_back(m);
+  }
+
+  const double period = 1.0 / o.lidar.rate_hz;
+  const auto sweeps = static_cast<std::size_t>(std::floor(o.seconds / period + 1e-9));
+  for (std::size_t k = 0; k < sweeps; ++k) {
+    SweepInfo sweep;
+    sweep.timestamp = static_cast<double>(k) * period;
+    sweep.ego_pose = ego_pose_at(scene, sweep.timestamp);
+    sweep.keyframe = k % static_cast<std::size_t>(o.sweeps_per_keyframe) == 0;
+    scene.info.sweeps.push_back(sweep);
+  }
+  return scene;
+}
+
+}  // namespace flowcalib

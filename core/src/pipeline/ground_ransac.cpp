@@ -1,0 +1,44 @@
+// RANSAC ground plane with PCL (the paper follows UNION's RANSAC ground removal).
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/sample_consensus/ransac.h>
+#include <pcl/sample_consensus/sac_model_perpendicular_plane.h>
+
+#include "flowcalib/geometry.hpp"
+#include "flowcalib/preprocess.hpp"
+
+namespace flowcalib {
+
+Plane fit_ground(const Matrix3X& points, const PreprocessOptions& o, std::vector<bool>& inlier) {
+  inlier.assign(static_cast<std::size_t>(points.cols()), false);
+  auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  cloud->resize(static_cast<std::size_t>(points.cols()));
+  for (Eigen::Index i = 0; i < points.cols(); ++i)
+    (*cloud)[static_cast<std::size_t>(i)].getVector3fMap() = points.col(i).cast<float>();
+  // PCL seeds its generators with a constant unless asked to be random: deterministic.
+  auto model = std::make_shared<pcl::SampleConsensusModelPerpendicularPlane<pcl::PointXYZ>>(cloud);
+  model->setAxis(Eigen::Vector3f::UnitZ());
+  model->setEpsAngle(o.ground_max_tilt_deg * kDegToRad);
+  pcl::RandomSampleConsensus<pcl::PointXYZ> ransac(model, o.ground_threshold);
+  ransac.setMaxIterations(o.ground_iterations);
+  Plane plane;
+  if (!ransac.computeModel()) return plane;
+  std::vector<int> inliers;
+  ransac.getInliers(inliers);
+  Eigen::VectorXf coefficients, refined;
+  ransac.getModelCoefficients(coefficients);
+  model->optimizeModelCoefficients(inliers, coefficients, refined);
+  model->selectWithinDistance(refined, o.ground_threshold, inliers);
+  Eigen::Vector3d n = refined.head<3>().cast<double>();
+  double d = refined[3];
+  const double norm = n.norm();
+  n /= norm, d /= norm;
+  if (n.z() < 0) n = -n, d = -d;
+  plane.normal = n;
+  plane.offset = d;
+  plane.inliers = static_cast<Eigen::Index>(inliers.size());
+  for (const int i : inliers) inlier[static_cast<std::size_t>(i)] = true;
+  return plane;
+}
+
+}  // namespace flowcalib

@@ -1,0 +1,84 @@
+#include "flowcalib/injection.hpp"
+
+#include <cmath>
+#include <numeric>
+
+#include "flowcalib/error.hpp"
+#include "flowcalib/geometry.hpp"
+
+namespace flowcalib {
+
+std::vector<ParamSpec> injection_param_specs() {
+  const InjectionOptions d;
+  return {
+      {"mix", ParamType::DoubleList, "[714, 112, 93, 117, 100, 109, 101, 321]",
+       "weights of aligned, roll, pitch, yaw, roll+pitch, roll+yaw, pitch+yaw, roll+pitch+yaw (paper's set)", {}},
+      {"min_deg", ParamType::Double, param_text(d.min_deg), "smallest |angle| of a perturbed axis, degrees", {}},
+      {"max_deg", ParamType::Double, param_text(d.max_deg), "largest |angle| of a perturbed axis, degrees", {}},
+      {"aligned_max_deg", ParamType::Double, param_text(d.aligned_max_deg), "unperturbed axes draw U[-a, a] degrees", {}},
+  };
+}
+
+InjectionOptions injection_options(const Params& p) {
+  InjectionOptions o;
+  o.mix = p.get_doubles("mix");
+  o.min_deg = p.get_double("min_deg");
+  o.max_deg = p.get_double("max_deg");
+  o.aligned_max_deg = p.get_double("aligned_max_deg");
+  if (o.mix.size() != kCombinations.size())
+    throw Error("injection.mix: expected 8 weights (aligned, roll, pitch, yaw, roll+pitch, roll+yaw, pitch+yaw, "
+                "roll+pitch+yaw), got " + std::to_string(o.mix.size()));
+  for (const double w : o.mix)
+    if (w < 0) throw Error("injection.mix: weights must be >= 0");
+  if (std::accumulate(o.mix.begin(), o.mix.end(), 0.0) <= 0) throw Error("injection.mix: all weights are 0");
+  if (!(0 <= o.aligned_max_deg && o.aligned_max_deg < o.min_deg && o.min_deg <= o.max_deg))
+    throw Error("injection: needs 0 <= aligned_max_deg < min_deg <= max_deg");
+  return o;
+}
+
+SampleTruth draw_injection(const InjectionOptions& o, Rng& rng) {
+  const double total = std::accumulate(o.mix.begin(), o.mix.end(), 0.0);
+  double u = rng.uniform() * total;
+  std::size_t combination = 0;
+  while (combination + 1 < o.mix.size() && u >= o.mix[combination]) u -= o.mix[combination++];
+  // Combination c >= 1 names its axes by position: 1 r, 2 p, 3 y, 4 rp, 5 ry, 6 py, 7 rpy.
+  static constexpr std::array<std::array<bool, 3>, 8> kAxes = {{{false, false, false},
+                                                                {true, false, false},
+                                                                {false, true, false},
+                                                                {false, false, true},
+                                                                {true, true, false},
+                                                                {true, false, true},
+                                                                {false, true, true},
+                                                                {true, true, true}}};
+  SampleTruth t;
+  t.perturbed = kAxes[combination];
+  for (int a = 0; a < 3; ++a) {
+    if (t.perturbed[static_cast<std::size_t>(a)]) {
+      const double sign = rng.chance(0.5) ? 1.0 : -1.0;
+      t.angles_deg[a] = sign * rng.uniform(o.min_deg, o.max_deg);
+    } else {
+      t.angles_deg[a] = rng.uniform(-o.aligned_max_deg, o.aligned_max_deg);
+    }
+  }
+  return t;
+}
+
+Eigen::Matrix3d injection_rotation(const SampleTruth& t) { return rotation_from_rpy(t.angles_deg * kDegToRad); }
+
+std::string combination_name(const SampleTruth& t) {
+  std::string name;
+  for (std::size_t a = 0; a < 3; ++a)
+    if (t.perturbed[a]) {
+      if (!name.empty()) name += '+';
+      name += kAxisNames[a];
+    }
+  return name.empty() ? "aligned" : name;
+}
+
+std::string severity_name(const SampleTruth& t) {
+  if (!t.misaligned()) return "aligned";
+  const double worst = t.angles_deg.cwiseAbs().maxCoeff();
+  return worst <= 1.0 ? "hard" : worst <= 2.0 ? "medium" : "easy";
+}
+
+}  // namespace flowcalib

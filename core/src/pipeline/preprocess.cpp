@@ -1,0 +1,142 @@
+#include "flowcalib/preprocess.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+
+#include "flowcalib/error.hpp"
+#include "flowcalib/geometry.hpp"
+
+namespace flowcalib {
+
+void PreprocessStats::add(const PreprocessStats& o) {
+  input += o.input, invalid += o.invalid, ego += o.ego, range += o.range;
+  boxes += o.boxes, ground += o.ground, output += o.output;
+}
+
+std::vector<ParamSpec> preprocess_param_specs() {
+  const PreprocessOptions d;
+  return {
+      {"min_range", ParamType::Double, param_text(d.min_range), "drop points nearer than this to the vehicle origin (xy), m", {}},
+      {"max_range", ParamType::Double, param_text(d.max_range), "drop points farther than this (xy), m", {}},
+      {"ego_box", ParamType::DoubleList, "[-1.5, -1.2, -1.0, 4.3, 1.2, 2.5]",
+       "the car's own returns: min x, y, z, max x, y, z in the vehicle frame", {}},
+      {"remove_boxes", ParamType::Bool, "true", "remove the points inside the dataset's boxes", {}},
+      {"box_margin", ParamType::Double, param_text(d.box_margin), "grow each box by this on every side, m", {}},
+      {"ground_threshold", ParamType::Double, param_text(d.ground_threshold), "RANSAC ground inlier distance, m", {}},
+      {"ground_iterations", ParamType::Int, std::to_string(d.ground_iterations), "RANSAC iterations", {}},
+      {"ground_max_tilt_deg", ParamType::Double, param_text(d.ground_max_tilt_deg),
+       "the ground normal lies within this angle of the vehicle z axis", {}},
+      {"voxel", ParamType::Double, param_text(d.voxel), "voxel size of the downsampling, m (0: off)", {}},
+      {"min_points", ParamType::Int, std::to_string(d.min_points),
+       "a frame with fewer non-ground points skips its sample", {}},
+  };
+}
+
+PreprocessOptions preprocess_options(const Params& p) {
+  PreprocessOptions o;
+  o.min_range = p.get_double("min_range");
+  o.max_range = p.get_double("max_range");
+  const auto ego = p.get_doubles("ego_box");
+  if (ego.size() != 6) throw Error("preprocessing.ego_box: expected 6 values, got " + std::to_string(ego.size()));
+  o.ego_min = {ego[0], ego[1], ego[2]};
+  o.ego_max = {ego[3], ego[4], ego[5]};
+  o.remove_boxes = p.get_bool("remove_boxes");
+  o.box_margin = p.get_double("box_margin");
+  o.ground_threshold = p.get_double("ground_threshold");
+  o.ground_iterations = p.get_int("ground_iterations");
+  o.ground_max_tilt_deg = p.get_double("ground_max_tilt_deg");
+  o.voxel = p.get_double("voxel");
+  o.min_points = p.get_int("min_points");
+  if (o.max_range <= o.min_range) throw Error("preprocessing.max_range must exceed preprocessing.min_range");
+  if (o.ground_threshold <= 0) throw Error("preprocessing.ground_threshold must be > 0");
+  if (o.ground_iterations < 1) throw Error("preprocessing.ground_iterations must be >= 1");
+  if (o.voxel < 0) throw Error("preprocessing.voxel must be >= 0");
+  return o;
+}
+
+long drop_invalid(PointCloud& cloud) {
+  std::vector<Eigen::Index> keep;
+  keep.reserve(static_cast<std::size_t>(cloud.size()));
+  for (Eigen::Index i = 0; i < cloud.size(); ++i)
+    if (cloud.points.col(i).allFinite()) keep.push_back(i);
+  const long dropped = static_cast<long>(cloud.size()) - static_cast<long>(keep.size());
+  if (dropped > 0) cloud = cloud.select(keep);
+  return dropped;
+}
+
+Matrix3X voxel_downsample(const Matrix3X& points, double voxel) {
+  if (voxel <= 0) return points;
+  struct Cell {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    int count = 0;
+    Eigen::Index first = 0;
+  };
+  std::unordered_map<std::uint64_t, Cell> cells;
+  cells.reserve(static_cast<std::size_t>(points.cols()));
+  for (Eigen::Index i = 0; i < points.cols(); ++i) {
+    const Eigen::Vector3d v = (points.col(i) / voxel).array().floor();
+    const auto k = [](double c) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(c) + (1 << 20)) & 0x1FFFFF; };
+    const std::uint64_t key = k(v.x()) | (k(v.y()) << 21) | (k(v.z()) << 42);
+    auto [it, fresh] = cells.try_emplace(key);
+    if (fresh) it->second.first = i;
+    it->second.sum += points.col(i);
+    ++it->second.count;
+  }
+  std::vector<const Cell*> ordered;
+  ordered.reserve(cells.size());
+  for (const auto& [key, cell] : cells) ordered.push_back(&cell);
+  std::sort(ordered.begin(), ordered.end(), [](const Cell* a, const Cell* b) { return a->first < b->first; });
+  Matrix3X out(3, static_cast<Eigen::Index>(ordered.size()));
+  for (std::size_t i = 0; i < ordered.size(); ++i)
+    out.col(static_cast<Eigen::Index>(i)) = ordered[i]->sum / ordered[i]->count;
+  return out;
+}
+
+PreprocessedFrame preprocess_sweep(PointCloud cloud, const Eigen::Isometry3d& extrinsic, const std::vector<Box>& boxes,
+                                   const Eigen::Matrix3d& injection, const PreprocessOptions& o,
+                                   PreprocessStats& stats) {
+  PreprocessStats s;
+  s.input = cloud.size();
+  s.invalid = drop_invalid(cloud);
+  cloud.transform(extrinsic);
+  std::vector<Eigen::Index> keep;
+  keep.reserve(static_cast<std::size_t>(cloud.size()));
+  for (Eigen::Index i = 0; i < cloud.size(); ++i) {
+    const Eigen::Vector3d p = cloud.points.col(i);
+    if ((p.array() >= o.ego_min.array()).all() && (p.array() <= o.ego_max.array()).all()) {
+      ++s.ego;
+      continue;
+    }
+    const double r = p.head<2>().norm();
+    if (r < o.min_range || r > o.max_range) {
+      ++s.range;
+      continue;
+    }
+    if (o.remove_boxes && std::any_of(boxes.begin(), boxes.end(), [&](const Box& b) { return b.contains(p, o.box_margin); })) {
+      ++s.boxes;
+      continue;
+    }
+    keep.push_back(i);
+  }
+  Matrix3X points(3, static_cast<Eigen::Index>(keep.size()));
+  for (std::size_t i = 0; i < keep.size(); ++i) points.col(static_cast<Eigen::Index>(i)) = injection * cloud.points.col(keep[i]);
+
+  PreprocessedFrame frame;
+  if (points.cols() >= 3) {
+    std::vector<bool> ground;
+    frame.ground = fit_ground(points, o, ground);
+    Matrix3X rest(3, points.cols());
+    Eigen::Index n = 0;
+    for (Eigen::Index i = 0; i < points.cols(); ++i)
+      if (!ground[static_cast<std::size_t>(i)]) rest.col(n++) = points.col(i);
+    s.ground = points.cols() - n;
+    points = rest.leftCols(n);
+  }
+  frame.points = voxel_downsample(points, o.voxel);
+  s.output = frame.points.cols();
+  stats.add(s);
+  return frame;
+}
+
+}  // namespace flowcalib

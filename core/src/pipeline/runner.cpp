@@ -1,0 +1,323 @@
+#include "flowcalib/runner.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <set>
+#include <thread>
+
+#include "flowcalib/dataset.hpp"
+#include "flowcalib/error.hpp"
+#include "flowcalib/flow_chain.hpp"
+#include "flowcalib/injection.hpp"
+#include "flowcalib/record_cache.hpp"
+#include "flowcalib/samples.hpp"
+
+namespace flowcalib {
+namespace fs = std::filesystem;
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+class Log {
+ public:
+  explicit Log(const fs::path& file) : out_(file, std::ios::app) {}
+  void operator()(const std::string& line) {
+    std::lock_guard lock(mutex_);
+    std::cerr << line << "\n";
+    out_ << line << "\n";
+    out_.flush();
+  }
+
+ private:
+  std::mutex mutex_;
+  std::ofstream out_;
+};
+
+// Everything that decides a sample's flow and features, as text to hash.
+std::string upstream_key(const Experiment& e) {
+  ConfigNode key = ConfigNode::map();
+  key.child("dataset") = e.dataset.node();
+  key.child("sample") = e.sample.node();
+  key.child("preprocessing") = e.preprocessing.node();
+  key.child("injection") = e.injection.node();
+  key.child("seed") = ConfigNode::scalar(std::to_string(e.run.get_int("seed")));
+  key.child("flow") = *e.resolved.find("flow");
+  key.child("features") = *e.resolved.find("features");
+  return key.to_yaml();
+}
+
+std::string hex(std::uint64_t v) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+  return buf;
+}
+
+struct Workers {
+  std::vector<std::unique_ptr<FlowEstimator>> flow;
+  std::vector<std::vector<std::unique_ptr<FeatureExtractor>>> features;
+};
+
+SampleRecord process_sample(const Dataset& data, const SampleSpec& spec, const Experiment& e,
+                            const PreprocessOptions& pre, const InjectionOptions& inj, FlowEstimator& flow,
+                            const std::vector<std::unique_ptr<FeatureExtractor>>& extractors) {
+  const auto t0 = Clock::now();
+  SampleRecord r;
+  r.id = spec.id;
+  r.split = spec.split;
+  Rng rng(mix(static_cast<std::uint64_t>(e.run.get_int("seed")), hash_string(spec.id)));
+  r.truth = draw_injection(inj, rng);
+  const Eigen::Matrix3d R_e = injection_rotation(r.truth);
+  const auto& scene = data.scenes()[spec.scene];
+  std::vector<Matrix3X> frames;
+  for (const auto sweep : spec.frames) {
+    const Eigen::Isometry3d world_to_vehicle = scene.sweeps[sweep].ego_pose.inverse();
+    std::vector<Box> boxes;
+    for (const auto& b : data.boxes(spec.scene, sweep)) boxes.push_back(b.transformed(world_to_vehicle));
+    auto frame = preprocess_sweep(data.load_sweep(spec.scene, sweep), scene.extrinsic, boxes, R_e, pre, r.stats);
+    if (frame.points.cols() < pre.min_points) {
+      r.skip_reason = "fewer than " + std::to_string(pre.min_points) + " points after preprocessing";
+      return r;
+    }
+    frames.push_back(std::move(frame.points));
+    r.input.ground.push_back(frame.ground);
+  }
+  r.input.id = spec.id;
+  std::vector<double> times;
+  for (const auto sweep : spec.frames) times.push_back(scene.sweeps[sweep].timestamp);
+  try {
+    r.input.flow = chain_flow(flow, frames, times);
+  } catch (const Error& err) {
+    r.skip_reason = std::string("flow failed: ") + err.what();
+    return r;
+  }
+  for (std::size_t f = 0; f < extractors.size(); ++f) {
+    Eigen::MatrixXf block = extractors[f]->extract(r.input.flow);
+    if (!block.allFinite()) {
+      r.skip_reason = "non-finite features from " + e.features[f].descriptor->name;
+      return r;
+    }
+    r.input.features[e.features[f].descriptor->name] = std::move(block);
+  }
+  r.seconds = seconds_since(t0);
+  return r;
+}
+
+std::vector<SampleRecord> compute_records(const Experiment& e, const fs::path& cache_dir, Log& log) {
+  const auto data = make_dataset(e.dataset);
+  const auto specs = build_samples(*data, e.sample.get_int("frames"), e.sample.get_int("keyframe_stride"));
+  const auto pre = preprocess_options(e.preprocessing);
+  const auto inj = injection_options(e.injection);
+  int threads = e.run.get_int("threads");
+  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  Workers workers;
+  for (int t = 0; t < threads; ++t) {
+    workers.flow.push_back(make_flow(*e.flow.descriptor, e.flow.params));
+    workers.features.emplace_back();
+    for (const auto& f : e.features) workers.features.back().push_back(make_features(*f.descriptor, f.params));
+  }
+  const bool cache = e.run.get_bool("cache");
+  if (cache) fs::create_directories(cache_dir);
+  std::vector<SampleRecord> records(specs.size());
+  std::atomic<std::size_t> next{0}, done{0}, resumed{0};
+  std::mutex error_mutex;
+  std::string first_error;
+  const auto t0 = Clock::now();
+  const auto work = [&](int w) {
+    for (std::size_t i; (i = next++) < specs.size();) {
+      const fs::path file = cache_dir / (std::to_string(i) + ".rec");
+      try {
+        if (auto cached = cache ? load_record(file) : std::nullopt; cached && cached->id == specs[i].id) {
+          records[i] = std::move(*cached);
+          ++resumed;
+        } else {
+          records[i] = process_sample(*data, specs[i], e, pre, inj, *workers.flow[static_cast<std::size_t>(w)],
+                                      workers.features[static_cast<std::size_t>(w)]);
+          if (cache) save_record(file, records[i]);
+        }
+      } catch (const std::exception& ex) {
+        std::lock_guard lock(error_mutex);
+        if (first_error.empty()) first_error = specs[i].id + ": " + ex.what();
+        next = specs.size();
+      }
+      const auto n = ++done;
+      if (n % 50 == 0 || n == specs.size())
+        log("  samples " + std::to_string(n) + "/" + std::to_string(specs.size()) + " (" +
+            std::to_string(static_cast<int>(seconds_since(t0))) + " s)");
+    }
+  };
+  log("computing " + std::to_string(specs.size()) + " samples on " + std::to_string(threads) + " threads (flow: " +
+      e.flow.descriptor->name + ")");
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t) pool.emplace_back(work, t);
+  for (auto& t : pool) t.join();
+  if (!first_error.empty()) throw Error(first_error);
+  if (resumed > 0) log("  " + std::to_string(resumed.load()) + " samples resumed from " + cache_dir.string());
+  return records;
+}
+
+VariantResult run_variant(const Experiment& e, const std::vector<SampleRecord>& records, const fs::path& dir, Log& log) {
+  VariantResult result;
+  result.name = e.variant;
+  std::vector<const DetectorSample*> train;
+  std::vector<SampleTruth> train_truth;
+  std::vector<const SampleRecord*> test;
+  std::map<std::string, long> skips;
+  double seconds = 0;
+  PreprocessStats stats;
+  for (const auto& r : records) {
+    stats.add(r.stats);
+    if (!r.skip_reason.empty()) {
+      ++skips[r.skip_reason];
+      continue;
+    }
+    if (r.split == "train") train.push_back(&r.input), train_truth.push_back(r.truth);
+    if (r.split == "test") test.push_back(&r), seconds += r.seconds;
+  }
+  result.train = static_cast<long>(train.size());
+  result.test = static_cast<long>(test.size());
+  for (const auto& [reason, n] : skips) result.skipped += n;
+  if (test.empty()) throw Error("variant '" + e.variant + "': no test sample left (" + std::to_string(result.skipped) + " skipped)");
+
+  auto detector = make_detector(*e.detector.descriptor, e.detector.params);
+  const auto t_fit = Clock::now();
+  try {
+    detector->fit(train, train_truth);
+  } catch (const std::exception& ex) {
+    throw Error("detector '" + e.detector.descriptor->name + "' failed to fit: " + ex.what());
+  }
+  const double fit_seconds = seconds_since(t_fit);
+  std::vector<EvalRecord> evals;
+  std::string csv =
+      "id,combination,severity,roll_true,pitch_true,yaw_true,misaligned_true,p_global,misaligned_pred,"
+      "p_roll,p_pitch,p_yaw,roll_pred,pitch_pred,yaw_pred,roll_pred_deg,pitch_pred_deg,yaw_pred_deg,"
+      "roll_sigma_deg,pitch_sigma_deg,yaw_sigma_deg,seconds\n";
+  const auto t_predict = Clock::now();
+  for (const auto* r : test) {
+    EvalRecord ev{r->id, r->truth, detector->predict(r->input)};
+    const auto& p = ev.prediction;
+    char line[1024];
+    std::snprintf(line, sizeof line,
+                  "%s,%s,%s,%.4f,%.4f,%.4f,%d,%.6f,%d,%.6f,%.6f,%.6f,%d,%d,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n",
+                  r->id.c_str(), combination_name(r->truth).c_str(), severity_name(r->truth).c_str(),
+                  r->truth.angles_deg[0], r->truth.angles_deg[1], r->truth.angles_deg[2], r->truth.misaligned(),
+                  p.p_global, p.misaligned, p.p_axis[0], p.p_axis[1], p.p_axis[2], p.axis_misaligned[0],
+                  p.axis_misaligned[1], p.axis_misaligned[2], p.angle_deg[0], p.angle_deg[1], p.angle_deg[2],
+                  p.sigma_deg[0], p.sigma_deg[1], p.sigma_deg[2], r->seconds);
+    csv += line;
+    evals.push_back(std::move(ev));
+  }
+  const double predict_seconds = seconds_since(t_predict);
+  result.metrics = evaluate(evals, e.evaluation.get_int("calibration_bins"));
+  result.seconds_per_sample = (seconds + predict_seconds) / static_cast<double>(test.size());
+
+  fs::create_directories(dir);
+  write_file_atomic(dir / "predictions.csv", csv);
+  write_file_atomic(dir / "tables.md", "# " + e.name + " / " + e.variant + "\n\n" + tables_markdown(result.metrics));
+  write_file_atomic(dir / "tables.csv", tables_csv(result.metrics));
+  write_file_atomic(dir / "tables.tex", tables_latex(result.metrics));
+  std::string summary = "{\n  \"variant\": \"" + e.variant + "\",\n  \"train_samples\": " + std::to_string(result.train) +
+                        ",\n  \"test_samples\": " + std::to_string(result.test) + ",\n  \"skipped\": {";
+  bool first = true;
+  for (const auto& [reason, n] : skips) summary += (first ? "" : ", ") + std::string("\"") + reason + "\": " + std::to_string(n), first = false;
+  summary += "},\n  \"points\": {\"input\": " + std::to_string(stats.input) + ", \"invalid_dropped\": " +
+             std::to_string(stats.invalid) + ", \"ego\": " + std::to_string(stats.ego) + ", \"range\": " +
+             std::to_string(stats.range) + ", \"in_boxes\": " + std::to_string(stats.boxes) + ", \"ground\": " +
+             std::to_string(stats.ground) + ", \"kept\": " + std::to_string(stats.output) + "},\n  \"fit_seconds\": " +
+             std::to_string(fit_seconds) + ",\n  \"seconds_per_test_sample\": " +
+             std::to_string(result.seconds_per_sample) + ",\n  \"metrics\": " + metrics_json(result.metrics) + "}\n";
+  write_file_atomic(dir / "metrics.json", summary);
+  log("variant " + e.variant + ": " + std::to_string(result.train) + " train, " + std::to_string(result.test) +
+      " test samples, " + std::to_string(result.skipped) + " skipped" +
+      (stats.invalid ? ", " + std::to_string(stats.invalid) + " invalid points dropped" : ""));
+  return result;
+}
+
+std::string comparison_markdown(const std::vector<VariantResult>& results) {
+  std::string out = "### Variants\n\n| Variant | Test samples | Skipped | Accuracy % | ROC AUC | Roll acc. | Pitch acc. | Yaw acc. | Pitch-only detected % | s / sample |\n|";
+  for (int i = 0; i < 10; ++i) out += i ? " ---: |" : " --- |";
+  out += "\n";
+  for (const auto& r : results) {
+    char line[512];
+    double pitch_only = std::nan("");
+    for (const auto& row : r.metrics.combination)
+      if (row.category == "pitch") pitch_only = row.percent();
+    std::snprintf(line, sizeof line, "| %s | %ld | %ld | %.2f | %.3f | %.2f | %.2f | %.2f | %.2f | %.3f |\n", r.name.c_str(),
+                  r.test, r.skipped, r.metrics.accuracy, r.metrics.auc, r.metrics.axes[0].accuracy,
+                  r.metrics.axes[1].accuracy, r.metrics.axes[2].accuracy, pitch_only, r.seconds_per_sample);
+    out += line;
+  }
+  return out + "\n";
+}
+
+}  // namespace
+
+void write_file_atomic(const fs::path& path, const std::string& content) {
+  const fs::path tmp = path.string() + ".tmp" + std::to_string(std::hash<std::thread::id>()(std::this_thread::get_id()));
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw Error(tmp.string() + ": cannot write");
+    out << content;
+    if (!out.flush()) throw Error(tmp.string() + ": write failed");
+  }
+  fs::rename(tmp, path);
+}
+
+std::vector<Experiment> load_experiment(const RunRequest& request) {
+  if (!fs::exists(request.file)) throw Error(request.file.string() + ": no such experiment file");
+  ConfigNode root = load_config_file(request.file);
+  for (const auto& o : request.overrides) apply_override(root, o);
+  auto dirs = PluginRegistry::default_search_path();
+  for (auto& d : experiment_plugin_paths(root)) dirs.push_back(d);
+  const PluginRegistry registry(dirs);
+  std::vector<Experiment> out;
+  bool found = !request.variant.has_value();
+  std::vector<std::string> names;
+  for (auto& [name, config] : expand_variants(root)) {
+    names.push_back(name);
+    if (request.variant && *request.variant != name) continue;
+    found = true;
+    out.push_back(resolve_experiment(config, name, registry));
+  }
+  if (!found) throw Error("--variant '" + *request.variant + "': no such variant; the file has: " + [&] {
+                  std::string s;
+                  for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
+                  return s;
+                }());
+  return out;
+}
+
+std::vector<VariantResult> run_experiment(const RunRequest& request) {
+  const auto t0 = Clock::now();
+  const auto experiments = load_experiment(request);
+  const fs::path out = request.out_dir.empty() ? fs::path("runs") / experiments.front().name : request.out_dir;
+  fs::create_directories(out);
+  Log log(out / "log.txt");
+  log("experiment " + experiments.front().name + " -> " + out.string());
+  std::string resolved;
+  for (const auto& e : experiments) resolved += "---\n" + e.resolved.to_yaml();
+  write_file_atomic(out / "config.resolved.yaml", resolved);
+
+  std::map<std::string, std::vector<SampleRecord>> computed;  // by upstream hash
+  std::vector<VariantResult> results;
+  std::string tables;
+  for (const auto& e : experiments) {
+    const std::string key = hex(hash_string(upstream_key(e)));
+    if (!computed.count(key)) computed[key] = compute_records(e, out / "cache" / key, log);
+    else log("variant " + e.variant + " reuses the flows of " + key);
+    results.push_back(run_variant(e, computed[key], out / e.variant, log));
+    tables += "## Variant " + e.variant + "\n\n" + tables_markdown(results.back().metrics);
+  }
+  if (results.size() > 1) tables += comparison_markdown(results);
+  write_file_atomic(out / "tables.md", "# " + experiments.front().name + "\n\n" + tables);
+  log("done in " + std::to_string(static_cast<int>(seconds_since(t0))) + " s; tables in " + (out / "tables.md").string());
+  if (request.print_tables) std::cout << tables << std::flush;
+  return results;
+}
+
+}  // namespace flowcalib

@@ -1,0 +1,19 @@
+# Shared defaults: the synthetic world, the paper's sample builder, preprocessing and
+# injection mix. Experiments include this with `_base_: _base/synthetic.yaml`.
+run:
+  threads: 0          # one per core
+  seed: 7             # seed of the injected errors
+dataset:
+  source: synthetic
+  seed: 1
+  train_scenes: 8
+  test_scenes: 8
+  seconds: 10
+sample:
+  frames: 5           # n_t over the 0.5 s keyframe interval, the keyframe last
+preprocessing:
+  max_range: 60
+  ground_threshold: 0.15
+  voxel: 0.3
+injection:
+  mix: [714, 112, 93, 117, 100, 109, 101, 321]   # the paper's evaluation set

@@ -1,0 +1,72 @@
+#include "motion_cues.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "flowcalib/geometry.hpp"
+
+namespace flowcalib::motion_geometry {
+namespace {
+
+// Roll and pitch of a unit vector m = Ry(p) Rx(r) e_z = (cos r sin p, -sin r, cos r cos p).
+void roll_pitch_from_up(const Eigen::Vector3d& m, double& roll, double& pitch) {
+  roll = -std::asin(std::clamp(m.y(), -1.0, 1.0)) * kRadToDeg;
+  pitch = std::atan2(m.x(), m.z()) * kRadToDeg;
+}
+
+void accumulate(CueReading& r, const std::array<double, 3>& angles, double w, std::array<bool, 3> axes) {
+  for (std::size_t a = 0; a < 3; ++a)
+    if (axes[a]) r.angle_deg[a] += w * angles[a];
+  r.weight += w;
+}
+
+void normalise(CueReading& r) {
+  if (r.weight > 0)
+    for (auto& a : r.angle_deg) a /= r.weight;
+}
+
+}  // namespace
+
+std::array<CueReading, 3> read_cues(const DetectorSample& s, const CueOptions& o) {
+  std::array<CueReading, 3> cues;
+  struct Step {
+    Eigen::Isometry3d T;
+  };
+  std::vector<Step> steps;
+  for (std::size_t k = 0; k < s.flow.steps.size(); ++k) {
+    const Matrix3X src = s.flow.positions(k);
+    if (src.cols() < 3) continue;
+    steps.push_back({fit_rigid_robust(src, src + s.flow.steps[k], o.fit_iterations).transform});
+  }
+  for (const auto& step : steps) {  // translation: yaw and pitch
+    const Eigen::Vector3d t = step.T.translation();
+    if (t.norm() < o.min_translation) continue;
+    const Eigen::Vector3d v = -(half_rotation(step.T.linear()).transpose() * t).normalized();
+    if (v.x() <= 0) continue;  // reversing
+    const double yaw = std::atan2(v.y(), v.x()) * kRadToDeg;
+    const double pitch = -std::asin(std::clamp(v.z(), -1.0, 1.0)) * kRadToDeg;
+    accumulate(cues[kTranslation], {0, pitch, yaw}, t.squaredNorm(), {false, true, true});
+  }
+  normalise(cues[kTranslation]);
+  const double yaw = cues[kTranslation].weight > 0 ? cues[kTranslation].angle_deg[kYaw] * kDegToRad : 0.0;
+  const Eigen::Matrix3d unyaw = Eigen::AngleAxisd(-yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  for (const auto& step : steps) {  // rotation axis: roll and pitch
+    const Eigen::AngleAxisd aa(step.T.linear());
+    if (aa.angle() < o.min_rotation_deg * kDegToRad) continue;
+    const Eigen::Vector3d axis = aa.axis().z() < 0 ? Eigen::Vector3d(-aa.axis()) : aa.axis();
+    double roll = 0, pitch = 0;
+    roll_pitch_from_up(unyaw * axis, roll, pitch);
+    accumulate(cues[kRotationAxis], {roll, pitch, 0}, aa.angle() * aa.angle(), {true, true, false});
+  }
+  normalise(cues[kRotationAxis]);
+  for (const auto& plane : s.ground) {  // ground normal: roll and pitch
+    if (plane.inliers < 3) continue;
+    double roll = 0, pitch = 0;
+    roll_pitch_from_up(unyaw * plane.normal, roll, pitch);
+    accumulate(cues[kGround], {roll, pitch, 0}, 1.0, {true, true, false});
+  }
+  normalise(cues[kGround]);
+  return cues;
+}
+
+}  // namespace flowcalib::motion_geometry

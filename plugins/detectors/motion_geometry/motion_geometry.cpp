@@ -1,0 +1,135 @@
+// Detector plugin `motion_geometry`: the analytic baseline. Reads roll, pitch and yaw from
+// the rigid motion in the flow and from the ground plane (motion_cues.hpp), fuses the cues
+// by their fitted noise (noise_model.hpp), and turns each estimate into
+// P(|angle| > threshold). Nothing is learned but biases, noise scales and decision
+// thresholds, all fit on the training split.
+#include <cmath>
+
+#include "flowcalib/error.hpp"
+#include "flowcalib/plugin.hpp"
+#include "motion_cues.hpp"
+#include "noise_model.hpp"
+
+namespace {
+
+using namespace flowcalib;
+using namespace flowcalib::motion_geometry;
+
+// Which axes each cue reads (motion_cues.hpp).
+constexpr bool kSees[3][3] = {{false, true, true}, {true, true, false}, {true, true, false}};
+
+struct Options {
+  std::array<bool, 3> use_cue = {true, true, true};
+  CueOptions cues;
+  double threshold_deg = 0.45;
+  double observable_sigma_deg = 0.3;
+};
+
+class MotionGeometry final : public Detector {
+ public:
+  explicit MotionGeometry(const Options& o) : o_(o) {}
+
+  void fit(const std::vector<const DetectorSample*>& samples, const std::vector<SampleTruth>& truths) override {
+    if (samples.empty()) throw Error("motion_geometry: no training samples");
+    std::vector<std::array<CueReading, 3>> readings;
+    for (const auto* s : samples) readings.push_back(read_cues(*s, o_.cues));
+    for (int c = 0; c < 3; ++c)
+      for (int a = 0; a < 3; ++a) {
+        if (!kSees[c][a]) continue;
+        std::vector<double> residuals, weights;
+        for (std::size_t i = 0; i < samples.size(); ++i) {
+          const auto& r = readings[i][static_cast<std::size_t>(c)];
+          if (r.weight <= 0) continue;
+          residuals.push_back(r.angle_deg[static_cast<std::size_t>(a)] - truths[i].angles_deg[a]);
+          weights.push_back(r.weight);
+        }
+        noise_[c][a] = fit_noise_model(residuals, weights);
+      }
+    std::array<std::vector<double>, 4> scores;
+    std::array<std::vector<bool>, 4> labels;
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      const Prediction p = fuse(readings[i]);
+      for (std::size_t a = 0; a < 3; ++a) scores[a].push_back(p.p_axis[a]), labels[a].push_back(truths[i].perturbed[a]);
+      scores[3].push_back(p.p_global), labels[3].push_back(truths[i].misaligned());
+    }
+    for (std::size_t k = 0; k < 4; ++k) thresholds_[k] = best_threshold(scores[k], labels[k]);
+  }
+
+  [[nodiscard]] Prediction predict(const DetectorSample& sample) const override {
+    Prediction p = fuse(read_cues(sample, o_.cues));
+    for (std::size_t a = 0; a < 3; ++a) p.axis_misaligned[a] = p.p_axis[a] >= thresholds_[a];
+    p.misaligned = p.p_global >= thresholds_[3];
+    return p;
+  }
+
+ private:
+  [[nodiscard]] Prediction fuse(const std::array<CueReading, 3>& cues) const {
+    Prediction p;
+    double p_aligned = 1.0;
+    for (int a = 0; a < 3; ++a) {
+      const auto ua = static_cast<std::size_t>(a);
+      double information = 0, weighted = 0;
+      for (int c = 0; c < 3; ++c) {
+        const auto& r = cues[static_cast<std::size_t>(c)];
+        const auto& n = noise_[c][a];
+        if (!o_.use_cue[static_cast<std::size_t>(c)] || !kSees[c][a] || !n.fitted || r.weight <= 0) continue;
+        const double inv = 1.0 / n.variance(r.weight);
+        information += inv;
+        weighted += inv * (r.angle_deg[ua] - n.bias);
+      }
+      if (information <= 0) {  // nothing reads this axis in this sample
+        p.angle_deg[ua] = 0, p.sigma_deg[ua] = NAN, p.p_axis[ua] = 0.5;
+        p_aligned *= 0.5;
+        continue;
+      }
+      const double mean = weighted / information, sigma = std::sqrt(1.0 / information);
+      const auto cdf = [&](double x) { return 0.5 * std::erfc(-(x - mean) / (sigma * M_SQRT2)); };
+      p.angle_deg[ua] = mean;
+      p.sigma_deg[ua] = sigma;
+      p.observable[ua] = sigma <= o_.observable_sigma_deg;
+      p.p_axis[ua] = std::clamp(1.0 - (cdf(o_.threshold_deg) - cdf(-o_.threshold_deg)), 0.0, 1.0);
+      p_aligned *= 1.0 - p.p_axis[ua];
+    }
+    p.p_global = 1.0 - p_aligned;
+    return p;
+  }
+
+  Options o_;
+  NoiseModel noise_[3][3];
+  std::array<double, 4> thresholds_ = {0.5, 0.5, 0.5, 0.5};  // roll, pitch, yaw, global
+};
+
+PluginDescriptor describe() {
+  PluginDescriptor p;
+  p.kind = PluginKind::Detector;
+  p.name = "motion_geometry";
+  p.description =
+      "analytic baseline: angles from the flow's rigid motion (translation direction, rotation axis) and the "
+      "ground plane, fused by fitted noise; roll is seen only when turning or from the ground";
+  p.params = {
+      {"use_translation", ParamType::Bool, "true", "read yaw and pitch from the direction of travel", {}},
+      {"use_rotation_axis", ParamType::Bool, "true", "read roll and pitch from the yaw axis while turning", {}},
+      {"use_ground", ParamType::Bool, "true", "read roll and pitch from the ground plane preprocessing fitted", {}},
+      {"threshold_deg", ParamType::Double, "0.45", "an axis counts as misaligned above this |angle|, degrees", {}},
+      {"min_translation", ParamType::Double, "0.2", "steps shorter than this (m) give no translation cue", {}},
+      {"min_rotation_deg", ParamType::Double, "0.5", "steps turning less give no rotation-axis cue, degrees", {}},
+      {"fit_iterations", ParamType::Int, "4", "robust re-weighting rounds of the rigid fit to the flow", {}},
+      {"observable_sigma_deg", ParamType::Double, "0.3", "an axis is observable when its sigma is below this", {}},
+  };
+  p.make_detector = [](const Params& params) -> std::unique_ptr<Detector> {
+    Options o;
+    o.use_cue = {params.get_bool("use_translation"), params.get_bool("use_rotation_axis"), params.get_bool("use_ground")};
+    o.threshold_deg = params.get_double("threshold_deg");
+    o.cues.min_translation = params.get_double("min_translation");
+    o.cues.min_rotation_deg = params.get_double("min_rotation_deg");
+    o.cues.fit_iterations = params.get_int("fit_iterations");
+    o.observable_sigma_deg = params.get_double("observable_sigma_deg");
+    if (o.threshold_deg <= 0) throw Error("motion_geometry.threshold_deg must be > 0");
+    return std::make_unique<MotionGeometry>(o);
+  };
+  return p;
+}
+
+}  // namespace
+
+FLOWCALIB_PLUGIN(describe)

@@ -1,0 +1,53 @@
+#include "noise_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace flowcalib::motion_geometry {
+
+NoiseModel fit_noise_model(const std::vector<double>& residuals, const std::vector<double>& weights) {
+  NoiseModel m;
+  if (residuals.size() < 5) return m;
+  std::vector<double> sorted = residuals;
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2), sorted.end());
+  m.bias = sorted[sorted.size() / 2];
+  double best = INFINITY;
+  for (int i = 0; i <= 40; ++i) {
+    const double s = std::pow(10.0, -3.0 + 0.1 * i);
+    for (int j = -1; j <= 35; ++j) {
+      const double f = j < 0 ? 0.0 : std::pow(10.0, -3.0 + 0.1 * j);
+      double nll = 0;
+      for (std::size_t k = 0; k < residuals.size(); ++k) {
+        const double var = s * s / weights[k] + f * f;
+        const double r = residuals[k] - m.bias;
+        nll += std::log(var) + std::min(r * r / var, 25.0);  // capped: one bad sample does not set the scale
+      }
+      if (nll < best) best = nll, m.s = s, m.floor = f;
+    }
+  }
+  m.fitted = true;
+  return m;
+}
+
+double best_threshold(const std::vector<double>& scores, const std::vector<bool>& labels) {
+  const long positives = std::count(labels.begin(), labels.end(), true);
+  if (positives == 0 || positives == static_cast<long>(labels.size())) return 0.5;
+  std::vector<std::size_t> order(scores.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return scores[a] < scores[b]; });
+  // Threshold below order[i]: samples before i are negative, the rest positive.
+  long correct = positives, best_correct = positives;
+  double best = scores[order[0]] - 1e-9;
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    correct += labels[order[i]] ? -1 : 1;
+    const bool tie = i + 1 < order.size() && scores[order[i + 1]] == scores[order[i]];
+    if (!tie && correct > best_correct) {
+      best_correct = correct;
+      best = i + 1 < order.size() ? 0.5 * (scores[order[i]] + scores[order[i + 1]]) : scores[order[i]] + 1e-9;
+    }
+  }
+  return best;
+}
+
+}  // namespace flowcalib::motion_geometry

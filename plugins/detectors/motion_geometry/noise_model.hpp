@@ -1,0 +1,25 @@
+#pragma once
+// How far one cue's reading of one axis strays from the truth: a bias and a variance
+// s^2 / W + f^2 that falls with the weight W of the evidence down to a floor f (turning
+// slip, body roll and pitch, ground camber). Fit on the training split by maximum
+// likelihood.
+#include <vector>
+
+namespace flowcalib::motion_geometry {
+
+struct NoiseModel {
+  double bias = 0;  // degrees
+  double s = 1;     // degrees * sqrt(unit of W)
+  double floor = 0.1;
+  bool fitted = false;
+  [[nodiscard]] double variance(double weight) const { return s * s / weight + floor * floor; }
+};
+
+// `residuals` are reading - truth (degrees), `weights` their evidence weights (> 0).
+NoiseModel fit_noise_model(const std::vector<double>& residuals, const std::vector<double>& weights);
+
+// The threshold on `scores` that classifies `labels` most accurately (score >= threshold
+// is positive); 0.5 when one class is missing.
+double best_threshold(const std::vector<double>& scores, const std::vector<bool>& labels);
+
+}  // namespace flowcalib::motion_geometry

@@ -1,0 +1,1 @@
+flowcalib_add_plugin(geometric SOURCES geometric_features.cpp)

@@ -1,0 +1,2 @@
+flowcalib_add_plugin(icp SOURCES icp_flow.cpp LIBS ${PCL_LIBRARIES})
+target_include_directories(flowcalib_icp SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
