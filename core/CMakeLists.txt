@@ -3,6 +3,7 @@
 add_library(flowcalib_core SHARED
   src/geometry/geometry.cpp
   src/geometry/types.cpp
+  src/geometry/kdtree.cpp
   src/config/config.cpp
   src/config/params.cpp
   src/config/experiment.cpp

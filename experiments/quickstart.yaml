@@ -1,5 +1,5 @@
 # Quickstart: the analytic baseline on ICP flow in the synthetic world, with and without
-# the ground-plane cue. scripts/run.sh runs it; a few minutes on 2 cores.
+# the ground-plane cue. scripts/run.sh runs it; about a minute on 2 cores.
 _base_: _base/synthetic.yaml
 name: quickstart
 description: motion_geometry on icp flow, synthetic nuScenes-like street scenes
@@ -7,8 +7,6 @@ dataset:
   train_scenes: 8
   test_scenes: 16
   seconds: 10
-sample:
-  frames: 4           # 3 ICP steps per sample keep the run within 3 minutes on 2 cores
 flow:
   plugin: icp
 features:

@@ -1,1 +1,33 @@
+find_package(Catch2 2.13 REQUIRED)
+include(Catch)
 
+# Throwaway plugins, built outside the plugin folder: the tests copy them where a user would.
+set(TEST_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/plugin_build)
+flowcalib_add_plugin(test_zero_flow SOURCES plugins/zero_flow.cpp OUTPUT_DIR ${TEST_PLUGIN_DIR} NO_INSTALL)
+flowcalib_add_plugin(test_throwing SOURCES plugins/throwing_factory.cpp OUTPUT_DIR ${TEST_PLUGIN_DIR} NO_INSTALL)
+flowcalib_add_plugin(test_wrong_abi SOURCES plugins/wrong_abi.cpp OUTPUT_DIR ${TEST_PLUGIN_DIR} NO_INSTALL)
+add_library(flowcalib_not_a_plugin MODULE plugins/not_a_plugin.cpp)
+set_target_properties(flowcalib_not_a_plugin PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${TEST_PLUGIN_DIR})
+
+add_executable(flowcalib_tests
+  main.cpp
+  test_geometry.cpp
+  test_config.cpp
+  test_plugins.cpp
+  test_injection.cpp
+  test_preprocess.cpp
+  test_synthetic.cpp
+  test_flow.cpp
+  test_detector.cpp
+  test_metrics.cpp
+  test_cli.cpp)
+target_link_libraries(flowcalib_tests PRIVATE flowcalib_core Catch2::Catch2)
+target_compile_definitions(flowcalib_tests PRIVATE
+  FLOWCALIB_TEST_PLUGIN_DIR="${TEST_PLUGIN_DIR}"
+  FLOWCALIB_PLUGIN_DIR="${FLOWCALIB_PLUGIN_OUTPUT_DIR}"
+  FLOWCALIB_BIN="$<TARGET_FILE:flowcalib>"
+  FLOWCALIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+flowcalib_set_warnings(flowcalib_tests)
+add_dependencies(flowcalib_tests flowcalib flowcalib_test_zero_flow flowcalib_test_throwing flowcalib_test_wrong_abi
+                 flowcalib_not_a_plugin flowcalib_icp flowcalib_geometric flowcalib_motion_geometry)
+catch_discover_tests(flowcalib_tests)

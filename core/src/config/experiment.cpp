@@ -133,7 +133,16 @@ Experiment resolve_experiment(const ConfigNode& root, const std::string& variant
   e.name = name && name->kind == ConfigNode::Kind::Scalar ? name->value : "experiment";
   e.run = Params(run_specs(), section(root, "run"), "run");
   std::string source = "synthetic";
-  if (const auto* s = section(root, "dataset").find("source"); s && s->kind == ConfigNode::Kind::Scalar) source = s->value;
+  if (const auto* s = section(root, "dataset").find("source"); s && s->kind == ConfigNode::Kind::Scalar) {
+    const auto known = dataset_param_specs("").front().choices;
+    if (std::find(known.begin(), known.end(), s->value) == known.end())
+      throw Error(s->origin.str() + ": dataset.source: '" + s->value + "' is not one of: " + [&] {
+        std::string list;
+        for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+        return list;
+      }());
+    source = s->value;
+  }
   e.dataset = Params(dataset_param_specs(source), section(root, "dataset"), "dataset");
   e.sample = Params(sample_specs(), section(root, "sample"), "sample");
   e.preprocessing = Params(preprocess_param_specs(), section(root, "preprocessing"), "preprocessing");

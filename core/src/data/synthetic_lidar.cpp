@@ -1,5 +1,6 @@
 // Ray casting of the synthetic world by a rotating multi-beam LiDAR. Candidate shapes are
 // binned by world azimuth once per sweep so each ray tests only the few it can hit.
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -119,7 +120,9 @@ PointCloud cast_sweep(const SyntheticScene& scene, const SyntheticOptions& o, st
   }
   const Eigen::Vector3d mid_origin = (ego_pose_at(scene, t_sweep + 0.5 * period) * extrinsic).translation();
   const Candidates candidates = bin_shapes(scene, mid_origin, lidar.max_range, lidar.motion_distortion ? 1.0 : 0.1);
-  const Eigen::Vector3d ego_half(2.4, 0.95, 0.8), ego_center(1.4, 0.0, 0.8);  // the car's own body
+  // The car's own body, in the vehicle frame: a lower body and the cabin under the sensor.
+  const std::array<std::pair<Eigen::Vector3d, Eigen::Vector3d>, 2> body = {{{{1.4, 0.0, 0.6}, {2.4, 0.95, 0.4}},
+                                                                           {{1.2, 0.0, 1.25}, {1.1, 0.75, 0.25}}}};
   const double phase = rng.uniform(0.0, 2 * M_PI / lidar.azimuth_steps);
 
   PointCloud cloud;
@@ -157,8 +160,10 @@ PointCloud cast_sweep(const SyntheticScene& scene, const SyntheticOptions& o, st
         const double t = hit_box(m.center, m.rotation.toRotationMatrix(), 0.5 * m.size, origin, d);
         if (t < best) best = t, intensity = 70.0F;
       }
-      const double t_ego = hit_box(vehicle * ego_center, vehicle.linear(), ego_half, origin, d);
-      if (t_ego < best) best = t_ego, intensity = 40.0F;
+      for (const auto& [center, half] : body) {
+        const double t = hit_box(vehicle * center, vehicle.linear(), half, origin, d);
+        if (t < best) best = t, intensity = 40.0F;
+      }
       if (!(best >= lidar.min_range && best <= lidar.max_range) || rng.chance(lidar.dropout)) continue;
       const double range = best + lidar.range_noise * rng.normal();
       points.push_back(ds * range);

@@ -1,0 +1,34 @@
+#pragma once
+// A 3-D KD-tree over the columns of a point matrix (nanoflann underneath, kept out of this
+// header). Built once; queries are const and thread-safe.
+#include <memory>
+#include <vector>
+
+#include "flowcalib/types.hpp"
+
+namespace flowcalib {
+
+class KdTree {
+ public:
+  explicit KdTree(const Matrix3X& points);  // keeps a reference: `points` must outlive the tree
+  ~KdTree();
+  KdTree(const KdTree&) = delete;
+  KdTree& operator=(const KdTree&) = delete;
+
+  // Index of the nearest point and its squared distance.
+  [[nodiscard]] std::pair<Eigen::Index, double> nearest(const Eigen::Vector3d& q) const;
+  // The k nearest (fewer if the tree is smaller), nearest first.
+  void knn(const Eigen::Vector3d& q, std::size_t k, std::vector<Eigen::Index>& indices,
+           std::vector<double>& squared_distances) const;
+  [[nodiscard]] const Matrix3X& points() const { return points_; }
+
+ private:
+  struct Index;
+  const Matrix3X& points_;
+  std::unique_ptr<Index> index_;
+};
+
+// Unit normals by PCA of each point's k nearest neighbours (zero where fewer than 3).
+Matrix3X estimate_normals(const KdTree& tree, std::size_t k);
+
+}  // namespace flowcalib

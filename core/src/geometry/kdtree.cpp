@@ -1,0 +1,67 @@
+#include "flowcalib/kdtree.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <nanoflann.hpp>
+
+namespace flowcalib {
+namespace {
+
+struct Adaptor {
+  const Matrix3X& m;
+  [[nodiscard]] std::size_t kdtree_get_point_count() const { return static_cast<std::size_t>(m.cols()); }
+  [[nodiscard]] double kdtree_get_pt(std::size_t i, std::size_t d) const {
+    return m(static_cast<Eigen::Index>(d), static_cast<Eigen::Index>(i));
+  }
+  template <class Box>
+  bool kdtree_get_bbox(Box&) const { return false; }
+};
+
+using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Adaptor>, Adaptor, 3, std::size_t>;
+
+}  // namespace
+
+struct KdTree::Index {
+  Adaptor adaptor;
+  Tree tree;
+  explicit Index(const Matrix3X& m) : adaptor{m}, tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16)) {}
+};
+
+KdTree::KdTree(const Matrix3X& points) : points_(points), index_(std::make_unique<Index>(points)) {}
+KdTree::~KdTree() = default;
+
+std::pair<Eigen::Index, double> KdTree::nearest(const Eigen::Vector3d& q) const {
+  std::size_t index = 0;
+  double d2 = INFINITY;
+  if (points_.cols() > 0) index_->tree.knnSearch(q.data(), 1, &index, &d2);
+  return {static_cast<Eigen::Index>(index), d2};
+}
+
+void KdTree::knn(const Eigen::Vector3d& q, std::size_t k, std::vector<Eigen::Index>& indices,
+                 std::vector<double>& squared_distances) const {
+  std::vector<std::size_t> found(k);
+  squared_distances.resize(k);
+  const std::size_t n = points_.cols() > 0 ? index_->tree.knnSearch(q.data(), k, found.data(), squared_distances.data()) : 0;
+  indices.assign(found.begin(), found.begin() + static_cast<long>(n));
+  squared_distances.resize(n);
+}
+
+Matrix3X estimate_normals(const KdTree& tree, std::size_t k) {
+  const Matrix3X& p = tree.points();
+  Matrix3X normals = Matrix3X::Zero(3, p.cols());
+  std::vector<Eigen::Index> idx;
+  std::vector<double> d2;
+  for (Eigen::Index i = 0; i < p.cols(); ++i) {
+    tree.knn(p.col(i), k, idx, d2);
+    if (idx.size() < 3) continue;
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const auto j : idx) mean += p.col(j);
+    mean /= static_cast<double>(idx.size());
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (const auto j : idx) cov += (p.col(j) - mean) * (p.col(j) - mean).transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+    normals.col(i) = eig.eigenvectors().col(0);  // smallest eigenvalue
+  }
+  return normals;
+}
+
+}  // namespace flowcalib

@@ -1,0 +1,2 @@
+// A shared library that is no FlowCalib plugin.
+extern "C" int not_a_plugin_answer() { return 42; }

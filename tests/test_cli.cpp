@@ -1,0 +1,121 @@
+// The command line end to end: a small run writes its folder, and every kind of bad input
+// ends with a one-line error naming the file, key or value, and a non-zero exit.
+#include <catch2/catch.hpp>
+
+#include "test_helpers.hpp"
+
+using namespace flowcalib;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kTiny = R"(name: tiny
+run: {threads: 2}
+dataset: {source: synthetic, train_scenes: 2, test_scenes: 1, seconds: 2.5}
+sample: {frames: 3}
+flow: {plugin: icp}
+features: [{plugin: geometric}]
+detector: {plugin: motion_geometry}
+)";
+
+fs::path experiment(const std::string& text) {
+  const auto dir = test::temp_dir("cli");
+  test::write(dir / "exp.yaml", text);
+  return dir / "exp.yaml";
+}
+
+std::string last_line(const std::string& s) {
+  auto end = s.find_last_not_of('\n');
+  auto start = s.rfind('\n', end);
+  return s.substr(start == std::string::npos ? 0 : start + 1, end - (start == std::string::npos ? 0 : start + 1) + 1);
+}
+
+}  // namespace
+
+TEST_CASE("flowcalib run writes the run folder and prints the three tables") {
+  const auto file = experiment(kTiny);
+  const auto out = file.parent_path() / "run";
+  const auto c = test::run_flowcalib("run " + file.string() + " --out " + out.string());
+  INFO(c.output);
+  REQUIRE(c.status == 0);
+  CHECK_THAT(c.output, Catch::Contains("Table 1") && Catch::Contains("Table 2") && Catch::Contains("Table 3"));
+  for (const auto* f : {"config.resolved.yaml", "log.txt", "tables.md", "default/predictions.csv", "default/metrics.json",
+                        "default/tables.csv", "default/tables.md", "default/tables.tex"})
+    CHECK(fs::exists(out / f));
+  std::ifstream csv(out / "default" / "predictions.csv");
+  const std::string header((std::istreambuf_iterator<char>(csv)), {});
+  CHECK(std::count(header.begin(), header.end(), '\n') == 1 + 4);  // 4 test keyframes in 2.5 s
+  // A second run resumes from the cache and gives the same predictions.
+  const auto again = test::run_flowcalib("run " + file.string() + " --out " + out.string());
+  CHECK_THAT(again.output, Catch::Contains("resumed"));
+  std::ifstream csv2(out / "default" / "predictions.csv");
+  CHECK(std::string((std::istreambuf_iterator<char>(csv2)), {}) == header);
+}
+
+TEST_CASE("a sample whose cloud preprocessing empties is skipped and counted") {
+  const auto file = experiment(kTiny + "preprocessing: {min_range: 50, max_range: 51}\n");
+  const auto out = file.parent_path() / "run";
+  const auto c = test::run_flowcalib("run " + file.string() + " --out " + out.string());
+  CHECK(c.status != 0);  // nothing left to fit on
+  CHECK_THAT(c.output, Catch::Contains("no training samples") || Catch::Contains("no test sample left"));
+  const auto s = test::run_flowcalib("run " + file.string() + " --out " + out.string() +
+                                     " --set preprocessing.min_points=0 --set preprocessing.min_range=2 --set preprocessing.max_range=60");
+  CHECK(s.status == 0);
+}
+
+TEST_CASE("bad experiment files give one-line errors and a non-zero exit") {
+  struct Case {
+    std::string text, extra, expected;
+  };
+  const std::vector<Case> cases = {
+      {"name: x\nflow: {plugin: icp\n", "", "exp.yaml:3: malformed YAML"},
+      {kTiny + "preprocesing: {voxel: 0.2}\n", "", "unknown key 'preprocesing'; did you mean 'preprocessing'?"},
+      {kTiny, "--set flow.params.max_iteratons=3", "did you mean 'flow.params.max_iterations'?"},
+      {kTiny, "--set flow.params.max_iterations=many", "'many' is not a int"},
+      {kTiny, "--set flow.plugin=nsfp_nope", "unknown flow plugin 'nsfp_nope'; available: icp"},
+      {kTiny + "plugin_paths: [does/not/exist]\n", "", "plugin folder"},
+      {kTiny, "--set detector.plugin=" + std::string(FLOWCALIB_TEST_PLUGIN_DIR) + "/flowcalib_not_a_plugin.so",
+       "not a FlowCalib plugin"},
+      {kTiny, "--set dataset.source=kitti", "'kitti' is not one of: synthetic"},
+  };
+  for (const auto& c : cases) {
+    const auto file = experiment(c.text);
+    const auto r = test::run_flowcalib("validate " + file.string() + " " + c.extra);
+    INFO(c.expected << "\n" << r.output);
+    CHECK(r.status != 0);
+    CHECK_THAT(r.output, Catch::Contains(c.expected));
+    CHECK(std::count(r.output.begin(), r.output.end(), '\n') == 1);
+    CHECK_THAT(last_line(r.output), Catch::StartsWith("flowcalib: error: "));
+  }
+}
+
+TEST_CASE("a plugin whose factory throws stops the run with its name") {
+  const auto dir = test::temp_dir("throwing");
+  fs::copy_file(fs::path(FLOWCALIB_TEST_PLUGIN_DIR) / "flowcalib_test_throwing.so", dir / "flowcalib_test_throwing.so");
+  const auto file = experiment(kTiny + "plugin_paths: [" + dir.string() + "]\n");
+  const auto r = test::run_flowcalib("run " + file.string() + " --out " + (file.parent_path() / "run").string() +
+                                     " --set detector.plugin=test_throwing");
+  CHECK(r.status != 0);
+  CHECK_THAT(last_line(r.output), Catch::Contains("plugin 'test_throwing' failed to start: out of coffee"));
+}
+
+TEST_CASE("flowcalib plugins lists the shipped plugins and describes their parameters") {
+  const auto list = test::run_flowcalib("plugins");
+  CHECK(list.status == 0);
+  CHECK_THAT(list.output, Catch::Contains("flow\ticp") && Catch::Contains("features\tgeometric") &&
+                              Catch::Contains("detector\tmotion_geometry"));
+  const auto d = test::run_flowcalib("plugins describe motion_geometry");
+  CHECK(d.status == 0);
+  CHECK_THAT(d.output, Catch::Contains("use_ground (bool, default true)"));
+  const auto u = test::run_flowcalib("plugins describe nope");
+  CHECK(u.status != 0);
+  CHECK_THAT(u.output, Catch::Contains("available: "));
+}
+
+TEST_CASE("the shipped experiment files validate") {
+  for (const auto* f : {"experiments/quickstart.yaml"}) {
+    const auto r = test::run_flowcalib(std::string("validate ") + FLOWCALIB_SOURCE_DIR + "/" + f);
+    INFO(r.output);
+    CHECK(r.status == 0);
+  }
+}

@@ -1,0 +1,78 @@
+#include <catch2/catch.hpp>
+
+#include "flowcalib/config.hpp"
+#include "flowcalib/error.hpp"
+#include "flowcalib/params.hpp"
+#include "test_helpers.hpp"
+
+using namespace flowcalib;
+
+TEST_CASE("_base_ includes resolve relative to the including file; maps merge, lists replace") {
+  const auto dir = test::temp_dir("config");
+  std::filesystem::create_directories(dir / "sub" / "_base");
+  test::write(dir / "sub" / "_base" / "common.yaml", "a: {x: 1, y: 2}\nlist: [1, 2, 3]\nkeep: yes\n");
+  test::write(dir / "sub" / "exp.yaml", "_base_: _base/common.yaml\na: {y: 5, z: 6}\nlist: [9]\n");
+  const auto root = load_config_file(dir / "sub" / "exp.yaml");
+  CHECK(root.find_path("a.x")->value == "1");
+  CHECK(root.find_path("a.y")->value == "5");
+  CHECK(root.find_path("a.z")->value == "6");
+  REQUIRE(root.find("list")->items.size() == 1);
+  CHECK(root.find("list")->items[0].value == "9");
+  CHECK(root.find("keep")->value == "yes");
+  CHECK(root.find("_base_") == nullptr);
+  CHECK(root.find_path("a.y")->origin.str() == (dir / "sub" / "exp.yaml").string() + ":2");
+}
+
+TEST_CASE("a command-line override sets a path and its value is type-checked") {
+  ConfigNode root = parse_yaml("flow: {plugin: icp, params: {max_iterations: 10}}", "f.yaml");
+  apply_override(root, "flow.params.max_iterations=25");
+  apply_override(root, "flow.params.new.deep=1.5");
+  CHECK(root.find_path("flow.params.max_iterations")->value == "25");
+  CHECK(root.find_path("flow.params.new.deep")->value == "1.5");
+  CHECK_THROWS_WITH(apply_override(root, "novalue"), Catch::Contains("key.path=value"));
+
+  const std::vector<ParamSpec> specs = {{"max_iterations", ParamType::Int, "40", "iterations", {}}};
+  ConfigNode bad = parse_yaml("max_iterations: 10", "f.yaml");
+  apply_override(bad, "max_iterations=lots");
+  CHECK_THROWS_WITH(Params(specs, bad, "flow.params"),
+                    Catch::Contains("--set max_iterations") && Catch::Contains("'lots' is not a int"));
+}
+
+TEST_CASE("malformed YAML is reported with its file and line") {
+  const auto dir = test::temp_dir("config");
+  test::write(dir / "bad.yaml", "a: 1\nb: [1, 2\nc: 3\n");
+  try {
+    load_config_file(dir / "bad.yaml");
+    FAIL("no error");
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    CHECK_THAT(what, Catch::Contains("bad.yaml:") && Catch::Contains("malformed YAML"));
+    CHECK(what.find('\n') == std::string::npos);
+  }
+}
+
+TEST_CASE("Params fill defaults, check types and suggest the closest key") {
+  const std::vector<ParamSpec> specs = {
+      {"voxel", ParamType::Double, "0.3", "voxel size", {}},
+      {"enabled", ParamType::Bool, "true", "on or off", {}},
+      {"mode", ParamType::String, "fast", "mode", {"fast", "exact"}},
+      {"mix", ParamType::DoubleList, "[1, 2]", "weights", {}},
+  };
+  const Params p(specs, parse_yaml("voxel: 0.5", "f.yaml"), "preprocessing");
+  CHECK(p.get_double("voxel") == 0.5);
+  CHECK(p.get_bool("enabled"));
+  CHECK(p.get_string("mode") == "fast");
+  CHECK(p.get_doubles("mix") == std::vector<double>{1, 2});
+  CHECK_THROWS_WITH(Params(specs, parse_yaml("voxle: 0.5", "f.yaml"), "preprocessing"),
+                    Catch::Contains("f.yaml:1") && Catch::Contains("unknown key 'preprocessing.voxle'") &&
+                        Catch::Contains("did you mean 'preprocessing.voxel'"));
+  CHECK_THROWS_WITH(Params(specs, parse_yaml("enabled: maybe", "f.yaml"), "pre"), Catch::Contains("not a bool"));
+  CHECK_THROWS_WITH(Params(specs, parse_yaml("mode: slow", "f.yaml"), "pre"), Catch::Contains("not one of: fast, exact"));
+  CHECK_THROWS_WITH(Params(specs, parse_yaml("mix: 3", "f.yaml"), "pre"), Catch::Contains("expected a list"));
+  CHECK_THROWS_WITH(Params(specs, parse_yaml("voxel: .nan", "f.yaml"), "pre"), Catch::Contains("not a double"));
+}
+
+TEST_CASE("closest_match finds the nearest spelling") {
+  CHECK(closest_match("detecter", {"dataset", "detector", "features"}) == "detector");
+  CHECK(closest_match("x", {}).empty());
+}

@@ -1,0 +1,111 @@
+#include <catch2/catch.hpp>
+
+#include "flowcalib/geometry.hpp"
+#include "flowcalib/injection.hpp"
+#include "flowcalib/registry.hpp"
+
+using namespace flowcalib;
+
+namespace {
+
+// What a sensor rotated by R_e sees of static points while the car moves 1.2 m per step,
+// turning by `yaw_rate_deg` per step, with centimetre noise on every flow vector.
+DetectorSample perceived_sample(const SampleTruth& truth, double yaw_rate_deg, Rng& rng, bool with_ground) {
+  const Eigen::Matrix3d R_e = injection_rotation(truth);
+  Matrix3X key(3, 300);
+  for (Eigen::Index i = 0; i < key.cols(); ++i) key.col(i) << rng.uniform(-40, 40), rng.uniform(-40, 40), rng.uniform(0.3, 8);
+  // Vehicle motion per step (frame k -> k+1) on a circular arc: chord at half the turn.
+  const double th = yaw_rate_deg * kDegToRad, d = 1.2;
+  Eigen::Isometry3d D = Eigen::Isometry3d::Identity();
+  D.linear() = rotation_from_rpy(0, 0, th);
+  D.translation() = d * Eigen::Vector3d(std::cos(th / 2), std::sin(th / 2), 0);
+  DetectorSample s;
+  const int steps = 4;
+  std::vector<Matrix3X> true_pos(steps + 1);
+  true_pos[steps] = key;
+  for (int k = steps - 1; k >= 0; --k) true_pos[k] = D * true_pos[k + 1];  // x_k = D x_{k+1}
+  s.flow.anchor = R_e * key;
+  for (int k = 0; k < steps; ++k) {
+    Matrix3X u = R_e * (true_pos[k + 1] - true_pos[k]);
+    for (Eigen::Index i = 0; i < u.cols(); ++i) u.col(i) += 0.01 * Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal());
+    s.flow.steps.push_back(u);
+    s.flow.dt.push_back(0.1);
+  }
+  if (with_ground)
+    for (int k = 0; k <= steps; ++k) s.ground.push_back({(R_e.col(2) + 0.001 * Eigen::Vector3d(rng.normal(), rng.normal(), 0)).normalized(), 0.0, 1000});
+  return s;
+}
+
+
+std::unique_ptr<Detector> fitted_detector(bool turning, bool with_ground, Rng& rng, const std::string& params = "{}") {
+  static const PluginRegistry registry({FLOWCALIB_PLUGIN_DIR});
+  const auto& d = registry.find(PluginKind::Detector, "motion_geometry");
+  auto detector = make_detector(d, Params(d.params, parse_yaml(params, "test"), "detector.params"));
+  std::vector<DetectorSample> samples;
+  std::vector<SampleTruth> truths;
+  const InjectionOptions o;
+  for (int i = 0; i < 300; ++i) {
+    truths.push_back(draw_injection(o, rng));
+    samples.push_back(perceived_sample(truths.back(), turning ? rng.uniform(1.0, 4.0) : 0.0, rng, with_ground));
+  }
+  std::vector<const DetectorSample*> pointers;
+  for (const auto& s : samples) pointers.push_back(&s);
+  detector->fit(pointers, truths);
+  return detector;
+}
+
+}  // namespace
+
+TEST_CASE("motion_geometry detects pitch-only errors from the direction of travel") {
+  Rng rng(21);
+  const auto detector = fitted_detector(false, false, rng);
+  InjectionOptions pitch_only;
+  pitch_only.mix = {0, 0, 1, 0, 0, 0, 0, 0};
+  int detected = 0, axis = 0;
+  double worst_error = 0;
+  for (int i = 0; i < 100; ++i) {
+    const auto truth = draw_injection(pitch_only, rng);
+    const Prediction p = detector->predict(perceived_sample(truth, 0.0, rng, false));
+    detected += p.misaligned;
+    axis += p.axis_misaligned[kPitch];
+    worst_error = std::max(worst_error, std::abs(p.angle_deg[kPitch] - truth.angles_deg[kPitch]));
+    CHECK(p.observable[kPitch]);
+    CHECK(p.observable[kYaw]);
+  }
+  CHECK(detected >= 95);
+  CHECK(axis >= 95);
+  CHECK(worst_error < 0.1);
+}
+
+TEST_CASE("a straight drive cannot observe roll from motion; turning or the ground can") {
+  Rng rng(22);
+  SampleTruth roll;
+  roll.perturbed = {true, false, false};
+  roll.angles_deg = {2.0, 0.1, -0.1};
+  const auto straight = fitted_detector(false, false, rng);
+  const Prediction blind = straight->predict(perceived_sample(roll, 0.0, rng, false));
+  CHECK_FALSE(blind.observable[kRoll]);
+  CHECK(std::isnan(blind.sigma_deg[kRoll]));
+
+  const auto turning = fitted_detector(true, false, rng);
+  const Prediction turned = turning->predict(perceived_sample(roll, 3.0, rng, false));
+  CHECK(turned.angle_deg[kRoll] == Approx(2.0).margin(0.3));
+  CHECK(turned.axis_misaligned[kRoll]);
+
+  const auto ground = fitted_detector(false, true, rng);
+  const Prediction seen = ground->predict(perceived_sample(roll, 0.0, rng, true));
+  CHECK(seen.angle_deg[kRoll] == Approx(2.0).margin(0.05));
+  CHECK(seen.axis_misaligned[kRoll]);
+  CHECK(seen.misaligned);
+}
+
+TEST_CASE("motion_geometry keeps aligned samples aligned") {
+  Rng rng(23);
+  const auto detector = fitted_detector(true, true, rng);
+  InjectionOptions aligned;
+  aligned.mix = {1, 0, 0, 0, 0, 0, 0, 0};
+  int false_alarms = 0;
+  for (int i = 0; i < 100; ++i)
+    false_alarms += detector->predict(perceived_sample(draw_injection(aligned, rng), 2.0, rng, true)).misaligned;
+  CHECK(false_alarms <= 5);
+}

@@ -1,0 +1,102 @@
+#include <catch2/catch.hpp>
+
+#include "flowcalib/flow_chain.hpp"
+#include "flowcalib/geometry.hpp"
+#include "flowcalib/preprocess.hpp"
+#include "flowcalib/registry.hpp"
+#include "flowcalib/synthetic_world.hpp"
+
+using namespace flowcalib;
+
+namespace {
+
+std::unique_ptr<FlowEstimator> icp(const std::string& yaml = "{}") {
+  static const PluginRegistry registry({FLOWCALIB_PLUGIN_DIR});
+  const auto& d = registry.find(PluginKind::Flow, "icp");
+  return make_flow(d, Params(d.params, parse_yaml(yaml, "test"), "flow.params"));
+}
+
+Matrix3X synthetic_frame(const SyntheticDataset& data, std::size_t sweep) {
+  PreprocessStats stats;
+  const auto& scene = data.scenes()[0];
+  std::vector<Box> boxes;
+  for (const auto& b : data.boxes(0, sweep)) boxes.push_back(b.transformed(scene.sweeps[sweep].ego_pose.inverse()));
+  return preprocess_sweep(data.load_sweep(0, sweep), scene.extrinsic, boxes, Eigen::Matrix3d::Identity(), {}, stats).points;
+}
+
+// Returns the flow of a fixed rigid motion, whatever the clouds.
+struct RigidFlow final : FlowEstimator {
+  Eigen::Isometry3d T;
+  PairFlow estimate(const Matrix3X& s, const Matrix3X&, const FlowHint&) override {
+    return {((T.linear() * s).colwise() + T.translation()) - s, T, 1};
+  }
+};
+
+}  // namespace
+
+TEST_CASE("icp recovers a known rigid motion of a synthetic street cloud") {
+  SyntheticOptions o;
+  o.train_scenes = 1, o.test_scenes = 0, o.seconds = 2;
+  const SyntheticDataset data(o);
+  const Matrix3X src = synthetic_frame(data, 10);
+  REQUIRE(src.cols() > 1000);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = rotation_from_rpy(0.002, -0.003, 0.02);
+  T.translation() << -1.1, 0.04, 0.01;
+  const Matrix3X dst = (T.linear() * src).colwise() + T.translation();
+  const PairFlow pair = icp()->estimate(src, dst, {});
+  REQUIRE(pair.transform);
+  CHECK((pair.transform->translation() - T.translation()).norm() < 2e-3);
+  CHECK(Eigen::AngleAxisd(pair.transform->linear() * T.linear().transpose()).angle() * kRadToDeg < 0.02);
+  const Matrix3X expected = dst - src;
+  CHECK((pair.flow - expected).colwise().norm().maxCoeff() < 0.01);
+}
+
+TEST_CASE("icp follows the ego motion between two sweeps of the synthetic world") {
+  SyntheticOptions o;
+  o.train_scenes = 1, o.test_scenes = 0, o.seconds = 2;
+  const SyntheticDataset data(o);
+  const auto& s = data.scenes()[0];
+  const PairFlow pair = icp()->estimate(synthetic_frame(data, 12), synthetic_frame(data, 10), {});
+  // Points of sweep 12 seen from sweep 10: x_10 = (P_10^-1 P_12) x_12.
+  const Eigen::Isometry3d truth = s.sweeps[10].ego_pose.inverse() * s.sweeps[12].ego_pose;
+  CHECK((pair.transform->translation() - truth.translation()).head<2>().norm() < 0.05);
+  CHECK(Eigen::AngleAxisd(pair.transform->linear() * truth.linear().transpose()).angle() * kRadToDeg < 0.2);
+}
+
+TEST_CASE("too few points is a clear error") {
+  const Matrix3X tiny = Matrix3X::Random(3, 5);
+  CHECK_THROWS_WITH(icp()->estimate(tiny, tiny, {}), Catch::Contains("icp: needs at least"));
+}
+
+TEST_CASE("chain_flow anchors every step at the keyframe's points, in time order") {
+  RigidFlow backward;  // keyframe points move 1 m forward per step back in time
+  backward.T = Eigen::Isometry3d::Identity();
+  backward.T.translation() << 1.0, 0.0, 0.0;
+  const Matrix3X key = Matrix3X::Random(3, 50);
+  const std::vector<Matrix3X> frames = {key, key, key};
+  const FlowField f = chain_flow(backward, frames, {0.0, 0.1, 0.2});
+  REQUIRE(f.steps.size() == 2);
+  CHECK(f.anchor == key);
+  CHECK(f.dt == std::vector<double>{0.1, 0.1});
+  for (const auto& step : f.steps) CHECK((step.row(0).array() + 1.0).abs().maxCoeff() < 1e-12);  // forward flow -1 m
+  CHECK((f.positions(0) - (key.colwise() + Eigen::Vector3d(2, 0, 0))).norm() < 1e-9);
+  CHECK(f.positions(2) == key);
+}
+
+TEST_CASE("chain_flow refuses non-finite flow") {
+  RigidFlow broken;
+  broken.T = Eigen::Isometry3d::Identity();
+  broken.T.translation() << NAN, 0, 0;
+  const Matrix3X key = Matrix3X::Random(3, 10);
+  CHECK_THROWS_WITH(chain_flow(broken, {key, key}, {0.0, 0.1}), Catch::Contains("non-finite"));
+}
+
+TEST_CASE("scale_motion carries a motion on at constant velocity") {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = rotation_from_rpy(0, 0, 0.1);
+  T.translation() << 1, 0.1, 0;
+  const auto twice = scale_motion(T, 2.0);
+  CHECK(rpy_from_rotation(twice.linear()).z() == Approx(0.2));
+  CHECK(twice.translation().x() == Approx(2.0));
+}

@@ -1,0 +1,43 @@
+#pragma once
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "flowcalib/rng.hpp"
+
+namespace flowcalib::test {
+
+// A fresh temporary folder per call, removed by the caller's scope if wanted.
+inline std::filesystem::path temp_dir(const std::string& name) {
+  static int counter = 0;
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("flowcalib-test-" + name + "-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+inline void write(const std::filesystem::path& file, const std::string& text) {
+  std::ofstream(file) << text;
+}
+
+struct Command {
+  int status = 0;
+  std::string output;  // stdout and stderr
+};
+
+inline Command run_flowcalib(const std::string& args) {
+  const auto out = temp_dir("cmd") / "out.txt";
+  const std::string cmd = std::string(FLOWCALIB_BIN) + " " + args + " > " + out.string() + " 2>&1";
+  const int rc = std::system(cmd.c_str());
+  std::ifstream in(out);
+  Command c;
+  c.output.assign(std::istreambuf_iterator<char>(in), {});
+  c.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  return c;
+}
+
+}  // namespace flowcalib::test

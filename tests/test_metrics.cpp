@@ -1,0 +1,49 @@
+#include <catch2/catch.hpp>
+
+#include "flowcalib/metrics.hpp"
+
+using namespace flowcalib;
+
+TEST_CASE("roc_auc of known rankings") {
+  CHECK(roc_auc({0.1, 0.2, 0.8, 0.9}, {false, false, true, true}) == Approx(1.0));
+  CHECK(roc_auc({0.9, 0.8, 0.2, 0.1}, {false, false, true, true}) == Approx(0.0));
+  CHECK(roc_auc({0.5, 0.5, 0.5, 0.5}, {false, true, false, true}) == Approx(0.5));
+  CHECK(roc_auc({0.1, 0.4, 0.35, 0.8}, {false, false, true, true}) == Approx(0.75));
+  CHECK(std::isnan(roc_auc({0.1, 0.2}, {true, true})));
+}
+
+TEST_CASE("the paper's tables count by severity, combination and axis") {
+  std::vector<EvalRecord> records;
+  const auto add = [&](std::array<bool, 3> perturbed, Eigen::Vector3d angles, bool predicted, std::array<bool, 3> axes) {
+    EvalRecord r;
+    r.truth.perturbed = perturbed;
+    r.truth.angles_deg = angles;
+    r.prediction.misaligned = predicted;
+    r.prediction.p_global = predicted ? 0.9 : 0.1;
+    r.prediction.axis_misaligned = axes;
+    records.push_back(r);
+  };
+  add({false, false, false}, {0.1, 0.2, -0.3}, false, {false, false, false});  // aligned, right
+  add({false, false, false}, {0.1, 0.2, -0.3}, true, {false, true, false});    // aligned, false alarm
+  add({false, true, false}, {0.1, 0.7, -0.3}, false, {false, false, false});   // pitch, hard, missed
+  add({true, false, true}, {3.0, 0.2, 1.5}, true, {true, false, true});        // roll+yaw, easy, found
+  const Metrics m = evaluate(records);
+  CHECK(m.samples == 4);
+  CHECK(m.severity[0].category == "aligned");
+  CHECK(m.severity[0].correct == 1);
+  CHECK(m.severity[0].incorrect == 1);
+  CHECK(m.severity[1].incorrect == 1);  // hard
+  CHECK(m.severity[3].correct == 1);    // easy
+  CHECK(m.severity[4].percent() == Approx(50.0));
+  CHECK(m.combination[1].category == "pitch");
+  CHECK(m.combination[1].incorrect == 1);
+  CHECK(m.combination[4].category == "roll+yaw");
+  CHECK(m.combination[4].correct == 1);
+  CHECK(m.axes[kPitch].precision == Approx(0.0));
+  CHECK(m.axes[kPitch].recall == Approx(0.0));
+  CHECK(m.axes[kRoll].accuracy == Approx(100.0));
+  const auto md = tables_markdown(m);
+  CHECK_THAT(md, Catch::Contains("| hard | (0.5, 1] | 0 | 1 | 0.00 |"));
+  CHECK_THAT(metrics_json(m), Catch::Contains("\"accuracy\": 50.000000"));
+  CHECK_THAT(tables_latex(m), Catch::Contains("\\toprule"));
+}

@@ -1,0 +1,69 @@
+#include <catch2/catch.hpp>
+
+#include "flowcalib/error.hpp"
+#include "flowcalib/registry.hpp"
+#include "test_helpers.hpp"
+
+using namespace flowcalib;
+namespace fs = std::filesystem;
+
+namespace {
+fs::path drop_in(const std::string& library, const std::string& folder) {
+  const auto dir = test::temp_dir(folder);
+  fs::copy_file(fs::path(FLOWCALIB_TEST_PLUGIN_DIR) / library, dir / library);
+  return dir;
+}
+}  // namespace
+
+TEST_CASE("the shipped plugins load from shared libraries in the build's plugin folder") {
+  const PluginRegistry registry({FLOWCALIB_PLUGIN_DIR});
+  CHECK(registry.find(PluginKind::Flow, "icp").description.find("ICP") != std::string::npos);
+  CHECK(registry.find(PluginKind::Features, "geometric").kind == PluginKind::Features);
+  const auto& detector = registry.find(PluginKind::Detector, "motion_geometry");
+  CHECK(registry.library_of(detector).filename() == "flowcalib_motion_geometry.so");
+  CHECK_FALSE(detector.params.empty());
+  CHECK(registry.problems().empty());
+}
+
+TEST_CASE("a plugin dropped into a folder of the user's is loaded by name and works") {
+  const auto dir = drop_in("flowcalib_test_zero_flow.so", "dropin");
+  const PluginRegistry registry({FLOWCALIB_PLUGIN_DIR, dir});
+  const auto& d = registry.find(PluginKind::Flow, "test_zero_flow");
+  CHECK(registry.library_of(d) == fs::weakly_canonical(dir / "flowcalib_test_zero_flow.so"));
+  const Params params(d.params, ConfigNode(), "flow.params");
+  auto flow = make_flow(d, params);
+  const Matrix3X pts = Matrix3X::Random(3, 10);
+  CHECK(flow->estimate(pts, pts, {}).flow.isZero());
+}
+
+TEST_CASE("an unknown plugin name lists the plugins that exist") {
+  const PluginRegistry registry({FLOWCALIB_PLUGIN_DIR});
+  CHECK_THROWS_WITH(registry.find(PluginKind::Flow, "nsfp_typo"),
+                    Catch::Contains("unknown flow plugin 'nsfp_typo'") && Catch::Contains("available: icp"));
+}
+
+TEST_CASE("a plugin folder that does not exist is an error naming it") {
+  CHECK_THROWS_WITH(PluginRegistry({"/no/such/plugin/folder"}), Catch::Contains("'/no/such/plugin/folder' does not exist"));
+}
+
+TEST_CASE("a library that is not a plugin, or of another ABI, is a clear error naming the file") {
+  const auto dir = drop_in("flowcalib_not_a_plugin.so", "notplugin");
+  CHECK_THROWS_WITH(PluginRegistry::load_library(dir / "flowcalib_not_a_plugin.so"),
+                    Catch::Contains("flowcalib_not_a_plugin.so: not a FlowCalib plugin"));
+  const PluginRegistry scanned({dir});
+  REQUIRE(scanned.problems().size() == 1);
+  CHECK_THROWS_WITH(scanned.find(PluginKind::Flow, "anything"), Catch::Contains("not a FlowCalib plugin"));
+
+  const auto abi = drop_in("flowcalib_test_wrong_abi.so", "abi");
+  CHECK_THROWS_WITH(PluginRegistry::load_library(abi / "flowcalib_test_wrong_abi.so"),
+                    Catch::Contains("flowcalib_test_wrong_abi.so: plugin ABI version 101") &&
+                        Catch::Contains("needs 1"));
+}
+
+TEST_CASE("a plugin whose factory throws is reported with its name") {
+  const auto dir = drop_in("flowcalib_test_throwing.so", "throwing");
+  const PluginRegistry registry({dir});
+  const auto& d = registry.find(PluginKind::Detector, "test_throwing");
+  CHECK_THROWS_WITH(make_detector(d, Params(d.params, ConfigNode(), "detector.params")),
+                    Catch::Contains("plugin 'test_throwing' failed to start: out of coffee"));
+}

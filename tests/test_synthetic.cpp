@@ -1,0 +1,73 @@
+#include <catch2/catch.hpp>
+
+#include "flowcalib/geometry.hpp"
+#include "flowcalib/samples.hpp"
+#include "flowcalib/synthetic_world.hpp"
+
+using namespace flowcalib;
+
+namespace {
+SyntheticOptions small_world() {
+  SyntheticOptions o;
+  o.train_scenes = 1;
+  o.test_scenes = 1;
+  o.seconds = 2.0;
+  return o;
+}
+}  // namespace
+
+TEST_CASE("the synthetic world is deterministic from its seed") {
+  const SyntheticDataset a(small_world()), b(small_world());
+  const auto ca = a.load_sweep(0, 5), cb = b.load_sweep(0, 5);
+  REQUIRE(ca.size() == cb.size());
+  CHECK(ca.points == cb.points);
+  auto other = small_world();
+  other.seed = 2;
+  CHECK(SyntheticDataset(other).load_sweep(0, 5).points.cols() != ca.size());
+}
+
+TEST_CASE("a synthetic sweep looks like a nuScenes HDL-32E sweep") {
+  const SyntheticDataset data(small_world());
+  const auto& scene = data.scenes()[0];
+  CHECK(scene.sweeps.size() == 40);  // 20 Hz for 2 s
+  CHECK(scene.sweeps[0].keyframe);
+  CHECK(scene.sweeps[10].keyframe);
+  CHECK_FALSE(scene.sweeps[5].keyframe);
+  CHECK(scene.extrinsic.translation().z() == Approx(1.84).margin(0.01));
+  const auto c = data.load_sweep(0, 3);
+  CHECK(c.size() > 15000);
+  CHECK(c.size() < 32000);
+  CHECK(*std::max_element(c.ring.begin(), c.ring.end()) == 31);
+  // In the vehicle frame the ground is at z = 0: the lowest beam sees it first.
+  PointCloud v = c;
+  v.transform(scene.extrinsic);
+  int ground = 0;
+  for (Eigen::Index i = 0; i < v.size(); ++i) ground += std::abs(v.points(2, i)) < 0.1;
+  CHECK(ground > c.size() / 4);
+}
+
+TEST_CASE("the ego car drives forward and moving cars have boxes that move") {
+  const SyntheticDataset data(small_world());
+  const auto& s = data.scenes()[0];
+  const Eigen::Isometry3d motion = s.sweeps[0].ego_pose.inverse() * s.sweeps[39].ego_pose;
+  CHECK(motion.translation().x() >= 0);
+  const auto b0 = data.boxes(0, 0), b1 = data.boxes(0, 39);
+  REQUIRE(b0.size() == b1.size());
+  int moved = 0;
+  for (std::size_t i = 0; i < b0.size(); ++i) moved += (b0[i].center - b1[i].center).norm() > 1.0;
+  CHECK(moved == 4);
+  CHECK(std::count_if(b0.begin(), b0.end(), [](const Box& b) { return b.moving; }) == 4);
+}
+
+TEST_CASE("the sample builder picks n_t farthest-apart frames of each keyframe interval") {
+  const SyntheticDataset data(small_world());
+  const auto samples = build_samples(data, 5);
+  REQUIRE(samples.size() == 6);  // 4 keyframes per scene, 3 with an interval before them
+  CHECK(samples[0].frames == std::vector<std::size_t>{0, 3, 5, 8, 10});
+  CHECK(samples[0].keyframe == 10);
+  CHECK(samples[0].split == "train");
+  CHECK(samples.back().split == "test");
+  CHECK(build_samples(data, 11).size() == 6);
+  CHECK(build_samples(data, 12).empty());
+  CHECK_THROWS(build_samples(data, 1));
+}
