@@ -70,9 +70,9 @@ int plugins(const Args& args) {
       if (p->params.empty()) std::cout << "  (none)\n";
       return 0;
     }
-  std::string known;
-  for (const auto* p : registry.plugins()) known += (known.empty() ? "" : ", ") + p->name;
-  throw Error("unknown plugin '" + args[1] + "'; available: " + (known.empty() ? "none" : known));
+  std::vector<std::string> known;
+  for (const auto* p : registry.plugins()) known.push_back(p->name);
+  throw Error("unknown plugin '" + args[1] + "'; available: " + (known.empty() ? "none" : join(known)));
 }
 
 }  // namespace flowcalib::cli

@@ -37,6 +37,8 @@ class ConfigNode {
   // The node at a dotted path ("flow.params.max_iterations"), or nullptr.
   [[nodiscard]] const ConfigNode* find_path(std::string_view path) const;
   void erase(std::string_view key);
+  // Merges `value` at a dotted path, creating the maps on the way ("a.b.c").
+  void merge_at(std::string_view path, const ConfigNode& value);
 
   // `over` onto this: maps merge key by key, anything else replaces.
   void merge(const ConfigNode& over);
@@ -52,6 +54,8 @@ ConfigNode load_config_file(const std::filesystem::path& path);
 // Applies "a.b.c=value" (value parsed as YAML) onto `root`.
 void apply_override(ConfigNode& root, const std::string& assignment);
 
+// "a, b, c".
+std::string join(const std::vector<std::string>& items, const std::string& separator = ", ");
 // The entry of `candidates` closest to `word` by edit distance ("" when there are none).
 std::string closest_match(std::string_view word, const std::vector<std::string>& candidates);
 

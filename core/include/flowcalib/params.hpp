@@ -2,7 +2,9 @@
 // Typed parameters with defaults and one-line docs: plugins declare them in their
 // descriptor, core declares its experiment sections the same way; a file's values are
 // checked against them before anything runs.
+#include <functional>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "flowcalib/config.hpp"
@@ -45,6 +47,90 @@ class Params {
   std::vector<ParamSpec> specs_;
   ConfigNode values_;
   std::string context_;
+};
+
+}  // namespace flowcalib
+
+namespace flowcalib {
+
+// One list that ties each parameter to a field of an options struct, so its type, default
+// (the struct's own initialiser), doc and reading are written once:
+//   ParamTable<IcpOptions> t;
+//   t.add("max_iterations", [](auto& o) -> auto& { return o.max_iterations; }, "ICP iterations");
+//   t.specs();       // for the descriptor, defaults from IcpOptions{}
+//   t.read(params);  // a filled IcpOptions
+// Enumerations are strings with their choices, converted by add_enum's name table.
+template <class Options>
+class ParamTable {
+ public:
+  template <class Field>
+  ParamTable& add(std::string name, Field field, std::string doc) {
+    using T = std::remove_reference_t<std::invoke_result_t<Field, Options&>>;
+    Options defaults;
+    ParamSpec spec{name, type_of<T>(), text(field(defaults)), std::move(doc), {}};
+    specs_.push_back(std::move(spec));
+    readers_.push_back([name, field](const Params& p, Options& o) { field(o) = get<T>(p, name); });
+    return *this;
+  }
+
+  template <class Field, class Enum = std::remove_reference_t<std::invoke_result_t<Field, Options&>>>
+  ParamTable& add_enum(std::string name, Field field, std::vector<std::pair<Enum, std::string>> names, std::string doc) {
+    Options defaults;
+    ParamSpec spec{name, ParamType::String, "", std::move(doc), {}};
+    for (const auto& [value, label] : names) {
+      spec.choices.push_back(label);
+      if (value == field(defaults)) spec.default_value = label;
+    }
+    specs_.push_back(std::move(spec));
+    readers_.push_back([name, field, names](const Params& p, Options& o) {
+      const auto label = p.get_string(name);
+      for (const auto& [value, l] : names)
+        if (l == label) field(o) = value;
+    });
+    return *this;
+  }
+
+  [[nodiscard]] const std::vector<ParamSpec>& specs() const { return specs_; }
+  [[nodiscard]] Options read(const Params& p) const {
+    Options o;
+    for (const auto& r : readers_) r(p, o);
+    return o;
+  }
+
+ private:
+  template <class T>
+  static constexpr ParamType type_of() {
+    if constexpr (std::is_same_v<T, bool>) return ParamType::Bool;
+    else if constexpr (std::is_integral_v<T>) return ParamType::Int;
+    else if constexpr (std::is_floating_point_v<T>) return ParamType::Double;
+    else if constexpr (std::is_same_v<T, std::string>) return ParamType::String;
+    else if constexpr (std::is_same_v<T, std::vector<double>>) return ParamType::DoubleList;
+    else return ParamType::StringList;
+  }
+  template <class T>
+  static std::string text(const T& v) {
+    if constexpr (std::is_same_v<T, bool>) return v ? "true" : "false";
+    else if constexpr (std::is_integral_v<T>) return std::to_string(v);
+    else if constexpr (std::is_floating_point_v<T>) return param_text(static_cast<double>(v));
+    else if constexpr (std::is_same_v<T, std::string>) return v;
+    else {
+      std::string out = "[";
+      for (std::size_t i = 0; i < v.size(); ++i) out += (i ? ", " : "") + text(v[i]);
+      return out + "]";
+    }
+  }
+  template <class T>
+  static T get(const Params& p, const std::string& name) {
+    if constexpr (std::is_same_v<T, bool>) return p.get_bool(name);
+    else if constexpr (std::is_integral_v<T>) return static_cast<T>(p.get_int(name));
+    else if constexpr (std::is_floating_point_v<T>) return static_cast<T>(p.get_double(name));
+    else if constexpr (std::is_same_v<T, std::string>) return p.get_string(name);
+    else if constexpr (std::is_same_v<T, std::vector<double>>) return p.get_doubles(name);
+    else return p.get_strings(name);
+  }
+
+  std::vector<ParamSpec> specs_;
+  std::vector<std::function<void(const Params&, Options&)>> readers_;
 };
 
 }  // namespace flowcalib

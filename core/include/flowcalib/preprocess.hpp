@@ -10,8 +10,7 @@
 namespace flowcalib {
 
 struct PreprocessOptions {
-  Eigen::Vector3d ego_min{-1.5, -1.2, -1.0};  // the car's own returns, vehicle frame
-  Eigen::Vector3d ego_max{4.3, 1.2, 2.5};
+  std::vector<double> ego_box = {-1.5, -1.2, -1.0, 4.3, 1.2, 2.5};  // own returns: min xyz, max xyz
   double min_range = 2.0;  // metres from the vehicle origin, in xy
   double max_range = 60.0;
   bool remove_boxes = true;
@@ -23,7 +22,7 @@ struct PreprocessOptions {
   int min_points = 200;             // fewer non-ground points and the sample is skipped
 };
 
-PreprocessOptions preprocess_options(const Params& params);
+PreprocessOptions preprocess_options(const Params& params);  // checked: throws naming the broken constraint
 std::vector<ParamSpec> preprocess_param_specs();
 
 struct PreprocessStats {

@@ -147,6 +147,17 @@ void ConfigNode::erase(std::string_view key) {
   std::erase_if(keys, [&](const auto& kv) { return kv.first == key; });
 }
 
+void ConfigNode::merge_at(std::string_view path, const ConfigNode& over) {
+  ConfigNode* node = this;
+  while (true) {
+    const auto dot = path.find('.');
+    node = &node->child(path.substr(0, dot));
+    if (dot == std::string_view::npos) break;
+    path = path.substr(dot + 1);
+  }
+  node->merge(over);
+}
+
 void ConfigNode::merge(const ConfigNode& over) {
   if (over.kind == Kind::Map && kind == Kind::Map) {
     for (const auto& [key, theirs] : over.keys) {
@@ -184,15 +195,16 @@ void apply_override(ConfigNode& root, const std::string& assignment) {
   const std::string path = assignment.substr(0, eq);
   ConfigNode value = parse_yaml(assignment.substr(eq + 1), "--set " + path);
   value.origin = {"--set " + path, 0};
-  ConfigNode* node = &root;
-  std::string_view rest = path;
-  while (true) {
-    const auto dot = rest.find('.');
-    node = &node->child(rest.substr(0, dot));
-    if (dot == std::string_view::npos) break;
-    rest = rest.substr(dot + 1);
+  root.merge_at(path, value);
+}
+
+std::string join(const std::vector<std::string>& items, const std::string& separator) {
+  std::string out;
+  for (const auto& item : items) {
+    if (!out.empty()) out += separator;
+    out += item;
   }
-  node->merge(value);
+  return out;
 }
 
 std::string closest_match(std::string_view word, const std::vector<std::string>& candidates) {

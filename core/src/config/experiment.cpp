@@ -105,17 +105,7 @@ std::vector<std::pair<std::string, ConfigNode>> expand_variants(const ConfigNode
     ConfigNode config = base;
     if (overrides.kind != ConfigNode::Kind::Null) {
       if (!overrides.is_map()) throw Error(overrides.origin.str() + ": variants." + name + ": expected a map of overrides");
-      for (const auto& [key, value] : overrides.keys) {
-        ConfigNode* node = &config;
-        std::string_view rest = key;
-        while (true) {
-          const auto dot = rest.find('.');
-          node = &node->child(rest.substr(0, dot));
-          if (dot == std::string_view::npos) break;
-          rest = rest.substr(dot + 1);
-        }
-        node->merge(value);
-      }
+      for (const auto& [key, value] : overrides.keys) config.merge_at(key, value);
     }
     out.emplace_back(name, config);
   }
@@ -136,11 +126,7 @@ Experiment resolve_experiment(const ConfigNode& root, const std::string& variant
   if (const auto* s = section(root, "dataset").find("source"); s && s->kind == ConfigNode::Kind::Scalar) {
     const auto known = dataset_param_specs("").front().choices;
     if (std::find(known.begin(), known.end(), s->value) == known.end())
-      throw Error(s->origin.str() + ": dataset.source: '" + s->value + "' is not one of: " + [&] {
-        std::string list;
-        for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
-        return list;
-      }());
+      throw Error(s->origin.str() + ": dataset.source: '" + s->value + "' is not one of: " + join(known));
     source = s->value;
   }
   e.dataset = Params(dataset_param_specs(source), section(root, "dataset"), "dataset");

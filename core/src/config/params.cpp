@@ -61,9 +61,7 @@ void check_value(const ParamSpec& spec, const ConfigNode& value, const std::stri
     fail("'" + value.value + "' is not a " + to_string(spec.type));
   if (!spec.choices.empty() &&
       std::find(spec.choices.begin(), spec.choices.end(), value.value) == spec.choices.end()) {
-    std::string list;
-    for (const auto& c : spec.choices) list += (list.empty() ? "" : ", ") + c;
-    fail("'" + value.value + "' is not one of: " + list);
+    fail("'" + value.value + "' is not one of: " + join(spec.choices));
   }
 }
 

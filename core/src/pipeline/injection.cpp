@@ -8,23 +8,27 @@
 
 namespace flowcalib {
 
-std::vector<ParamSpec> injection_param_specs() {
-  const InjectionOptions d;
-  return {
-      {"mix", ParamType::DoubleList, "[714, 112, 93, 117, 100, 109, 101, 321]",
-       "weights of aligned, roll, pitch, yaw, roll+pitch, roll+yaw, pitch+yaw, roll+pitch+yaw (paper's set)", {}},
-      {"min_deg", ParamType::Double, param_text(d.min_deg), "smallest |angle| of a perturbed axis, degrees", {}},
-      {"max_deg", ParamType::Double, param_text(d.max_deg), "largest |angle| of a perturbed axis, degrees", {}},
-      {"aligned_max_deg", ParamType::Double, param_text(d.aligned_max_deg), "unperturbed axes draw U[-a, a] degrees", {}},
-  };
+namespace {
+
+const ParamTable<InjectionOptions>& table() {
+  static const auto t = [] {
+    ParamTable<InjectionOptions> t;
+    t.add("mix", [](auto& o) -> auto& { return o.mix; },
+          "weights of aligned, roll, pitch, yaw, roll+pitch, roll+yaw, pitch+yaw, roll+pitch+yaw (paper's set)")
+        .add("min_deg", [](auto& o) -> auto& { return o.min_deg; }, "smallest |angle| of a perturbed axis, degrees")
+        .add("max_deg", [](auto& o) -> auto& { return o.max_deg; }, "largest |angle| of a perturbed axis, degrees")
+        .add("aligned_max_deg", [](auto& o) -> auto& { return o.aligned_max_deg; }, "unperturbed axes draw U[-a, a] degrees");
+    return t;
+  }();
+  return t;
 }
 
+}  // namespace
+
+std::vector<ParamSpec> injection_param_specs() { return table().specs(); }
+
 InjectionOptions injection_options(const Params& p) {
-  InjectionOptions o;
-  o.mix = p.get_doubles("mix");
-  o.min_deg = p.get_double("min_deg");
-  o.max_deg = p.get_double("max_deg");
-  o.aligned_max_deg = p.get_double("aligned_max_deg");
+  const auto o = table().read(p);
   if (o.mix.size() != kCombinations.size())
     throw Error("injection.mix: expected 8 weights (aligned, roll, pitch, yaw, roll+pitch, roll+yaw, pitch+yaw, "
                 "roll+pitch+yaw), got " + std::to_string(o.mix.size()));

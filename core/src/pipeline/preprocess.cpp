@@ -14,40 +14,35 @@ void PreprocessStats::add(const PreprocessStats& o) {
   boxes += o.boxes, ground += o.ground, output += o.output;
 }
 
-std::vector<ParamSpec> preprocess_param_specs() {
-  const PreprocessOptions d;
-  return {
-      {"min_range", ParamType::Double, param_text(d.min_range), "drop points nearer than this to the vehicle origin (xy), m", {}},
-      {"max_range", ParamType::Double, param_text(d.max_range), "drop points farther than this (xy), m", {}},
-      {"ego_box", ParamType::DoubleList, "[-1.5, -1.2, -1.0, 4.3, 1.2, 2.5]",
-       "the car's own returns: min x, y, z, max x, y, z in the vehicle frame", {}},
-      {"remove_boxes", ParamType::Bool, "true", "remove the points inside the dataset's boxes", {}},
-      {"box_margin", ParamType::Double, param_text(d.box_margin), "grow each box by this on every side, m", {}},
-      {"ground_threshold", ParamType::Double, param_text(d.ground_threshold), "RANSAC ground inlier distance, m", {}},
-      {"ground_iterations", ParamType::Int, std::to_string(d.ground_iterations), "RANSAC iterations", {}},
-      {"ground_max_tilt_deg", ParamType::Double, param_text(d.ground_max_tilt_deg),
-       "the ground normal lies within this angle of the vehicle z axis", {}},
-      {"voxel", ParamType::Double, param_text(d.voxel), "voxel size of the downsampling, m (0: off)", {}},
-      {"min_points", ParamType::Int, std::to_string(d.min_points),
-       "a frame with fewer non-ground points skips its sample", {}},
-  };
+namespace {
+
+const ParamTable<PreprocessOptions>& table() {
+  static const auto t = [] {
+    ParamTable<PreprocessOptions> t;
+    t.add("min_range", [](auto& o) -> auto& { return o.min_range; }, "drop points nearer than this to the vehicle origin (xy), m")
+        .add("max_range", [](auto& o) -> auto& { return o.max_range; }, "drop points farther than this (xy), m")
+        .add("ego_box", [](auto& o) -> auto& { return o.ego_box; },
+             "the car's own returns: min x, y, z, max x, y, z in the vehicle frame")
+        .add("remove_boxes", [](auto& o) -> auto& { return o.remove_boxes; }, "remove the points inside the dataset's boxes")
+        .add("box_margin", [](auto& o) -> auto& { return o.box_margin; }, "grow each box by this on every side, m")
+        .add("ground_threshold", [](auto& o) -> auto& { return o.ground_threshold; }, "RANSAC ground inlier distance, m")
+        .add("ground_iterations", [](auto& o) -> auto& { return o.ground_iterations; }, "RANSAC iterations")
+        .add("ground_max_tilt_deg", [](auto& o) -> auto& { return o.ground_max_tilt_deg; },
+             "the ground normal lies within this angle of the vehicle z axis")
+        .add("voxel", [](auto& o) -> auto& { return o.voxel; }, "voxel size of the downsampling, m (0: off)")
+        .add("min_points", [](auto& o) -> auto& { return o.min_points; }, "a frame with fewer non-ground points skips its sample");
+    return t;
+  }();
+  return t;
 }
 
+}  // namespace
+
+std::vector<ParamSpec> preprocess_param_specs() { return table().specs(); }
+
 PreprocessOptions preprocess_options(const Params& p) {
-  PreprocessOptions o;
-  o.min_range = p.get_double("min_range");
-  o.max_range = p.get_double("max_range");
-  const auto ego = p.get_doubles("ego_box");
-  if (ego.size() != 6) throw Error("preprocessing.ego_box: expected 6 values, got " + std::to_string(ego.size()));
-  o.ego_min = {ego[0], ego[1], ego[2]};
-  o.ego_max = {ego[3], ego[4], ego[5]};
-  o.remove_boxes = p.get_bool("remove_boxes");
-  o.box_margin = p.get_double("box_margin");
-  o.ground_threshold = p.get_double("ground_threshold");
-  o.ground_iterations = p.get_int("ground_iterations");
-  o.ground_max_tilt_deg = p.get_double("ground_max_tilt_deg");
-  o.voxel = p.get_double("voxel");
-  o.min_points = p.get_int("min_points");
+  const auto o = table().read(p);
+  if (o.ego_box.size() != 6) throw Error("preprocessing.ego_box: expected 6 values, got " + std::to_string(o.ego_box.size()));
   if (o.max_range <= o.min_range) throw Error("preprocessing.max_range must exceed preprocessing.min_range");
   if (o.ground_threshold <= 0) throw Error("preprocessing.ground_threshold must be > 0");
   if (o.ground_iterations < 1) throw Error("preprocessing.ground_iterations must be >= 1");
@@ -104,7 +99,8 @@ PreprocessedFrame preprocess_sweep(PointCloud cloud, const Eigen::Isometry3d& ex
   keep.reserve(static_cast<std::size_t>(cloud.size()));
   for (Eigen::Index i = 0; i < cloud.size(); ++i) {
     const Eigen::Vector3d p = cloud.points.col(i);
-    if ((p.array() >= o.ego_min.array()).all() && (p.array() <= o.ego_max.array()).all()) {
+    if (p.x() >= o.ego_box[0] && p.y() >= o.ego_box[1] && p.z() >= o.ego_box[2] && p.x() <= o.ego_box[3] &&
+        p.y() <= o.ego_box[4] && p.z() <= o.ego_box[5]) {
       ++s.ego;
       continue;
     }

@@ -284,11 +284,7 @@ std::vector<Experiment> load_experiment(const RunRequest& request) {
     found = true;
     out.push_back(resolve_experiment(config, name, registry));
   }
-  if (!found) throw Error("--variant '" + *request.variant + "': no such variant; the file has: " + [&] {
-                  std::string s;
-                  for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
-                  return s;
-                }());
+  if (!found) throw Error("--variant '" + *request.variant + "': no such variant; the file has: " + join(names));
   return out;
 }
 

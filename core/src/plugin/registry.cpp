@@ -146,14 +146,14 @@ const PluginDescriptor& PluginRegistry::find(PluginKind kind, const std::string&
       throw Error(name + ": plugin '" + d.name + "' is a " + to_string(d.kind) + " plugin, expected " + to_string(kind));
     return d;
   }
-  std::string known;
+  std::vector<std::string> known;
   for (const auto* p : plugins_) {
     if (p->kind != kind) continue;
     if (p->name == name) return *p;
-    known += (known.empty() ? "" : ", ") + p->name;
+    known.push_back(p->name);
   }
   std::string message = std::string("unknown ") + to_string(kind) + " plugin '" + name + "'; available: " +
-                        (known.empty() ? "none" : known);
+                        (known.empty() ? "none" : join(known));
   for (const auto& problem : problems_) message += "; " + problem;
   throw Error(message);
 }

@@ -99,6 +99,30 @@ class MotionGeometry final : public Detector {
   std::array<double, 4> thresholds_ = {0.5, 0.5, 0.5, 0.5};  // roll, pitch, yaw, global
 };
 
+const ParamTable<Options>& table() {
+  static const auto t = [] {
+    ParamTable<Options> t;
+    t.add("use_translation", [](auto& o) -> auto& { return o.use_cue[kTranslation]; },
+          "read yaw and pitch from the direction of travel")
+        .add("use_rotation_axis", [](auto& o) -> auto& { return o.use_cue[kRotationAxis]; },
+             "read roll and pitch from the yaw axis while turning")
+        .add("use_ground", [](auto& o) -> auto& { return o.use_cue[kGround]; },
+             "read roll and pitch from the ground plane preprocessing fitted")
+        .add("threshold_deg", [](auto& o) -> auto& { return o.threshold_deg; },
+             "an axis counts as misaligned above this |angle|, degrees")
+        .add("min_translation", [](auto& o) -> auto& { return o.cues.min_translation; },
+             "steps shorter than this (m) give no translation cue")
+        .add("min_rotation_deg", [](auto& o) -> auto& { return o.cues.min_rotation_deg; },
+             "steps turning less give no rotation-axis cue, degrees")
+        .add("fit_iterations", [](auto& o) -> auto& { return o.cues.fit_iterations; },
+             "robust re-weighting rounds of the rigid fit to the flow")
+        .add("observable_sigma_deg", [](auto& o) -> auto& { return o.observable_sigma_deg; },
+             "an axis is observable when its sigma is below this");
+    return t;
+  }();
+  return t;
+}
+
 PluginDescriptor describe() {
   PluginDescriptor p;
   p.kind = PluginKind::Detector;
@@ -106,25 +130,11 @@ PluginDescriptor describe() {
   p.description =
       "analytic baseline: angles from the flow's rigid motion (translation direction, rotation axis) and the "
       "ground plane, fused by fitted noise; roll is seen only when turning or from the ground";
-  p.params = {
-      {"use_translation", ParamType::Bool, "true", "read yaw and pitch from the direction of travel", {}},
-      {"use_rotation_axis", ParamType::Bool, "true", "read roll and pitch from the yaw axis while turning", {}},
-      {"use_ground", ParamType::Bool, "true", "read roll and pitch from the ground plane preprocessing fitted", {}},
-      {"threshold_deg", ParamType::Double, "0.45", "an axis counts as misaligned above this |angle|, degrees", {}},
-      {"min_translation", ParamType::Double, "0.2", "steps shorter than this (m) give no translation cue", {}},
-      {"min_rotation_deg", ParamType::Double, "0.5", "steps turning less give no rotation-axis cue, degrees", {}},
-      {"fit_iterations", ParamType::Int, "4", "robust re-weighting rounds of the rigid fit to the flow", {}},
-      {"observable_sigma_deg", ParamType::Double, "0.3", "an axis is observable when its sigma is below this", {}},
-  };
+  p.params = table().specs();
   p.make_detector = [](const Params& params) -> std::unique_ptr<Detector> {
-    Options o;
-    o.use_cue = {params.get_bool("use_translation"), params.get_bool("use_rotation_axis"), params.get_bool("use_ground")};
-    o.threshold_deg = params.get_double("threshold_deg");
-    o.cues.min_translation = params.get_double("min_translation");
-    o.cues.min_rotation_deg = params.get_double("min_rotation_deg");
-    o.cues.fit_iterations = params.get_int("fit_iterations");
-    o.observable_sigma_deg = params.get_double("observable_sigma_deg");
+    const auto o = table().read(params);
     if (o.threshold_deg <= 0) throw Error("motion_geometry.threshold_deg must be > 0");
+    if (o.cues.fit_iterations < 0) throw Error("motion_geometry.fit_iterations must be >= 0");
     return std::make_unique<MotionGeometry>(o);
   };
   return p;

@@ -43,33 +43,35 @@ class IcpFlow final : public FlowEstimator {
   Options o_;
 };
 
+const ParamTable<Options>& table() {
+  static const auto t = [] {
+    ParamTable<Options> t;
+    t.add_enum("method", [](auto& o) -> auto& { return o.method; },
+               {{Method::PointToPlane, "point_to_plane"}, {Method::PclPointToPoint, "pcl_point_to_point"}},
+               "ICP error metric")
+        .add("max_correspondence", [](auto& o) -> auto& { return o.max_correspondence; },
+             "correspondence radius of the fine stage, m")
+        .add("coarse_correspondence", [](auto& o) -> auto& { return o.coarse_correspondence; },
+             "correspondence radius of the coarse stage (used without a hint), m")
+        .add("coarse_voxel", [](auto& o) -> auto& { return o.coarse_voxel; }, "voxel size of the coarse stage, m")
+        .add("max_iterations", [](auto& o) -> auto& { return o.max_iterations; }, "ICP iterations per stage")
+        .add("robust_kernel", [](auto& o) -> auto& { return o.robust_kernel; },
+             "Tukey kernel width on point-to-plane residuals at the end of a stage, m")
+        .add("normal_neighbours", [](auto& o) -> auto& { return o.normal_neighbours; }, "neighbours per target normal")
+        .add("use_hint", [](auto& o) -> auto& { return o.use_hint; }, "start from the previous step's motion when there is one");
+    return t;
+  }();
+  return t;
+}
+
 PluginDescriptor describe() {
-  const Options d;
   PluginDescriptor p;
   p.kind = PluginKind::Flow;
   p.name = "icp";
   p.description = "rigid flow from point-to-plane ICP (or PCL's point-to-point) between consecutive frames";
-  p.params = {
-      {"method", ParamType::String, "point_to_plane", "ICP error metric", {"point_to_plane", "pcl_point_to_point"}},
-      {"max_correspondence", ParamType::Double, param_text(d.max_correspondence), "correspondence radius of the fine stage, m", {}},
-      {"coarse_correspondence", ParamType::Double, param_text(d.coarse_correspondence),
-       "correspondence radius of the coarse stage (used without a hint), m", {}},
-      {"coarse_voxel", ParamType::Double, param_text(d.coarse_voxel), "voxel size of the coarse stage, m", {}},
-      {"max_iterations", ParamType::Int, std::to_string(d.max_iterations), "ICP iterations per stage", {}},
-      {"robust_kernel", ParamType::Double, param_text(d.robust_kernel), "Tukey kernel width on point-to-plane residuals, m", {}},
-      {"normal_neighbours", ParamType::Int, std::to_string(d.normal_neighbours), "neighbours per target normal", {}},
-      {"use_hint", ParamType::Bool, "true", "start from the previous step's motion when there is one", {}},
-  };
+  p.params = table().specs();
   p.make_flow = [](const Params& params) -> std::unique_ptr<FlowEstimator> {
-    Options o;
-    o.method = params.get_string("method") == "point_to_plane" ? Method::PointToPlane : Method::PclPointToPoint;
-    o.max_correspondence = params.get_double("max_correspondence");
-    o.coarse_correspondence = params.get_double("coarse_correspondence");
-    o.coarse_voxel = params.get_double("coarse_voxel");
-    o.max_iterations = params.get_int("max_iterations");
-    o.robust_kernel = params.get_double("robust_kernel");
-    o.normal_neighbours = params.get_int("normal_neighbours");
-    o.use_hint = params.get_bool("use_hint");
+    const auto o = table().read(params);
     if (o.max_correspondence <= 0 || o.coarse_correspondence <= 0) throw Error("icp: correspondence radii must be > 0");
     if (o.max_iterations < 1) throw Error("icp.max_iterations must be >= 1");
     if (o.robust_kernel <= 0) throw Error("icp.robust_kernel must be > 0");
