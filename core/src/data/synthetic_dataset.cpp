@@ -28,7 +28,7 @@ std::vector<Box> SyntheticDataset::boxes(std::size_t scene, std::size_t sweep) c
 namespace {
 
 const ParamTable<SyntheticOptions>& synthetic_table() {
-  static const auto t = [] {
+  static const auto instance = [] {
     ParamTable<SyntheticOptions> t;
     t.add("seed", [](auto& o) -> auto& { return o.seed; }, "seed of the world: layouts, trajectories, sensor noise")
         .add("train_scenes", [](auto& o) -> auto& { return o.train_scenes; }, "scenes for fitting the detector")
@@ -47,7 +47,7 @@ const ParamTable<SyntheticOptions>& synthetic_table() {
              "cast each column from the pose at its own time (not de-skewed)");
     return t;
   }();
-  return t;
+  return instance;
 }
 
 }  // namespace

@@ -11,7 +11,7 @@ namespace flowcalib {
 namespace {
 
 const ParamTable<InjectionOptions>& table() {
-  static const auto t = [] {
+  static const auto instance = [] {
     ParamTable<InjectionOptions> t;
     t.add("mix", [](auto& o) -> auto& { return o.mix; },
           "weights of aligned, roll, pitch, yaw, roll+pitch, roll+yaw, pitch+yaw, roll+pitch+yaw (paper's set)")
@@ -20,7 +20,7 @@ const ParamTable<InjectionOptions>& table() {
         .add("aligned_max_deg", [](auto& o) -> auto& { return o.aligned_max_deg; }, "unperturbed axes draw U[-a, a] degrees");
     return t;
   }();
-  return t;
+  return instance;
 }
 
 }  // namespace

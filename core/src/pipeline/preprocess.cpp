@@ -17,7 +17,7 @@ void PreprocessStats::add(const PreprocessStats& o) {
 namespace {
 
 const ParamTable<PreprocessOptions>& table() {
-  static const auto t = [] {
+  static const auto instance = [] {
     ParamTable<PreprocessOptions> t;
     t.add("min_range", [](auto& o) -> auto& { return o.min_range; }, "drop points nearer than this to the vehicle origin (xy), m")
         .add("max_range", [](auto& o) -> auto& { return o.max_range; }, "drop points farther than this (xy), m")
@@ -33,7 +33,7 @@ const ParamTable<PreprocessOptions>& table() {
         .add("min_points", [](auto& o) -> auto& { return o.min_points; }, "a frame with fewer non-ground points skips its sample");
     return t;
   }();
-  return t;
+  return instance;
 }
 
 }  // namespace

@@ -100,7 +100,7 @@ class MotionGeometry final : public Detector {
 };
 
 const ParamTable<Options>& table() {
-  static const auto t = [] {
+  static const auto instance = [] {
     ParamTable<Options> t;
     t.add("use_translation", [](auto& o) -> auto& { return o.use_cue[kTranslation]; },
           "read yaw and pitch from the direction of travel")
@@ -120,7 +120,7 @@ const ParamTable<Options>& table() {
              "an axis is observable when its sigma is below this");
     return t;
   }();
-  return t;
+  return instance;
 }
 
 PluginDescriptor describe() {

@@ -44,7 +44,7 @@ class IcpFlow final : public FlowEstimator {
 };
 
 const ParamTable<Options>& table() {
-  static const auto t = [] {
+  static const auto instance = [] {
     ParamTable<Options> t;
     t.add_enum("method", [](auto& o) -> auto& { return o.method; },
                {{Method::PointToPlane, "point_to_plane"}, {Method::PclPointToPoint, "pcl_point_to_point"}},
@@ -61,7 +61,7 @@ const ParamTable<Options>& table() {
         .add("use_hint", [](auto& o) -> auto& { return o.use_hint; }, "start from the previous step's motion when there is one");
     return t;
   }();
-  return t;
+  return instance;
 }
 
 PluginDescriptor describe() {
