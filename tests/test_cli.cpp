@@ -112,6 +112,17 @@ TEST_CASE("flowcalib plugins lists the shipped plugins and describes their param
   CHECK_THAT(u.output, Catch::Contains("available: "));
 }
 
+TEST_CASE("FLOWCALIB_PLUGIN_PATH adds a user's plugin folder") {
+  const auto dir = test::temp_dir("envpath");
+  fs::copy_file(fs::path(FLOWCALIB_TEST_PLUGIN_DIR) / "flowcalib_test_zero_flow.so", dir / "flowcalib_test_zero_flow.so");
+  const auto r = test::run_flowcalib("plugins", "FLOWCALIB_PLUGIN_PATH=" + dir.string());
+  CHECK(r.status == 0);
+  CHECK_THAT(r.output, Catch::Contains("flow\ttest_zero_flow"));
+  const auto missing = test::run_flowcalib("plugins", "FLOWCALIB_PLUGIN_PATH=/no/such/dir");
+  CHECK(missing.status != 0);
+  CHECK_THAT(missing.output, Catch::Contains("plugin folder '/no/such/dir' does not exist"));
+}
+
 TEST_CASE("the shipped experiment files validate") {
   for (const auto* f : {"experiments/quickstart.yaml"}) {
     const auto r = test::run_flowcalib(std::string("validate ") + FLOWCALIB_SOURCE_DIR + "/" + f);

@@ -29,9 +29,9 @@ struct Command {
   std::string output;  // stdout and stderr
 };
 
-inline Command run_flowcalib(const std::string& args) {
+inline Command run_flowcalib(const std::string& args, const std::string& environment = "") {
   const auto out = temp_dir("cmd") / "out.txt";
-  const std::string cmd = std::string(FLOWCALIB_BIN) + " " + args + " > " + out.string() + " 2>&1";
+  const std::string cmd = environment + " " + std::string(FLOWCALIB_BIN) + " " + args + " > " + out.string() + " 2>&1";
   const int rc = std::system(cmd.c_str());
   std::ifstream in(out);
   Command c;

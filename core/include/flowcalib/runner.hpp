@@ -1,10 +1,13 @@
 #pragma once
 // Runs an experiment file end to end and writes its run folder (DESIGN.md section 5).
 #include <filesystem>
+#include <functional>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "flowcalib/dataset.hpp"
 #include "flowcalib/experiment.hpp"
 #include "flowcalib/metrics.hpp"
 #include "flowcalib/preprocess.hpp"
@@ -40,6 +43,13 @@ struct VariantResult {
 // running; the resolved experiments in variant order.
 std::vector<Experiment> load_experiment(const RunRequest& request);
 std::vector<VariantResult> run_experiment(const RunRequest& request);
+
+// Preprocessing, injection, flow and features of every sample of `data`, in sample order,
+// on run.threads workers; with run.cache, each record is kept in `cache_dir` and reused.
+std::vector<SampleRecord> compute_records(const Experiment& e, const Dataset& data, const std::filesystem::path& cache_dir,
+                                          const std::function<void(const std::string&)>& log);
+// How many samples were skipped, by reason.
+std::map<std::string, long> count_skips(const std::vector<SampleRecord>& records);
 
 // Atomic: written to a temporary file beside `path`, then renamed over it.
 void write_file_atomic(const std::filesystem::path& path, const std::string& content);

@@ -108,9 +108,11 @@ SampleRecord process_sample(const Dataset& data, const SampleSpec& spec, const E
   return r;
 }
 
-std::vector<SampleRecord> compute_records(const Experiment& e, const fs::path& cache_dir, Log& log) {
-  const auto data = make_dataset(e.dataset);
-  const auto specs = build_samples(*data, e.sample.get_int("frames"), e.sample.get_int("keyframe_stride"));
+}  // namespace
+
+std::vector<SampleRecord> compute_records(const Experiment& e, const Dataset& data, const fs::path& cache_dir,
+                                          const std::function<void(const std::string&)>& log) {
+  const auto specs = build_samples(data, e.sample.get_int("frames"), e.sample.get_int("keyframe_stride"));
   const auto pre = preprocess_options(e.preprocessing);
   const auto inj = injection_options(e.injection);
   int threads = e.run.get_int("threads");
@@ -136,7 +138,7 @@ std::vector<SampleRecord> compute_records(const Experiment& e, const fs::path& c
           records[i] = std::move(*cached);
           ++resumed;
         } else {
-          records[i] = process_sample(*data, specs[i], e, pre, inj, *workers.flow[static_cast<std::size_t>(w)],
+          records[i] = process_sample(data, specs[i], e, pre, inj, *workers.flow[static_cast<std::size_t>(w)],
                                       workers.features[static_cast<std::size_t>(w)]);
           if (cache) save_record(file, records[i]);
         }
@@ -161,21 +163,27 @@ std::vector<SampleRecord> compute_records(const Experiment& e, const fs::path& c
   return records;
 }
 
+std::map<std::string, long> count_skips(const std::vector<SampleRecord>& records) {
+  std::map<std::string, long> skips;
+  for (const auto& r : records)
+    if (!r.skip_reason.empty()) ++skips[r.skip_reason];
+  return skips;
+}
+
+namespace {
+
 VariantResult run_variant(const Experiment& e, const std::vector<SampleRecord>& records, const fs::path& dir, Log& log) {
   VariantResult result;
   result.name = e.variant;
   std::vector<const DetectorSample*> train;
   std::vector<SampleTruth> train_truth;
   std::vector<const SampleRecord*> test;
-  std::map<std::string, long> skips;
+  const auto skips = count_skips(records);
   double seconds = 0;
   PreprocessStats stats;
   for (const auto& r : records) {
     stats.add(r.stats);
-    if (!r.skip_reason.empty()) {
-      ++skips[r.skip_reason];
-      continue;
-    }
+    if (!r.skip_reason.empty()) continue;
     if (r.split == "train") train.push_back(&r.input), train_truth.push_back(r.truth);
     if (r.split == "test") test.push_back(&r), seconds += r.seconds;
   }
@@ -304,7 +312,8 @@ std::vector<VariantResult> run_experiment(const RunRequest& request) {
   std::string tables;
   for (const auto& e : experiments) {
     const std::string key = hex(hash_string(upstream_key(e)));
-    if (!computed.count(key)) computed[key] = compute_records(e, out / "cache" / key, log);
+    if (!computed.count(key))
+      computed[key] = compute_records(e, *make_dataset(e.dataset), out / "cache" / key, [&](const std::string& l) { log(l); });
     else log("variant " + e.variant + " reuses the flows of " + key);
     results.push_back(run_variant(e, computed[key], out / e.variant, log));
     tables += "## Variant " + e.variant + "\n\n" + tables_markdown(results.back().metrics);

@@ -1,0 +1,80 @@
+#include <catch2/catch.hpp>
+
+#include "flowcalib/runner.hpp"
+#include "flowcalib/synthetic_world.hpp"
+#include "test_helpers.hpp"
+
+using namespace flowcalib;
+
+namespace {
+
+// The synthetic world with one sweep blanked, as a broken file would leave it.
+class BlankedSweep final : public Dataset {
+ public:
+  BlankedSweep(const SyntheticOptions& o, std::size_t sweep) : inner_(o), sweep_(sweep) {}
+  [[nodiscard]] const std::vector<SceneInfo>& scenes() const override { return inner_.scenes(); }
+  [[nodiscard]] PointCloud load_sweep(std::size_t scene, std::size_t sweep) const override {
+    if (scene == 0 && sweep == sweep_) return {};
+    PointCloud c = inner_.load_sweep(scene, sweep);
+    c.points(0, 0) = std::nan("");  // and one NaN per sweep, to be dropped and counted
+    return c;
+  }
+  [[nodiscard]] std::vector<Box> boxes(std::size_t scene, std::size_t sweep) const override {
+    return inner_.boxes(scene, sweep);
+  }
+
+ private:
+  SyntheticDataset inner_;
+  std::size_t sweep_;
+};
+
+Experiment tiny_experiment(const std::string& extra = "") {
+  const auto dir = test::temp_dir("runner");
+  test::write(dir / "exp.yaml", "dataset: {train_scenes: 1, test_scenes: 1, seconds: 2}\nsample: {frames: 3}\n"
+                                "flow: {plugin: icp}\nfeatures: [{plugin: geometric}]\n"
+                                "detector: {plugin: motion_geometry}\n" + (extra.empty() ? "run: {cache: false}\n" : extra));
+  RunRequest r;
+  r.file = dir / "exp.yaml";
+  return load_experiment(r).front();
+}
+
+}  // namespace
+
+TEST_CASE("a sample whose sweep preprocessing leaves empty is skipped and counted, the rest go on") {
+  const auto e = tiny_experiment();
+  SyntheticOptions o;
+  o.train_scenes = 1, o.test_scenes = 1, o.seconds = 2;
+  const BlankedSweep data(o, 10);  // sweep 10 ends one keyframe interval and starts the next
+  const auto records = compute_records(e, data, test::temp_dir("cache"), [](const std::string&) {});
+  REQUIRE(records.size() == 6);
+  const auto skips = count_skips(records);
+  REQUIRE(skips.size() == 1);
+  CHECK(skips.begin()->second == 2);
+  CHECK_THAT(skips.begin()->first, Catch::Contains("points after preprocessing"));
+  CHECK(records[0].skip_reason.size() > 0);
+  CHECK(records[1].skip_reason.size() > 0);
+  CHECK(records[2].skip_reason.empty());
+  CHECK(records[2].stats.invalid == 3);  // one NaN in each of its 3 frames
+  CHECK(records[2].input.flow.steps.size() == 2);
+  CHECK(records[2].input.features.at("geometric").cols() == 21 + 3 * 72);
+}
+
+TEST_CASE("the same seed gives the same samples on 1 or 2 threads") {
+  SyntheticOptions o;
+  o.train_scenes = 1, o.test_scenes = 1, o.seconds = 2;
+  const SyntheticDataset data(o);
+  const auto one = compute_records(tiny_experiment("run: {threads: 1, cache: false}\n"), data, test::temp_dir("c1"),
+                                   [](const std::string&) {});
+  const auto two = compute_records(tiny_experiment("run: {threads: 2, cache: false}\n"), data, test::temp_dir("c2"),
+                                   [](const std::string&) {});
+  REQUIRE(one.size() == two.size());
+  for (std::size_t i = 0; i < one.size(); ++i) {
+    CHECK(one[i].truth.angles_deg == two[i].truth.angles_deg);
+    for (std::size_t k = 0; k < one[i].input.flow.steps.size(); ++k)
+      CHECK(one[i].input.flow.steps[k] == two[i].input.flow.steps[k]);
+  }
+  // Another seed injects other errors.
+  const auto other = compute_records(tiny_experiment("run: {seed: 99, cache: false}\n"), data, test::temp_dir("c3"),
+                                     [](const std::string&) {});
+  CHECK(other[0].truth.angles_deg != one[0].truth.angles_deg);
+}
