@@ -30,5 +30,5 @@ target_link_libraries(flowcalib_core
   PRIVATE yaml-cpp ${PCL_LIBRARIES})
 target_include_directories(flowcalib_core SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(flowcalib_core PRIVATE ${PCL_DEFINITIONS})
-set_target_properties(flowcalib_core PROPERTIES OUTPUT_NAME flowcalib_core)
+set_target_properties(flowcalib_core PROPERTIES OUTPUT_NAME flowcalib_core EXPORT_NAME core)
 flowcalib_set_warnings(flowcalib_core)

@@ -32,3 +32,6 @@ flowcalib_set_warnings(flowcalib_tests)
 add_dependencies(flowcalib_tests flowcalib flowcalib_test_zero_flow flowcalib_test_throwing flowcalib_test_wrong_abi
                  flowcalib_not_a_plugin flowcalib_icp flowcalib_geometric flowcalib_motion_geometry)
 catch_discover_tests(flowcalib_tests)
+
+add_test(NAME install_and_build_example
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_and_build_example.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})

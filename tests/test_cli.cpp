@@ -77,6 +77,9 @@ TEST_CASE("bad experiment files give one-line errors and a non-zero exit") {
       {kTiny, "--set detector.plugin=" + std::string(FLOWCALIB_TEST_PLUGIN_DIR) + "/flowcalib_not_a_plugin.so",
        "not a FlowCalib plugin"},
       {kTiny, "--set dataset.source=kitti", "'kitti' is not one of: synthetic"},
+      {kTiny, "--set flow.params.max_iterations=0", "plugin 'icp': icp.max_iterations must be >= 1"},
+      {kTiny, "--set injection.min_deg=0.2", "injection: needs 0 <= aligned_max_deg < min_deg <= max_deg"},
+      {kTiny, "--variant nope", "unknown option '--variant'"},
   };
   for (const auto& c : cases) {
     const auto file = experiment(c.text);

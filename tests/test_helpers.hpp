@@ -6,17 +6,28 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <vector>
+
 #include "flowcalib/rng.hpp"
 
 namespace flowcalib::test {
 
-// A fresh temporary folder per call, removed by the caller's scope if wanted.
+// A fresh temporary folder per call; all are removed when the test program ends.
 inline std::filesystem::path temp_dir(const std::string& name) {
+  struct Cleanup {
+    std::vector<std::filesystem::path> dirs;
+    ~Cleanup() {
+      std::error_code ignored;
+      for (const auto& d : dirs) std::filesystem::remove_all(d, ignored);
+    }
+  };
+  static Cleanup cleanup;
   static int counter = 0;
   const auto dir = std::filesystem::temp_directory_path() /
                    ("flowcalib-test-" + name + "-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
+  cleanup.dirs.push_back(dir);
   return dir;
 }
 

@@ -291,6 +291,11 @@ std::vector<Experiment> load_experiment(const RunRequest& request) {
     if (request.variant && *request.variant != name) continue;
     found = true;
     out.push_back(resolve_experiment(config, name, registry));
+    const auto& e = out.back();  // plugins check their own constraints when made
+    (void)make_flow(*e.flow.descriptor, e.flow.params);
+    for (const auto& f : e.features) (void)make_features(*f.descriptor, f.params);
+    (void)make_detector(*e.detector.descriptor, e.detector.params);
+    (void)make_dataset(e.dataset);
   }
   if (!found) throw Error("--variant '" + *request.variant + "': no such variant; the file has: " + join(names));
   return out;
