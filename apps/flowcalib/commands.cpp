@@ -53,6 +53,15 @@ int validate(const Args& args) {
   return 0;
 }
 
+int sections(const Args& args) {
+  if (!args.empty()) throw Error("usage: flowcalib sections");
+  for (const auto& [name, specs] : core_sections()) {
+    std::cout << name << ":\n";
+    for (const auto& spec : specs) std::cout << param_line(spec);
+  }
+  return 0;
+}
+
 int plugins(const Args& args) {
   const PluginRegistry registry(PluginRegistry::default_search_path());
   if (args.empty()) {

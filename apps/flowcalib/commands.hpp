@@ -8,5 +8,6 @@ using Args = std::vector<std::string>;
 int run(const Args& args);
 int validate(const Args& args);
 int plugins(const Args& args);
+int sections(const Args& args);
 
 }  // namespace flowcalib::cli

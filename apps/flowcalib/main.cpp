@@ -13,6 +13,7 @@ constexpr const char* kUsage = R"(usage: flowcalib COMMAND ...
                              run an experiment file and print its tables
   validate FILE [--set key.path=value ...]
                              check an experiment file (keys, types, plugins) without running it
+  sections                   the keys of core's experiment sections, with defaults
   plugins                    list the plugins found on the search path
   plugins describe NAME      the parameters of one plugin
 Plugins are searched in the build's and the install's plugin folder, FLOWCALIB_PLUGIN_PATH
@@ -35,7 +36,8 @@ int main(int argc, char** argv) {
     if (args[0] == "run") return flowcalib::cli::run(rest);
     if (args[0] == "validate") return flowcalib::cli::validate(rest);
     if (args[0] == "plugins") return flowcalib::cli::plugins(rest);
-    std::cerr << "flowcalib: unknown command '" << args[0] << "' (run, validate, plugins)\n";
+    if (args[0] == "sections") return flowcalib::cli::sections(rest);
+    std::cerr << "flowcalib: unknown command '" << args[0] << "' (run, validate, sections, plugins)\n";
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "flowcalib: error: " << e.what() << "\n";

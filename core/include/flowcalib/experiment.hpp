@@ -24,6 +24,8 @@ struct Experiment {
   std::vector<ModuleConfig> features;
 };
 
+// Core's sections and their parameters (dataset as for the synthetic source), for docs.
+std::vector<std::pair<std::string, std::vector<ParamSpec>>> core_sections();
 // The top-level keys an experiment file may have.
 const std::vector<std::string>& experiment_sections();
 // `plugin_paths` of the file, each relative to the file that names it.

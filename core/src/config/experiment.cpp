@@ -72,6 +72,15 @@ ConfigNode module_node(const ModuleConfig& m) {
 
 }  // namespace
 
+std::vector<std::pair<std::string, std::vector<ParamSpec>>> core_sections() {
+  return {{"run", run_specs()},
+          {"dataset", dataset_param_specs("synthetic")},
+          {"sample", sample_specs()},
+          {"preprocessing", preprocess_param_specs()},
+          {"injection", injection_param_specs()},
+          {"evaluation", evaluation_specs()}};
+}
+
 const std::vector<std::string>& experiment_sections() {
   static const std::vector<std::string> keys = {"name",  "description", "plugin_paths", "run",       "dataset",
                                                 "sample", "preprocessing", "injection", "flow",      "features",
