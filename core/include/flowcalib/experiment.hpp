@@ -12,6 +12,7 @@ namespace flowcalib {
 
 struct ModuleConfig {
   const PluginDescriptor* descriptor = nullptr;
+  std::filesystem::path library;  // the file it was loaded from
   Params params;
 };
 

@@ -55,6 +55,7 @@ ModuleConfig resolve_module(const ConfigNode& node, const std::string& where, Pl
   ModuleConfig m;
   try {
     m.descriptor = &registry.find(kind, plugin->value);
+    m.library = plugin->value.ends_with(".so") ? fs::path(plugin->value) : registry.library_of(*m.descriptor);
   } catch (const Error& e) {
     throw Error(plugin->origin.str() + ": " + where + ".plugin: " + e.what());
   }

@@ -1,5 +1,7 @@
 #include "flowcalib/runner.hpp"
 
+#include <boost/dll/runtime_symbol_info.hpp>
+
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -39,9 +41,21 @@ class Log {
   std::ofstream out_;
 };
 
-// Everything that decides a sample's flow and features, as text to hash.
+// A build of a library, as far as a cache needs to know: path, size and time.
+std::string build_stamp(const fs::path& library) {
+  std::error_code ec;
+  const auto size = fs::file_size(library, ec);
+  const auto time = fs::last_write_time(library, ec).time_since_epoch().count();
+  return library.string() + ":" + std::to_string(ec ? 0 : size) + ":" + std::to_string(ec ? 0 : time);
+}
+
+// Everything that decides a sample's flow and features, as text to hash: the settings and
+// the builds of the code that runs them (a rebuilt plugin does not reuse stale flows).
 std::string upstream_key(const Experiment& e) {
   ConfigNode key = ConfigNode::map();
+  std::vector<std::string> builds = {build_stamp(boost::dll::this_line_location()), build_stamp(e.flow.library)};
+  for (const auto& f : e.features) builds.push_back(build_stamp(f.library));
+  key.child("code") = ConfigNode::scalar(join(builds, ";"));
   key.child("dataset") = e.dataset.node();
   key.child("sample") = e.sample.node();
   key.child("preprocessing") = e.preprocessing.node();
