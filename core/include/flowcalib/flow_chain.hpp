@@ -11,8 +11,7 @@ namespace flowcalib {
 // `frames` in time order, the keyframe last, taken at `times` (seconds). Each step starts
 // from the previous step's motion scaled to its duration. Throws an Error when the
 // estimator returns a flow of the wrong size or with non-finite values.
-FlowField chain_flow(FlowEstimator& estimator, const std::vector<Matrix3X>& frames, const std::vector<double>& times,
-                     int* iterations = nullptr);
+FlowField chain_flow(FlowEstimator& estimator, const std::vector<Matrix3X>& frames, const std::vector<double>& times);
 
 // The motion T carried on at constant velocity for `factor` times as long.
 Eigen::Isometry3d scale_motion(const Eigen::Isometry3d& T, double factor);

@@ -89,7 +89,6 @@ class SyntheticDataset final : public Dataset {
   [[nodiscard]] const std::vector<SceneInfo>& scenes() const override { return infos_; }
   [[nodiscard]] PointCloud load_sweep(std::size_t scene, std::size_t sweep) const override;
   [[nodiscard]] std::vector<Box> boxes(std::size_t scene, std::size_t sweep) const override;
-  [[nodiscard]] const SyntheticScene& scene(std::size_t i) const { return scenes_.at(i); }
 
  private:
   SyntheticOptions options_;

@@ -13,8 +13,7 @@ Eigen::Isometry3d scale_motion(const Eigen::Isometry3d& T, double factor) {
   return out;
 }
 
-FlowField chain_flow(FlowEstimator& estimator, const std::vector<Matrix3X>& frames, const std::vector<double>& times,
-                     int* iterations) {
+FlowField chain_flow(FlowEstimator& estimator, const std::vector<Matrix3X>& frames, const std::vector<double>& times) {
   if (frames.size() < 2) throw Error("flow: a sample needs at least 2 frames");
   if (times.size() != frames.size()) throw Error("flow: one timestamp per frame is needed");
   FlowField field;
@@ -30,7 +29,6 @@ FlowField chain_flow(FlowEstimator& estimator, const std::vector<Matrix3X>& fram
       throw Error("flow: the estimator returned " + std::to_string(pair.flow.cols()) + " vectors for " +
                   std::to_string(current.cols()) + " points");
     if (!pair.flow.allFinite()) throw Error("flow: the estimator returned non-finite flow");
-    if (iterations) *iterations += pair.iterations;
     field.steps[k] = -pair.flow;
     const Matrix3X previous = current + pair.flow;
     const auto motion = pair.transform ? *pair.transform : fit_rigid_robust(current, previous).transform;
