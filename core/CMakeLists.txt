@@ -11,6 +11,7 @@ add_library(flowcalib_core SHARED
   src/data/synthetic_scene.cpp
   src/data/synthetic_lidar.cpp
   src/data/synthetic_dataset.cpp
+  src/data/point_files.cpp
   src/pipeline/preprocess.cpp
   src/pipeline/ground_ransac.cpp
   src/pipeline/injection.cpp

@@ -1,0 +1,121 @@
+#include <catch2/catch.hpp>
+
+#include "flowcalib/config.hpp"
+#include "flowcalib/error.hpp"
+#include "flowcalib/geometry.hpp"
+#include "flowcalib/point_files.hpp"
+#include "flowcalib/preprocess.hpp"
+#include "test_helpers.hpp"
+
+using namespace flowcalib;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kKeyframe = fs::path(FLOWCALIB_SOURCE_DIR) / "tests/data/nuscenes-keyframe";
+
+ConfigNode frame_json() {
+  std::ifstream in(kKeyframe / "frame.json");
+  return parse_yaml(std::string((std::istreambuf_iterator<char>(in)), {}), "frame.json");  // JSON is YAML
+}
+
+std::vector<double> numbers(const ConfigNode& list) {
+  std::vector<double> out;
+  for (const auto& item : list.items) out.push_back(std::stod(item.value));
+  return out;
+}
+
+// frame.json's boxes: mmdetection3d's LiDAR convention, centre of the bottom face, yaw about z.
+std::vector<std::array<double, 7>> keyframe_boxes() {
+  std::vector<std::array<double, 7>> out;
+  const auto frame = frame_json();
+  for (const auto& b : frame.find_path("boxes_lidar_frame.boxes")->items) {
+    const auto v = numbers(b);
+    out.push_back({v[0], v[1], v[2], v[3], v[4], v[5], v[6]});
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("the real nuScenes keyframe parses to 34,688 points with intensity and ring") {
+  const auto c = read_point_file(kKeyframe / "n015-2018-07-24-11-22-45+0800__LIDAR_TOP__1532402927647951.pcd.bin");
+  CHECK(c.size() == 34688);
+  CHECK(c.points.allFinite());
+  CHECK(*std::max_element(c.ring.begin(), c.ring.end()) == 31);
+  CHECK(*std::max_element(c.intensity.begin(), c.intensity.end()) <= 255.0F);
+}
+
+TEST_CASE("the keyframe's LiDAR extrinsic is nuScenes' mounting: 1.84 m up, turned -90 degrees") {
+  const auto f = frame_json();
+  const auto q = quaternion_from_wxyz(numbers(*f.find_path("calibrated_sensor_LIDAR_TOP.rotation_wxyz")));
+  const Eigen::Vector3d rpy = rpy_from_rotation(q.toRotationMatrix()) * kRadToDeg;
+  CHECK(rpy.z() == Approx(-89.88).margin(0.05));
+  CHECK(std::abs(rpy.x()) < 1.5);
+  CHECK(std::abs(rpy.y()) < 1.5);
+  CHECK(numbers(*f.find_path("calibrated_sensor_LIDAR_TOP.translation"))[2] == Approx(1.84023));
+  const auto ego = quaternion_from_wxyz(numbers(*f.find_path("ego_pose.rotation_wxyz")));
+  CHECK(ego.norm() == Approx(1.0));
+}
+
+TEST_CASE("box removal on the real keyframe removes exactly the points inside its 69 boxes") {
+  const auto c = read_point_file(kKeyframe / "n015-2018-07-24-11-22-45+0800__LIDAR_TOP__1532402927647951.pcd.bin");
+  const auto raw = keyframe_boxes();
+  REQUIRE(raw.size() == 69);
+  std::vector<Box> boxes;
+  for (const auto& [x, y, z, l, w, h, yaw] : raw) {
+    Box b;
+    b.center = {x, y, z + h / 2};
+    b.size = {l, w, h};
+    b.rotation = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ());
+    boxes.push_back(b);
+  }
+  // Independent count: each point rotated into each box's frame in 2-D; `swap` reads the
+  // sizes the other way round (w along the heading).
+  const auto count_inside = [&](bool swap) {
+    long inside = 0;
+    for (Eigen::Index i = 0; i < c.size(); ++i) {
+      const double px = c.points(0, i), py = c.points(1, i), pz = c.points(2, i);
+      for (const auto& [x, y, z, l, w, h, yaw] : raw) {
+        const double lx = std::cos(yaw) * (px - x) + std::sin(yaw) * (py - y);
+        const double ly = -std::sin(yaw) * (px - x) + std::cos(yaw) * (py - y);
+        if (std::abs(lx) <= (swap ? w : l) / 2 && std::abs(ly) <= (swap ? l : w) / 2 && pz >= z && pz <= z + h) {
+          ++inside;
+          break;
+        }
+      }
+    }
+    return inside;
+  };
+  const long inside = count_inside(false);
+  CHECK(inside == 477);
+  CHECK(inside > 3 * count_inside(true));  // the length lies along the heading
+  PreprocessOptions o;
+  o.min_range = 0, o.max_range = 1e4, o.box_margin = 0, o.voxel = 0;
+  o.ego_box = {1e3, 1e3, 1e3, 1e3, 1e3, 1e3};  // crop nothing but the boxes
+  PreprocessStats stats;
+  (void)preprocess_sweep(c, Eigen::Isometry3d::Identity(), boxes, Eigen::Matrix3d::Identity(), o, stats);
+  CHECK(stats.boxes == inside);
+  CHECK(stats.ego == 0);
+  CHECK(stats.range == 0);
+}
+
+TEST_CASE("point files round-trip, and a truncated one is an error naming it") {
+  const auto dir = test::temp_dir("points");
+  PointCloud c;
+  c.points = Matrix3X::Random(3, 7);
+  c.intensity.assign(7, 3.0F);
+  c.ring.assign(7, 5);
+  write_point_file(dir / "a.pcd.bin", c);
+  write_point_file(dir / "a.bin", c);
+  const auto nu = read_point_file(dir / "a.pcd.bin");
+  CHECK((nu.points - c.points).norm() < 1e-6);
+  CHECK(nu.ring == c.ring);
+  CHECK(read_point_file(dir / "a.bin").size() == 7);
+  CHECK(fs::file_size(dir / "a.pcd.bin") == 7 * 20);
+  fs::resize_file(dir / "a.pcd.bin", 7 * 20 - 3);
+  CHECK_THROWS_WITH(read_point_file(dir / "a.pcd.bin"),
+                    Catch::Contains("a.pcd.bin: size 137 bytes is not a multiple of 20"));
+  CHECK_THROWS_WITH(read_point_file(dir / "missing.pcd.bin"), Catch::Contains("missing.pcd.bin: no such point file"));
+  CHECK_THROWS_WITH(read_point_file(dir / "a.txt"), Catch::Contains("unknown point file type"));
+}
