@@ -12,6 +12,8 @@ add_library(flowcalib_core SHARED
   src/data/synthetic_lidar.cpp
   src/data/synthetic_dataset.cpp
   src/data/point_files.cpp
+  src/data/dataset.cpp
+  src/data/nuscenes_dataset.cpp
   src/pipeline/preprocess.cpp
   src/pipeline/ground_ransac.cpp
   src/pipeline/injection.cpp
@@ -28,7 +30,7 @@ target_include_directories(flowcalib_core PUBLIC
 target_compile_definitions(flowcalib_core PUBLIC BOOST_DLL_USE_STD_FS)
 target_link_libraries(flowcalib_core
   PUBLIC Eigen3::Eigen Boost::headers ${CMAKE_DL_LIBS} Threads::Threads
-  PRIVATE yaml-cpp ${PCL_LIBRARIES})
+  PRIVATE yaml-cpp simdjson::simdjson ${PCL_LIBRARIES})
 target_include_directories(flowcalib_core SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(flowcalib_core PRIVATE ${PCL_DEFINITIONS})
 set_target_properties(flowcalib_core PROPERTIES OUTPUT_NAME flowcalib_core EXPORT_NAME core)

@@ -1,6 +1,7 @@
 #pragma once
 // A dataset is a list of scenes, each a chain of LiDAR sweeps with ego poses, the sensor
-// extrinsic and boxes (DESIGN.md section 2). Sources: synthetic (synthetic_world.hpp).
+// extrinsic and boxes (DESIGN.md section 2). Sources: synthetic (synthetic_world.hpp),
+// nuscenes (nuscenes.hpp).
 #include <memory>
 #include <string>
 #include <vector>
@@ -33,6 +34,8 @@ class Dataset {
   [[nodiscard]] virtual std::vector<Box> boxes(std::size_t scene, std::size_t sweep) const = 0;
 };
 
+// The sources `dataset.source` may name.
+const std::vector<std::string>& dataset_sources();
 // The parameters of the `dataset` section for `source` (they differ by source).
 std::vector<ParamSpec> dataset_param_specs(const std::string& source);
 std::unique_ptr<Dataset> make_dataset(const Params& params);

@@ -83,6 +83,9 @@ std::vector<Box> moving_boxes(const SyntheticScene& scene, double t);
 Eigen::Isometry3d ego_pose_at(const SyntheticScene& scene, double t);
 PointCloud cast_sweep(const SyntheticScene& scene, const SyntheticOptions& options, std::size_t sweep);
 
+std::vector<ParamSpec> synthetic_param_specs();
+std::unique_ptr<Dataset> make_synthetic_dataset(const Params& params);
+
 class SyntheticDataset final : public Dataset {
  public:
   explicit SyntheticDataset(SyntheticOptions options);

@@ -75,7 +75,8 @@ ConfigNode module_node(const ModuleConfig& m) {
 
 std::vector<std::pair<std::string, std::vector<ParamSpec>>> core_sections() {
   return {{"run", run_specs()},
-          {"dataset", dataset_param_specs("synthetic")},
+          {"dataset (source: synthetic)", dataset_param_specs("synthetic")},
+          {"dataset (source: nuscenes)", dataset_param_specs("nuscenes")},
           {"sample", sample_specs()},
           {"preprocessing", preprocess_param_specs()},
           {"injection", injection_param_specs()},
@@ -134,7 +135,7 @@ Experiment resolve_experiment(const ConfigNode& root, const std::string& variant
   e.run = Params(run_specs(), section(root, "run"), "run");
   std::string source = "synthetic";
   if (const auto* s = section(root, "dataset").find("source"); s && s->kind == ConfigNode::Kind::Scalar) {
-    const auto known = dataset_param_specs("").front().choices;
+    const auto& known = dataset_sources();
     if (std::find(known.begin(), known.end(), s->value) == known.end())
       throw Error(s->origin.str() + ": dataset.source: '" + s->value + "' is not one of: " + join(known));
     source = s->value;

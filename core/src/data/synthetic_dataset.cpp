@@ -52,17 +52,9 @@ const ParamTable<SyntheticOptions>& synthetic_table() {
 
 }  // namespace
 
-std::vector<ParamSpec> dataset_param_specs(const std::string& source) {
-  std::vector<ParamSpec> specs = {
-      {"source", ParamType::String, "synthetic", "where the scenes come from", {"synthetic"}},
-  };
-  if (source == "synthetic") specs.insert(specs.end(), synthetic_table().specs().begin(), synthetic_table().specs().end());
-  return specs;
-}
+std::vector<ParamSpec> synthetic_param_specs() { return synthetic_table().specs(); }
 
-std::unique_ptr<Dataset> make_dataset(const Params& p) {
-  const auto source = p.get_string("source");
-  if (source != "synthetic") throw Error("dataset.source: unknown source '" + source + "'");
+std::unique_ptr<Dataset> make_synthetic_dataset(const Params& p) {
   const auto o = synthetic_table().read(p);
   if (o.train_scenes < 0 || o.val_scenes < 0 || o.test_scenes < 0) throw Error("dataset: scene counts must be >= 0");
   if (o.seconds < 1.0) throw Error("dataset.seconds: " + param_text(o.seconds) + " is below 1 s, too short for a keyframe interval");

@@ -1,0 +1,44 @@
+#pragma once
+// The nuScenes reader (dataset.source: nuscenes): the tables a LiDAR loader needs, indexed
+// with simdjson; keyframes and the sweep chain between them; ego poses; the LiDAR extrinsic;
+// boxes in the global frame, interpolated for sweeps (centre linear, rotation slerp, as the
+// devkit does); splits by scene.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "flowcalib/dataset.hpp"
+
+namespace flowcalib {
+
+struct NuScenesOptions {
+  std::string dataroot;
+  std::string version = "v1.0-mini";
+  std::string channel = "LIDAR_TOP";
+  std::vector<std::string> scenes;  // names; empty: every scene with data of `channel`
+  // Scenes named here go to that split, the rest to train; with both lists empty each scene
+  // draws its split from (seed, name).
+  std::vector<std::string> val_scene_names, test_scene_names;
+  double val_fraction = 0.1, test_fraction = 0.2;
+  int seed = 1;
+};
+
+class NuScenesDataset final : public Dataset {
+ public:
+  explicit NuScenesDataset(const NuScenesOptions& options);
+  ~NuScenesDataset() override;
+  [[nodiscard]] const std::vector<SceneInfo>& scenes() const override;
+  [[nodiscard]] PointCloud load_sweep(std::size_t scene, std::size_t sweep) const override;
+  [[nodiscard]] std::vector<Box> boxes(std::size_t scene, std::size_t sweep) const override;
+  // The point file of a sweep, relative paths resolved against dataroot.
+  [[nodiscard]] std::filesystem::path sweep_file(std::size_t scene, std::size_t sweep) const;
+
+ private:
+  struct Index;
+  std::unique_ptr<Index> index_;
+};
+
+std::vector<ParamSpec> nuscenes_param_specs();
+std::unique_ptr<Dataset> make_nuscenes_dataset(const Params& params);
+
+}  // namespace flowcalib

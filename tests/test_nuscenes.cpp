@@ -1,0 +1,175 @@
+#include <catch2/catch.hpp>
+
+#include "flowcalib/error.hpp"
+#include "flowcalib/geometry.hpp"
+#include "flowcalib/nuscenes.hpp"
+#include "flowcalib/point_files.hpp"
+#include "test_helpers.hpp"
+
+using namespace flowcalib;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kData = fs::path(FLOWCALIB_SOURCE_DIR) / "tests/data";
+const std::string kKeyframeFile = "n015-2018-07-24-11-22-45+0800__LIDAR_TOP__1532402927647951.pcd.bin";
+
+NuScenesOptions fixture_options(const fs::path& root) {
+  NuScenesOptions o;
+  o.dataroot = root.string();
+  o.version = "v1.01-fixture";
+  return o;
+}
+
+// A copy of the Lyft fixture that a test may break.
+fs::path fixture_copy() {
+  const auto root = test::temp_dir("lyft");
+  fs::copy(kData / "lyft-schema", root, fs::copy_options::recursive);
+  return root;
+}
+
+// Replaces every occurrence.
+void replace_in(const fs::path& file, const std::string& from, const std::string& to) {
+  std::ifstream in(file);
+  std::string s((std::istreambuf_iterator<char>(in)), {});
+  REQUIRE(s.find(from) != std::string::npos);
+  for (auto at = s.find(from); at != std::string::npos; at = s.find(from, at + to.size())) s.replace(at, from.size(), to);
+  test::write(file, s);
+}
+
+// The real keyframe as a one-sample nuScenes database, with the pose and calibration of
+// its frame.json (scene-0061 of v1.0-mini).
+fs::path keyframe_database() {
+  const auto root = test::temp_dir("nuscenes");
+  fs::create_directories(root / "samples/LIDAR_TOP");
+  fs::create_directories(root / "v1.0-mini");
+  fs::copy_file(kData / "nuscenes-keyframe" / kKeyframeFile, root / "samples/LIDAR_TOP" / kKeyframeFile);
+  const auto v = root / "v1.0-mini";
+  test::write(v / "scene.json", R"([{"token": "s0", "name": "scene-0061", "log_token": "l0", "nbr_samples": 1,
+    "first_sample_token": "k0", "last_sample_token": "k0", "description": ""}])");
+  test::write(v / "sample.json", R"([{"token": "k0", "timestamp": 1532402927647951, "scene_token": "s0", "prev": "", "next": ""}])");
+  test::write(v / "sensor.json", R"([{"token": "t0", "channel": "LIDAR_TOP", "modality": "lidar"},
+    {"token": "t1", "channel": "CAM_FRONT", "modality": "camera"}])");
+  test::write(v / "calibrated_sensor.json", R"([{"token": "c0", "sensor_token": "t0",
+    "translation": [0.9437130093574524, 0.0, 1.8402299880981445],
+    "rotation": [0.7077955162816507, -0.006492242208333184, 0.01064621441113813, -0.7063073042356349],
+    "camera_intrinsic": []}])");
+  test::write(v / "ego_pose.json", R"([{"token": "e0", "timestamp": 1532402927647951,
+    "translation": [411.3039245605469, 1180.890380859375, 0.0],
+    "rotation": [0.5720320410411693, -0.0016977767772939092, 0.011798001871126104, -0.8201446591008074]}])");
+  test::write(v / "sample_data.json", R"([{"token": "d0", "sample_token": "k0", "ego_pose_token": "e0",
+    "calibrated_sensor_token": "c0", "filename": "samples/LIDAR_TOP/)" + kKeyframeFile + R"(",
+    "fileformat": "pcd", "timestamp": 1532402927647951, "is_key_frame": true, "prev": "", "next": "",
+    "width": 0, "height": 0}])");
+  test::write(v / "category.json", R"([{"token": "g0", "name": "vehicle.car", "description": ""}])");
+  test::write(v / "attribute.json", R"([{"token": "a0", "name": "vehicle.parked", "description": ""},
+    {"token": "a1", "name": "vehicle.moving", "description": ""}])");
+  test::write(v / "instance.json", R"([{"token": "i0", "category_token": "g0", "nbr_annotations": 1,
+    "first_annotation_token": "b0", "last_annotation_token": "b0"}])");
+  test::write(v / "sample_annotation.json", R"([{"token": "b0", "sample_token": "k0", "instance_token": "i0",
+    "translation": [420.0, 1185.0, 1.0], "size": [1.9, 4.5, 1.6], "rotation": [1, 0, 0, 0],
+    "attribute_tokens": ["a1"], "num_lidar_pts": 10, "num_radar_pts": 0, "visibility_token": "", "prev": "", "next": ""}])");
+  return root;
+}
+
+}  // namespace
+
+TEST_CASE("the real keyframe reads through the nuScenes reader with the pose and extrinsic of frame.json") {
+  NuScenesOptions o;
+  o.dataroot = keyframe_database().string();
+  const NuScenesDataset data(o);
+  REQUIRE(data.scenes().size() == 1);
+  const auto& scene = data.scenes()[0];
+  CHECK(scene.name == "scene-0061");
+  REQUIRE(scene.sweeps.size() == 1);
+  CHECK(scene.sweeps[0].keyframe);
+  CHECK(scene.sweeps[0].timestamp == Approx(1532402927.647951));
+  CHECK(data.load_sweep(0, 0).size() == 34688);
+  const Eigen::Quaterniond ego = quaternion_from_wxyz({0.5720320410411693, -0.0016977767772939092, 0.011798001871126104, -0.8201446591008074});
+  CHECK((scene.sweeps[0].ego_pose.linear() - ego.toRotationMatrix()).norm() < 1e-12);
+  CHECK((scene.sweeps[0].ego_pose.translation() - Eigen::Vector3d(411.3039245605469, 1180.890380859375, 0)).norm() < 1e-9);
+  CHECK(scene.extrinsic.translation().z() == Approx(1.8402299880981445));
+  CHECK(rpy_from_rotation(scene.extrinsic.linear()).z() * kRadToDeg == Approx(-89.88).margin(0.05));
+  const auto boxes = data.boxes(0, 0);
+  REQUIRE(boxes.size() == 1);
+  CHECK(boxes[0].size.x() == Approx(4.5));  // nuScenes stores [w, l, h]
+  CHECK(boxes[0].moving);
+  CHECK(boxes[0].category == "vehicle.car");
+}
+
+TEST_CASE("the schema tables parse, and the point file they name but do not include is a clear error") {
+  const NuScenesDataset data(fixture_options(kData / "lyft-schema"));
+  REQUIRE(data.scenes().size() == 1);
+  const auto& s = data.scenes()[0];
+  REQUIRE(s.sweeps.size() == 1);
+  CHECK(s.extrinsic.translation().x() == Approx(1.1970962545449502));
+  CHECK(s.sweeps[0].ego_pose.translation().x() == Approx(458.4931161174909));
+  CHECK(data.boxes(0, 0).size() == 4);
+  CHECK_THROWS_WITH(data.load_sweep(0, 0), Catch::Contains("lidar/host-a101_lidar1_1240710385903083166.bin: no such point file"));
+}
+
+TEST_CASE("bad nuScenes databases give errors naming the table or token") {
+  SECTION("a missing table") {
+    const auto root = fixture_copy();
+    fs::remove(root / "v1.01-fixture/attribute.json");
+    CHECK_THROWS_WITH(NuScenesDataset(fixture_options(root)), Catch::Contains("attribute.json: missing table 'attribute'"));
+  }
+  SECTION("a token that points nowhere") {
+    const auto root = fixture_copy();
+    replace_in(root / "v1.01-fixture/sample_data.json", "b14dc8ee452c4c2c86de52ab585c19841660b231c3026ec51a392fbd3ee80ee3",
+               "0000");
+    CHECK_THROWS_WITH(NuScenesDataset(fixture_options(root)),
+                      Catch::Contains("sample_data 694595c9") && Catch::Contains("ego_pose_token '0000' points nowhere"));
+  }
+  SECTION("NaN or an overflow in a pose") {
+    const auto root = fixture_copy();
+    replace_in(root / "v1.01-fixture/ego_pose.json", "458.4931161174909", "1e999");
+    CHECK_THROWS_WITH(NuScenesDataset(fixture_options(root)), Catch::Contains("ego_pose.json"));
+    const auto again = fixture_copy();
+    replace_in(again / "v1.01-fixture/ego_pose.json", "458.4931161174909", "NaN");
+    CHECK_THROWS_WITH(NuScenesDataset(fixture_options(again)), Catch::Contains("ego_pose.json: row"));
+  }
+  SECTION("a scene with no LIDAR_TOP data") {
+    auto o = fixture_options(kData / "lyft-schema");
+    o.channel = "LIDAR_REAR";
+    CHECK_THROWS_WITH(NuScenesDataset(o), Catch::Contains("no scene has LIDAR_REAR data"));
+    o.scenes = {"host-a101-lidar0-1240710366399037786-1240710391298976894"};
+    CHECK_THROWS_WITH(NuScenesDataset(o), Catch::Contains("has no LIDAR_REAR data"));
+    o.scenes = {"scene-9999"};
+    CHECK_THROWS_WITH(NuScenesDataset(o), Catch::Contains("no scene 'scene-9999'"));
+  }
+}
+
+TEST_CASE("sweeps between keyframes get boxes interpolated between the two annotations") {
+  // Two keyframes 0.5 s apart, a sweep halfway: centre linear, heading slerped.
+  const auto root = keyframe_database();
+  const auto v = root / "v1.0-mini";
+  test::write(v / "sample.json", R"([{"token": "k0", "timestamp": 1000000, "scene_token": "s0", "prev": "", "next": "k1"},
+    {"token": "k1", "timestamp": 1500000, "scene_token": "s0", "prev": "k0", "next": ""}])");
+  test::write(v / "ego_pose.json", R"([{"token": "e0", "timestamp": 1000000, "translation": [0, 0, 0], "rotation": [1, 0, 0, 0]},
+    {"token": "e1", "timestamp": 1250000, "translation": [2, 0, 0], "rotation": [1, 0, 0, 0]},
+    {"token": "e2", "timestamp": 1500000, "translation": [4, 0, 0], "rotation": [1, 0, 0, 0]}])");
+  const std::string file = "samples/LIDAR_TOP/" + kKeyframeFile;
+  const auto row = [&](const char* token, const char* sample, const char* pose, int t, bool key) {
+    return std::string(R"({"token": ")") + token + R"(", "sample_token": ")" + sample + R"(", "ego_pose_token": ")" + pose +
+           R"(", "calibrated_sensor_token": "c0", "filename": ")" + file + R"(", "timestamp": )" + std::to_string(t) +
+           R"(, "is_key_frame": )" + (key ? "true" : "false") + R"(, "prev": "", "next": ""})";
+  };
+  test::write(v / "sample_data.json", "[" + row("d0", "k0", "e0", 1000000, true) + "," + row("d1", "k1", "e1", 1250000, false) +
+                                          "," + row("d2", "k1", "e2", 1500000, true) + "]");
+  const double h = std::sqrt(0.5);
+  test::write(v / "sample_annotation.json", R"([{"token": "b0", "sample_token": "k0", "instance_token": "i0",
+    "translation": [10, 0, 1], "size": [2, 4, 1.5], "rotation": [1, 0, 0, 0], "attribute_tokens": [], "prev": "", "next": "b1"},
+    {"token": "b1", "sample_token": "k1", "instance_token": "i0", "translation": [14, 2, 1], "size": [2, 4, 1.5],
+    "rotation": [)" + std::to_string(h) + ", 0, 0, " + std::to_string(h) + R"(], "attribute_tokens": [], "prev": "b0", "next": ""}])");
+  NuScenesOptions o;
+  o.dataroot = root.string();
+  const NuScenesDataset data(o);
+  REQUIRE(data.scenes()[0].sweeps.size() == 3);
+  CHECK_FALSE(data.scenes()[0].sweeps[1].keyframe);
+  const auto mid = data.boxes(0, 1);
+  REQUIRE(mid.size() == 1);
+  CHECK((mid[0].center - Eigen::Vector3d(12, 1, 1)).norm() < 1e-9);
+  CHECK(rpy_from_rotation(mid[0].rotation.toRotationMatrix()).z() * kRadToDeg == Approx(45.0));
+  CHECK(data.boxes(0, 2)[0].center.x() == Approx(14.0));
+}
