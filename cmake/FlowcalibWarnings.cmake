@@ -3,7 +3,8 @@ option(FLOWCALIB_SANITIZE "Build with address and undefined-behaviour sanitizers
 
 function(flowcalib_set_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
-                                           -Wconversion-null -Wno-psabi)
+                                           -Wconversion-null -Wno-psabi
+                                           -Wno-restrict)  # GCC 12 false positives on string concatenation (PR 105329)
   if(FLOWCALIB_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()

@@ -52,6 +52,25 @@ TEST_CASE("flowcalib run writes the run folder and prints the three tables") {
   CHECK(std::string((std::istreambuf_iterator<char>(csv2)), {}) == header);
 }
 
+TEST_CASE("flowcalib synth writes a dataset that runs through the nuScenes reader") {
+  const auto dir = test::temp_dir("synth");
+  const auto w = test::run_flowcalib("synth --out " + (dir / "data").string() + " --scenes 3 --seconds 2.5 --seed 4");
+  INFO(w.output);
+  REQUIRE(w.status == 0);
+  CHECK_THAT(w.output, Catch::Contains("3 scenes, 15 keyframes"));
+  const auto file = experiment(kTiny);
+  const auto r = test::run_flowcalib("run " + file.string() + " --out " + (dir / "run").string() +
+                                     " --set dataset.source=nuscenes --set dataset.dataroot=" + (dir / "data").string() +
+                                     " --set dataset.version=v1.0-synthetic --set dataset.test_scene_names=[synthetic-2]");
+  INFO(r.output);
+  REQUIRE(r.status == 0);
+  CHECK_THAT(r.output, Catch::Contains("dataset.train_scenes belongs to source synthetic; ignored"));
+  CHECK_THAT(r.output, Catch::Contains("variant default: 8 train, 4 test samples"));
+  const auto bad = test::run_flowcalib("synth --out " + (dir / "x").string() + " --scenes many");
+  CHECK(bad.status != 0);
+  CHECK_THAT(bad.output, Catch::Contains("'many' is not a int"));
+}
+
 TEST_CASE("a sample whose cloud preprocessing empties is skipped and counted") {
   const auto file = experiment(kTiny + "preprocessing: {min_range: 50, max_range: 51}\n");
   const auto out = file.parent_path() / "run";

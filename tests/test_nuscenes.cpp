@@ -3,6 +3,8 @@
 #include "flowcalib/error.hpp"
 #include "flowcalib/geometry.hpp"
 #include "flowcalib/nuscenes.hpp"
+#include "flowcalib/nuscenes_writer.hpp"
+#include "flowcalib/synthetic_world.hpp"
 #include "flowcalib/point_files.hpp"
 #include "test_helpers.hpp"
 
@@ -172,4 +174,52 @@ TEST_CASE("sweeps between keyframes get boxes interpolated between the two annot
   CHECK((mid[0].center - Eigen::Vector3d(12, 1, 1)).norm() < 1e-9);
   CHECK(rpy_from_rotation(mid[0].rotation.toRotationMatrix()).z() * kRadToDeg == Approx(45.0));
   CHECK(data.boxes(0, 2)[0].center.x() == Approx(14.0));
+}
+
+TEST_CASE("a synthetic dataset written in the nuScenes layout reads back the same") {
+  SyntheticOptions so;
+  so.train_scenes = 2, so.test_scenes = 0, so.seconds = 2;
+  const SyntheticDataset synthetic(so);
+  const auto root = test::temp_dir("synth");
+  const auto stats = write_nuscenes(synthetic, root);
+  CHECK(stats.scenes == 2);
+  CHECK(stats.keyframes == 8);
+  CHECK(stats.sweeps == 62);  // 31 a scene: the sweeps after the last keyframe belong to none
+  NuScenesOptions o;
+  o.dataroot = root.string();
+  o.version = "v1.0-synthetic";
+  const NuScenesDataset read(o);
+  REQUIRE(read.scenes().size() == 2);
+  for (std::size_t s = 0; s < 2; ++s) {
+    const auto& a = synthetic.scenes()[s];
+    const auto& b = read.scenes()[s];
+    CHECK(a.name == b.name);
+    REQUIRE(b.sweeps.size() == 31);
+    CHECK((a.extrinsic.matrix() - b.extrinsic.matrix()).norm() < 1e-12);
+    for (std::size_t i = 0; i < b.sweeps.size(); ++i) {
+      CHECK(a.sweeps[i].keyframe == b.sweeps[i].keyframe);
+      CHECK(a.sweeps[i].timestamp == Approx(b.sweeps[i].timestamp).margin(1e-6));
+      CHECK((a.sweeps[i].ego_pose.matrix() - b.sweeps[i].ego_pose.matrix()).norm() < 1e-12);
+    }
+    const auto pa = synthetic.load_sweep(s, 10), pb = read.load_sweep(s, 10);
+    REQUIRE(pa.size() == pb.size());
+    CHECK((pa.points - pb.points).cwiseAbs().maxCoeff() < 1e-5);  // float32 on disk
+    CHECK(pa.ring == pb.ring);
+    const auto ba = synthetic.boxes(s, 10), bb = read.boxes(s, 10);  // a keyframe: exact
+    REQUIRE(ba.size() == bb.size());
+    for (std::size_t k = 0; k < ba.size(); ++k) {
+      const auto match = std::find_if(bb.begin(), bb.end(), [&](const Box& x) { return (x.center - ba[k].center).norm() < 1e-9; });
+      REQUIRE(match != bb.end());
+      CHECK((match->size - ba[k].size).norm() < 1e-12);
+      CHECK(match->moving == ba[k].moving);
+    }
+  }
+  // Ground truth: the static flow of sweep 0 to sweep 1, NaN inside moving boxes.
+  const auto flow = read_point_file(root / "ground_truth/flow/synthetic-0/0.bin");
+  CHECK(flow.size() == synthetic.load_sweep(0, 0).size());
+  CHECK(fs::exists(root / "ground_truth/poses.json"));
+  CHECK(fs::exists(root / "ground_truth/extrinsic.json"));
+  for (const auto* table : {"attribute", "calibrated_sensor", "category", "ego_pose", "instance", "log", "map", "sample",
+                            "sample_annotation", "sample_data", "scene", "sensor", "visibility"})
+    CHECK(fs::exists(root / "v1.0-synthetic" / (std::string(table) + ".json")));
 }

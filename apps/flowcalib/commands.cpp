@@ -1,9 +1,12 @@
 #include "commands.hpp"
 
+#include <algorithm>
 #include <iostream>
 
 #include "flowcalib/error.hpp"
+#include "flowcalib/nuscenes_writer.hpp"
 #include "flowcalib/runner.hpp"
+#include "flowcalib/synthetic_world.hpp"
 
 namespace flowcalib::cli {
 namespace {
@@ -50,6 +53,33 @@ int validate(const Args& args) {
   std::cout << request.file.string() << ": valid; " << experiments.size() << " variant(s):";
   for (const auto& e : experiments) std::cout << " " << e.variant;
   std::cout << "\n";
+  return 0;
+}
+
+int synth(const Args& args) {
+  std::string out;
+  ConfigNode dataset = ConfigNode::map({"flowcalib synth", 0});
+  dataset.child("source") = ConfigNode::scalar("synthetic");
+  dataset.child("test_scenes") = ConfigNode::scalar("0");
+  const std::vector<std::pair<std::string, std::string>> flags = {
+      {"--scenes", "train_scenes"}, {"--seconds", "seconds"}, {"--seed", "seed"}};
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const auto value = [&]() -> const std::string& {
+      if (i + 1 >= args.size()) throw Error(args[i] + ": expects a value");
+      return args[++i];
+    };
+    const auto flag = std::find_if(flags.begin(), flags.end(), [&](const auto& f) { return f.first == args[i]; });
+    if (args[i] == "--out") out = value();
+    else if (flag != flags.end()) dataset.child(flag->second) = ConfigNode::scalar(value(), {args[i], 0});
+    else if (args[i] == "--set") apply_override(dataset, value());
+    else throw Error("synth: unknown argument '" + args[i] + "' (--out DIR --scenes N --seconds S --seed K --set key=value)");
+  }
+  if (out.empty()) throw Error("synth: --out DIR is required");
+  const Params params(dataset_param_specs("synthetic"), dataset, "dataset");
+  const auto data = make_synthetic_dataset(params);
+  const auto stats = write_nuscenes(*data, out);
+  std::cout << out << ": " << stats.scenes << " scenes, " << stats.keyframes << " keyframes, " << stats.sweeps
+            << " sweeps, " << stats.annotations << " annotations, " << stats.points << " points (v1.0-synthetic)\n";
   return 0;
 }
 

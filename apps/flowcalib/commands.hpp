@@ -9,5 +9,6 @@ int run(const Args& args);
 int validate(const Args& args);
 int plugins(const Args& args);
 int sections(const Args& args);
+int synth(const Args& args);
 
 }  // namespace flowcalib::cli

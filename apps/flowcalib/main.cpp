@@ -13,6 +13,8 @@ constexpr const char* kUsage = R"(usage: flowcalib COMMAND ...
                              run an experiment file and print its tables
   validate FILE [--set key.path=value ...]
                              check an experiment file (keys, types, plugins) without running it
+  synth --out DIR [--scenes N] [--seconds S] [--seed K] [--set key=value ...]
+                             write a synthetic dataset in the nuScenes layout (v1.0-synthetic)
   sections                   the keys of core's experiment sections, with defaults
   plugins                    list the plugins found on the search path
   plugins describe NAME      the parameters of one plugin
@@ -37,7 +39,8 @@ int main(int argc, char** argv) {
     if (args[0] == "validate") return flowcalib::cli::validate(rest);
     if (args[0] == "plugins") return flowcalib::cli::plugins(rest);
     if (args[0] == "sections") return flowcalib::cli::sections(rest);
-    std::cerr << "flowcalib: unknown command '" << args[0] << "' (run, validate, sections, plugins)\n";
+    if (args[0] == "synth") return flowcalib::cli::synth(rest);
+    std::cerr << "flowcalib: unknown command '" << args[0] << "' (run, validate, synth, sections, plugins)\n";
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "flowcalib: error: " << e.what() << "\n";

@@ -23,6 +23,7 @@ struct Experiment {
   Params run, dataset, sample, preprocessing, injection, evaluation;
   ModuleConfig flow, detector;
   std::vector<ModuleConfig> features;
+  std::vector<std::string> notes;  // what the resolution set aside, for the log
 };
 
 // Core's sections and their parameters (dataset as for the synthetic source), for docs.

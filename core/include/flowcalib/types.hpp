@@ -33,6 +33,7 @@ struct Box {
   Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();
   bool moving = false;
   std::string category;
+  std::string instance;  // the same object in every sweep, "" when unknown
 
   [[nodiscard]] bool contains(const Eigen::Vector3d& p, double margin = 0.0) const;
   [[nodiscard]] Box transformed(const Eigen::Isometry3d& T) const;

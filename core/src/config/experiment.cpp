@@ -140,7 +140,23 @@ Experiment resolve_experiment(const ConfigNode& root, const std::string& variant
       throw Error(s->origin.str() + ": dataset.source: '" + s->value + "' is not one of: " + join(known));
     source = s->value;
   }
-  e.dataset = Params(dataset_param_specs(source), section(root, "dataset"), "dataset");
+  // Keys of another source may stay in the file (switching is one --set dataset.source=...);
+  // they are set aside and named in the run's log.
+  ConfigNode dataset = section(root, "dataset");
+  const auto own = dataset_param_specs(source);
+  const auto owns = [](const std::vector<ParamSpec>& specs, const std::string& key) {
+    return std::any_of(specs.begin(), specs.end(), [&](const ParamSpec& p) { return p.name == key; });
+  };
+  for (const auto& other : dataset_sources()) {
+    if (other == source) continue;
+    const auto theirs = dataset_param_specs(other);
+    for (const auto& [key, value] : std::vector(dataset.keys))
+      if (!owns(own, key) && owns(theirs, key)) {
+        e.notes.push_back(value.origin.str() + ": dataset." + key + " belongs to source " + other + "; ignored");
+        dataset.erase(key);
+      }
+  }
+  e.dataset = Params(own, dataset, "dataset");
   e.sample = Params(sample_specs(), section(root, "sample"), "sample");
   e.preprocessing = Params(preprocess_param_specs(), section(root, "preprocessing"), "preprocessing");
   e.injection = Params(injection_param_specs(), section(root, "injection"), "injection");

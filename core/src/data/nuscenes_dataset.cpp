@@ -225,6 +225,7 @@ NuScenesDataset::NuScenesDataset(const NuScenesOptions& o) : index_(std::make_un
     a.box.rotation = Eigen::Quaterniond(pose.linear());
     a.box.size = {size[1], size[0], size[2]};
     a.box.category = lookup(category_of_instance, a.instance, "sample_annotation " + a.token + ": instance_token");
+    a.box.instance = a.instance;
     for (auto t : r["attribute_tokens"].get_array()) {
       const std::string token(std::string_view(t.get_string()));
       const auto& name = lookup(attribute_name, token, "sample_annotation " + a.token + ": attribute token");

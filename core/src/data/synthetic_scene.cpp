@@ -133,6 +133,7 @@ struct Placer {
       b.size = shape.size;
       b.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()));
       b.category = category;
+      b.instance = "parked-" + std::to_string(scene.parked.size());
       scene.parked.push_back(b);
     }
   }
@@ -252,7 +253,8 @@ Eigen::Isometry3d ego_pose_at(const SyntheticScene& scene, double t) {
 
 std::vector<Box> moving_boxes(const SyntheticScene& scene, double t) {
   std::vector<Box> out;
-  for (const auto& m : scene.movers) {
+  for (std::size_t i = 0; i < scene.movers.size(); ++i) {
+    const auto& m = scene.movers[i];
     const double s = m.station0 + m.speed * t;
     const Eigen::Vector3d a = scene.path.at(s);
     const double heading = a.z() + (m.speed < 0 ? M_PI : 0.0);
@@ -263,6 +265,7 @@ std::vector<Box> moving_boxes(const SyntheticScene& scene, double t) {
     b.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()));
     b.moving = true;
     b.category = m.category;
+    b.instance = "moving-" + std::to_string(i);
     out.push_back(b);
   }
   return out;

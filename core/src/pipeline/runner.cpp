@@ -330,6 +330,7 @@ std::vector<VariantResult> run_experiment(const RunRequest& request) {
   std::vector<VariantResult> results;
   std::string tables;
   for (const auto& e : experiments) {
+    for (const auto& note : e.notes) log("note: " + note);
     const std::string key = hex(hash_string(upstream_key(e)));
     if (!computed.count(key))
       computed[key] = compute_records(e, *make_dataset(e.dataset), out / "cache" / key, [&](const std::string& l) { log(l); });
