@@ -15,6 +15,7 @@ add_library(flowcalib_core SHARED
   src/data/dataset.cpp
   src/data/nuscenes_dataset.cpp
   src/data/nuscenes_writer.cpp
+  src/data/kitti_dataset.cpp
   src/pipeline/preprocess.cpp
   src/pipeline/ground_ransac.cpp
   src/pipeline/injection.cpp

@@ -23,6 +23,7 @@ add_executable(flowcalib_tests
   test_runner.cpp
   test_point_files.cpp
   test_nuscenes.cpp
+  test_kitti.cpp
   test_cli.cpp)
 target_link_libraries(flowcalib_tests PRIVATE flowcalib_core Catch2::Catch2)
 target_compile_definitions(flowcalib_tests PRIVATE

@@ -77,6 +77,7 @@ std::vector<std::pair<std::string, std::vector<ParamSpec>>> core_sections() {
   return {{"run", run_specs()},
           {"dataset (source: synthetic)", dataset_param_specs("synthetic")},
           {"dataset (source: nuscenes)", dataset_param_specs("nuscenes")},
+          {"dataset (source: kitti_odometry)", dataset_param_specs("kitti_odometry")},
           {"sample", sample_specs()},
           {"preprocessing", preprocess_param_specs()},
           {"injection", injection_param_specs()},

@@ -1,19 +1,22 @@
 #include "flowcalib/dataset.hpp"
 
 #include "flowcalib/error.hpp"
+#include "flowcalib/kitti.hpp"
 #include "flowcalib/nuscenes.hpp"
 #include "flowcalib/synthetic_world.hpp"
 
 namespace flowcalib {
 
 const std::vector<std::string>& dataset_sources() {
-  static const std::vector<std::string> sources = {"synthetic", "nuscenes"};
+  static const std::vector<std::string> sources = {"synthetic", "nuscenes", "kitti_odometry"};
   return sources;
 }
 
 std::vector<ParamSpec> dataset_param_specs(const std::string& source) {
   std::vector<ParamSpec> specs = {{"source", ParamType::String, "synthetic", "where the scenes come from", dataset_sources()}};
-  const auto more = source == "nuscenes" ? nuscenes_param_specs() : synthetic_param_specs();
+  const auto more = source == "nuscenes"         ? nuscenes_param_specs()
+                    : source == "kitti_odometry" ? kitti_param_specs()
+                                                 : synthetic_param_specs();
   specs.insert(specs.end(), more.begin(), more.end());
   return specs;
 }
@@ -22,6 +25,7 @@ std::unique_ptr<Dataset> make_dataset(const Params& params) {
   const auto source = params.get_string("source");
   if (source == "synthetic") return make_synthetic_dataset(params);
   if (source == "nuscenes") return make_nuscenes_dataset(params);
+  if (source == "kitti_odometry") return make_kitti_dataset(params);
   throw Error("dataset.source: unknown source '" + source + "'; one of: " + join(dataset_sources()));
 }
 
