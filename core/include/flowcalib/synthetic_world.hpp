@@ -32,6 +32,7 @@ struct SyntheticOptions {
   double max_speed = 14.0;       // m/s
   int moving_objects = 4;
   double body_tilt_deg_per_mps2 = 0.08;  // body pitch / roll per m/s^2 of acceleration
+  double max_grade = 0.04;               // steepest road slope (rise over run)
   LidarModel lidar;
   // Sensor -> vehicle: nuScenes LIDAR_TOP, 1.84 m up, turned -90 degrees in yaw.
   Eigen::Vector3d mount_translation{0.943713, 0.0, 1.84023};
@@ -56,6 +57,18 @@ struct MovingObject {
   std::string category = "vehicle.car";
 };
 
+// The ground's height: a sum of long waves (road grade of a few percent), world frame.
+struct Terrain {
+  struct Wave {
+    Eigen::Vector2d k = Eigen::Vector2d::Zero();  // rad/m
+    double amplitude = 0, phase = 0;
+  };
+  std::vector<Wave> waves;
+  [[nodiscard]] double height(const Eigen::Vector2d& p) const;
+  [[nodiscard]] Eigen::Vector2d gradient(const Eigen::Vector2d& p) const;
+  [[nodiscard]] double max_slope() const;  // bound of |gradient|
+};
+
 // A planned path: stations every `step` metres with position and heading.
 struct Path {
   double step = 0.5;
@@ -70,6 +83,7 @@ struct SyntheticScene {
   SceneInfo info;
   std::uint64_t seed = 0;  // of the scene's sensor noise
   Path path;
+  Terrain terrain;
   std::vector<WorldShape> shapes;  // static
   std::vector<Box> parked;         // boxes of the static cars among the shapes (world frame)
   std::vector<MovingObject> movers;

@@ -68,6 +68,21 @@ double hit_sphere(const WorldShape& s, const Eigen::Vector3d& o, const Eigen::Ve
   return t > 0 ? t : kNoHit;
 }
 
+// The first crossing of the ray with the terrain: steps that can never pass the surface
+// (the height above it shrinks at most at |d_z| + max slope per metre along the ray).
+double hit_terrain(const Terrain& terrain, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double reach) {
+  const double rate = -d.z() + terrain.max_slope() * d.head<2>().norm();
+  if (rate <= 1e-9) return kNoHit;
+  double t = 0;
+  for (int i = 0; i < 64 && t <= reach; ++i) {
+    const Eigen::Vector3d p = o + t * d;
+    const double above = p.z() - terrain.height(p.head<2>());
+    if (above < 1e-4) return t;
+    t += above / rate;
+  }
+  return kNoHit;
+}
+
 int azimuth_bin(double azimuth) {
   const double u = azimuth / (2 * M_PI) + 0.5;  // atan2 range -> [0, 1]
   return std::clamp(static_cast<int>(u * kAzimuthBins), 0, kAzimuthBins - 1);
@@ -140,7 +155,7 @@ PointCloud cast_sweep(const SyntheticScene& scene, const SyntheticOptions& o, st
       const auto ub = static_cast<std::size_t>(b);
       const Eigen::Vector3d ds(cos_e[ub] * ca, cos_e[ub] * sa, sin_e[ub]);
       const Eigen::Vector3d d = sensor.linear() * ds;
-      double best = d.z() < -1e-9 ? -origin.z() / d.z() : kNoHit;
+      double best = hit_terrain(scene.terrain, origin, d, lidar.max_range);
       float intensity = 8.0F;
       for (const int i : candidates.bins[static_cast<std::size_t>(azimuth_bin(std::atan2(d.y(), d.x())))]) {
         const auto& s = scene.shapes[static_cast<std::size_t>(i)];

@@ -115,14 +115,15 @@ struct Placer {
     const Eigen::Vector3d a = path.at(s);
     return a.head<2>() + lateral * Eigen::Vector2d(-std::sin(a.z()), std::cos(a.z()));
   }
+  // A box of l x w x h standing `base` above the ground at (station, lateral).
   void box(double s, double lateral, double l, double w, double h, double heading_offset, float intensity,
-           const char* category) {
+           const char* category, double base = 0.0) {
     const Eigen::Vector2d c = place(s, lateral);
     const double heading = path.at(s).z() + heading_offset;
     if (!clear_of_road(index, c, heading, l, w)) return;
     WorldShape shape;
     shape.type = WorldShape::Type::Box;
-    shape.center = {c.x(), c.y(), 0.5 * h};
+    shape.center = {c.x(), c.y(), scene.terrain.height(c) + 0.5 * h + base};
     shape.size = {l, w, h};
     shape.heading = heading;
     shape.intensity = intensity;
@@ -142,7 +143,7 @@ struct Placer {
     if (!clear_of_road(index, c, 0.0, 2 * radius, 2 * radius)) return;
     WorldShape shape;
     shape.type = WorldShape::Type::Cylinder;
-    shape.center = {c.x(), c.y(), 0.0};
+    shape.center = {c.x(), c.y(), scene.terrain.height(c)};
     shape.size = {radius, radius, height};
     shape.intensity = intensity;
     scene.shapes.push_back(shape);
@@ -155,7 +156,7 @@ struct Placer {
     cylinder(s, lateral, rng.uniform(0.15, 0.3), trunk + 0.5, 25.0F);
     WorldShape canopy;
     canopy.type = WorldShape::Type::Sphere;
-    canopy.center = {c.x(), c.y(), trunk + 0.6 * crown};
+    canopy.center = {c.x(), c.y(), scene.terrain.height(c) + trunk + 0.6 * crown};
     canopy.size = {crown, crown, crown};
     canopy.intensity = 15.0F;
     canopy.foliage = true;
@@ -174,10 +175,19 @@ void lay_out_side(Rng& rng, const Placer& placer_in, double length, double side)
     }
     const double l = rng.uniform(8.0, 30.0);
     const double depth = rng.uniform(8.0, 15.0);
-    placer.box(s + 0.5 * l, out(rng.uniform(4.0, 10.0) + 0.5 * depth), l, depth, rng.uniform(4.0, 18.0), 0.0,
-               static_cast<float>(rng.uniform(20.0, 60.0)), nullptr);
+    const double setback = rng.uniform(4.0, 10.0), height = rng.uniform(4.0, 18.0);
+    const auto intensity = static_cast<float>(rng.uniform(20.0, 60.0));
+    placer.box(s + 0.5 * l, out(setback + 0.5 * depth), l, depth, height, 0.0, intensity, nullptr);
+    // The facade's relief: a ledge at each floor (horizontal surfaces, as window sills and
+    // balconies give) and pillars that stand out of it.
+    for (double floor = rng.uniform(2.5, 3.5); floor < height - 0.5; floor += rng.uniform(2.8, 3.4))
+      placer.box(s + 0.5 * l, out(setback - 0.2), l, 0.4, 0.2, 0.0, intensity, nullptr, floor);
+    for (double p = s + rng.uniform(0.5, 2.0); p < s + l - 0.5; p += rng.uniform(3.0, 6.0))
+      placer.box(p, out(setback - 0.15), 0.5, 0.3, height, 0.0, intensity, nullptr);
     s += l + rng.uniform(0.0, 6.0);
   }
+  for (double s = 0.0; s < length; s += 4.0)  // the curb
+    placer.box(s + 2.0, out(0.5), 4.0, 0.3, 0.2, 0.0, 30.0F, nullptr);
   for (double s = rng.uniform(0.0, 20.0); s < length; s += rng.uniform(18.0, 35.0))
     placer.cylinder(s, out(2.5), rng.uniform(0.1, 0.18), rng.uniform(4.0, 9.0), 80.0F);
   for (double w = 0.0; w < length; w += 50.0) {
@@ -229,7 +239,38 @@ void drive(Rng& rng, const SyntheticOptions& o, const std::vector<double>& kappa
   }
 }
 
+Terrain make_terrain(Rng& rng, double max_grade) {
+  Terrain t;
+  for (int i = 0; i < 3; ++i) {
+    Terrain::Wave w;
+    const double wavelength = rng.uniform(150.0, 400.0), direction = rng.uniform(0.0, 2 * M_PI);
+    w.k = (2 * M_PI / wavelength) * Eigen::Vector2d(std::cos(direction), std::sin(direction));
+    w.amplitude = rng.uniform(0.3, 1.0) * max_grade / 3.0 / w.k.norm();  // three waves at most max_grade
+    w.phase = rng.uniform(0.0, 2 * M_PI);
+    t.waves.push_back(w);
+  }
+  return t;
+}
+
 }  // namespace
+
+double Terrain::height(const Eigen::Vector2d& p) const {
+  double h = 0;
+  for (const auto& w : waves) h += w.amplitude * std::sin(w.k.dot(p) + w.phase);
+  return h;
+}
+
+Eigen::Vector2d Terrain::gradient(const Eigen::Vector2d& p) const {
+  Eigen::Vector2d g = Eigen::Vector2d::Zero();
+  for (const auto& w : waves) g += w.amplitude * std::cos(w.k.dot(p) + w.phase) * w.k;
+  return g;
+}
+
+double Terrain::max_slope() const {
+  double m = 0;
+  for (const auto& w : waves) m += w.amplitude * w.k.norm();
+  return m;
+}
 
 Eigen::Vector3d Path::at(double s) const {
   const double u = std::clamp(s / step, 0.0, static_cast<double>(points.size() - 1));
@@ -245,9 +286,14 @@ Eigen::Isometry3d ego_pose_at(const SyntheticScene& scene, double t) {
   const double f = u - static_cast<double>(i);
   std::array<double, 5> x{};
   for (int k = 0; k < 5; ++k) x[k] = (1 - f) * scene.track[i][k] + f * scene.track[i + 1][k];
+  // On the road surface: its slope along and across the heading, then the body's own tilt.
+  const Eigen::Vector2d p(x[0], x[1]);
+  const Eigen::Vector2d g = scene.terrain.gradient(p);
+  const Eigen::Vector2d forward(std::cos(x[2]), std::sin(x[2])), left(-forward.y(), forward.x());
+  const double road_pitch = -std::atan(g.dot(forward)), road_roll = std::atan(g.dot(left));
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = rotation_from_rpy(x[3], x[4], x[2]);
-  T.translation() = Eigen::Vector3d(x[0], x[1], 0.0);
+  T.linear() = rotation_from_rpy(road_roll, road_pitch, x[2]) * rotation_from_rpy(x[3], x[4], 0.0);
+  T.translation() = Eigen::Vector3d(x[0], x[1], scene.terrain.height(p));
   return T;
 }
 
@@ -259,8 +305,8 @@ std::vector<Box> moving_boxes(const SyntheticScene& scene, double t) {
     const Eigen::Vector3d a = scene.path.at(s);
     const double heading = a.z() + (m.speed < 0 ? M_PI : 0.0);
     Box b;
-    b.center = Eigen::Vector3d(a.x(), a.y(), 0.5 * m.size.z()) +
-               m.lateral * Eigen::Vector3d(-std::sin(a.z()), std::cos(a.z()), 0.0);
+    b.center = Eigen::Vector3d(a.x(), a.y(), 0.0) + m.lateral * Eigen::Vector3d(-std::sin(a.z()), std::cos(a.z()), 0.0);
+    b.center.z() = scene.terrain.height(b.center.head<2>()) + 0.5 * m.size.z();
     b.size = m.size;
     b.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()));
     b.moving = true;
@@ -280,6 +326,7 @@ SyntheticScene make_synthetic_scene(const SyntheticOptions& o, int index, const 
   scene.info.extrinsic = make_isometry(
       o.mount_translation, Eigen::Quaterniond(Eigen::AngleAxisd(o.mount_yaw_deg * kDegToRad, Eigen::Vector3d::UnitZ())));
   scene.start_station = kLeadIn;
+  scene.terrain = make_terrain(rng, o.max_grade);
   const double length = kLeadIn + o.max_speed * o.seconds + kLeadIn;
   const auto kappa = plan_curvature(rng, length, 0.5);
   scene.path = integrate_path(kappa, 0.5);
