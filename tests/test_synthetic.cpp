@@ -35,15 +35,21 @@ TEST_CASE("a synthetic sweep looks like a nuScenes HDL-32E sweep") {
   CHECK_FALSE(scene.sweeps[5].keyframe);
   CHECK(scene.extrinsic.translation().z() == Approx(1.84).margin(0.01));
   const auto c = data.load_sweep(0, 3);
-  CHECK(c.size() > 15000);
-  CHECK(c.size() < 32000);
+  CHECK(c.size() > 25000);  // nuScenes: about 34k a sweep
+  CHECK(c.size() < 36000);
   CHECK(*std::max_element(c.ring.begin(), c.ring.end()) == 31);
-  // In the vehicle frame the ground is at z = 0: the lowest beam sees it first.
+  // In the vehicle frame the road under the car is at z = 0 (the terrain bends away slowly),
+  // and the lowest beams see the car's own roof.
   PointCloud v = c;
   v.transform(scene.extrinsic);
-  int ground = 0;
-  for (Eigen::Index i = 0; i < v.size(); ++i) ground += std::abs(v.points(2, i)) < 0.1;
-  CHECK(ground > c.size() / 4);
+  int near = 0, ground = 0, own = 0;
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    const double r = v.points.col(i).head<2>().norm();
+    if (r < 2.5) ++own;
+    if (r >= 2.5 && r < 15) ++near, ground += std::abs(v.points(2, i)) < 0.1;
+  }
+  CHECK(ground > near / 3);
+  CHECK(own > 1000);
 }
 
 TEST_CASE("the ego car drives forward and moving cars have boxes that move") {
@@ -55,8 +61,9 @@ TEST_CASE("the ego car drives forward and moving cars have boxes that move") {
   REQUIRE(b0.size() == b1.size());
   int moved = 0;
   for (std::size_t i = 0; i < b0.size(); ++i) moved += (b0[i].center - b1[i].center).norm() > 1.0;
-  CHECK(moved == 4);
-  CHECK(std::count_if(b0.begin(), b0.end(), [](const Box& b) { return b.moving; }) == 4);
+  CHECK(moved == 9);  // 4 cars, 4 pedestrians, a cyclist
+  CHECK(std::count_if(b0.begin(), b0.end(), [](const Box& b) { return b.moving; }) == 9);
+  CHECK(std::count_if(b0.begin(), b0.end(), [](const Box& b) { return b.category == "human.pedestrian.adult"; }) == 4);
 }
 
 TEST_CASE("the sample builder picks n_t farthest-apart frames of each keyframe interval") {

@@ -13,13 +13,13 @@ struct LidarModel {
   int beams = 32;                  // HDL-32E, as on nuScenes LIDAR_TOP
   double min_elevation_deg = -30.67;
   double max_elevation_deg = 10.67;
-  int azimuth_steps = 1000;        // per turn
+  int azimuth_steps = 1085;        // per turn: about 34k points a sweep, as nuScenes has
   double rate_hz = 20.0;
   double max_range = 70.0;         // metres
   double min_range = 0.3;
   double range_noise = 0.02;       // metres, 1 sigma
   double dropout = 0.02;           // share of returns lost
-  bool motion_distortion = false;  // cast each azimuth column from the pose at its own time
+  bool motion_distortion = true;   // cast each azimuth column from the pose at its own time (nuScenes does not de-skew)
 };
 
 struct SyntheticOptions {
@@ -30,7 +30,9 @@ struct SyntheticOptions {
   double seconds = 10.0;  // per scene
   int sweeps_per_keyframe = 10;  // 20 Hz sweeps, 2 Hz keyframes
   double max_speed = 14.0;       // m/s
-  int moving_objects = 4;
+  int moving_objects = 4;   // cars
+  int pedestrians = 4;      // on the pavements
+  int cyclists = 1;         // at the kerb
   double body_tilt_deg_per_mps2 = 0.08;  // body pitch / roll per m/s^2 of acceleration
   double max_grade = 0.04;               // steepest road slope (rise over run)
   LidarModel lidar;

@@ -148,6 +148,18 @@ struct Placer {
     shape.intensity = intensity;
     scene.shapes.push_back(shape);
   }
+  void bush(Rng& rng, double s, double lateral) {
+    const double r = rng.uniform(0.4, 1.0);
+    const Eigen::Vector2d c = place(s, lateral);
+    if (!clear_of_road(index, c, 0.0, 2 * r, 2 * r)) return;
+    WorldShape shape;
+    shape.type = WorldShape::Type::Sphere;
+    shape.center = {c.x(), c.y(), scene.terrain.height(c) + 0.6 * r};
+    shape.size = {r, r, r};
+    shape.intensity = 12.0F;
+    shape.foliage = true;
+    scene.shapes.push_back(shape);
+  }
   void tree(Rng& rng, double s, double lateral) {
     const double trunk = rng.uniform(1.8, 3.0);
     const double crown = rng.uniform(1.2, 2.8);
@@ -185,6 +197,12 @@ void lay_out_side(Rng& rng, const Placer& placer_in, double length, double side)
     for (double p = s + rng.uniform(0.5, 2.0); p < s + l - 0.5; p += rng.uniform(3.0, 6.0))
       placer.box(p, out(setback - 0.15), 0.5, 0.3, height, 0.0, intensity, nullptr);
     s += l + rng.uniform(0.0, 6.0);
+  }
+  for (double w = 0.0; w < length; w += 40.0) {  // fences and bushes along some stretches
+    if (rng.chance(0.3))
+      for (double s = w; s < w + 40.0; s += 5.0) placer.box(s + 2.5, out(3.0), 5.0, 0.05, 1.2, 0.0, 35.0F, nullptr);
+    if (rng.chance(0.4))
+      for (double s = w + rng.uniform(0.0, 5.0); s < w + 40.0; s += rng.uniform(2.0, 5.0)) placer.bush(rng, s, out(3.6));
   }
   for (double s = 0.0; s < length; s += 4.0)  // the curb
     placer.box(s + 2.0, out(0.5), 4.0, 0.3, 0.2, 0.0, 30.0F, nullptr);
@@ -343,6 +361,16 @@ SyntheticScene make_synthetic_scene(const SyntheticOptions& o, int index, const 
     m.speed = (oncoming ? -1.0 : 1.0) * rng.uniform(4.0, o.max_speed);
     m.station0 = scene.start_station + rng.uniform(-40.0, 80.0);
     m.size = {rng.uniform(4.0, 5.0), rng.uniform(1.75, 2.0), rng.uniform(1.45, 1.9)};
+    scene.movers.push_back(m);
+  }
+  for (int i = 0; i < o.pedestrians + o.cyclists; ++i) {
+    MovingObject m;
+    const bool walker = i < o.pedestrians, right = rng.chance(0.5);
+    m.lateral = walker ? (right ? kRightEdge - 1.5 : kLeftEdge + 1.5) : (right ? kRightEdge + 0.6 : kLeftEdge - 0.6);
+    m.speed = (right ? 1.0 : -1.0) * (walker ? rng.uniform(0.8, 1.8) : rng.uniform(3.0, 7.0));
+    m.station0 = scene.start_station + rng.uniform(-30.0, 60.0);
+    m.size = walker ? Eigen::Vector3d(0.6, 0.6, rng.uniform(1.5, 1.9)) : Eigen::Vector3d(1.8, 0.6, 1.7);
+    m.category = walker ? "human.pedestrian.adult" : "vehicle.bicycle";
     scene.movers.push_back(m);
   }
 
