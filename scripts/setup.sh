@@ -5,7 +5,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 packages=(cmake ninja-build g++ libeigen3-dev libpcl-dev libceres-dev libboost-dev
-          libyaml-cpp-dev libnanoflann-dev libsimdjson-dev catch2)
+          libyaml-cpp-dev libnanoflann-dev libsimdjson-dev libcairo2-dev pkg-config catch2)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -10,5 +10,6 @@ int validate(const Args& args);
 int plugins(const Args& args);
 int sections(const Args& args);
 int synth(const Args& args);
+int picture(const Args& args);
 
 }  // namespace flowcalib::cli

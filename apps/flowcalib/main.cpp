@@ -15,6 +15,8 @@ constexpr const char* kUsage = R"(usage: flowcalib COMMAND ...
                              check an experiment file (keys, types, plugins) without running it
   synth --out DIR [--scenes N] [--seconds S] [--seed K] [--set key=value ...]
                              write a synthetic dataset in the nuScenes layout (v1.0-synthetic)
+  picture --out FILE.png [--seed K] [--sweep I]
+                             draw one synthetic sweep from above and from the side
   sections                   the keys of core's experiment sections, with defaults
   plugins                    list the plugins found on the search path
   plugins describe NAME      the parameters of one plugin
@@ -40,7 +42,8 @@ int main(int argc, char** argv) {
     if (args[0] == "plugins") return flowcalib::cli::plugins(rest);
     if (args[0] == "sections") return flowcalib::cli::sections(rest);
     if (args[0] == "synth") return flowcalib::cli::synth(rest);
-    std::cerr << "flowcalib: unknown command '" << args[0] << "' (run, validate, synth, sections, plugins)\n";
+    if (args[0] == "picture") return flowcalib::cli::picture(rest);
+    std::cerr << "flowcalib: unknown command '" << args[0] << "' (run, validate, synth, picture, sections, plugins)\n";
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "flowcalib: error: " << e.what() << "\n";

@@ -135,9 +135,11 @@ PointCloud cast_sweep(const SyntheticScene& scene, const SyntheticOptions& o, st
   }
   const Eigen::Vector3d mid_origin = (ego_pose_at(scene, t_sweep + 0.5 * period) * extrinsic).translation();
   const Candidates candidates = bin_shapes(scene, mid_origin, lidar.max_range, lidar.motion_distortion ? 1.0 : 0.1);
-  // The car's own body, in the vehicle frame: a lower body and the cabin under the sensor.
-  const std::array<std::pair<Eigen::Vector3d, Eigen::Vector3d>, 2> body = {{{{1.4, 0.0, 0.6}, {2.4, 0.95, 0.4}},
-                                                                           {{1.2, 0.0, 1.25}, {1.1, 0.75, 0.25}}}};
+  // The car's own body (a compact car, rear axle at the origin), in the vehicle frame: the
+  // lower body with hood and boot, and the cabin under the sensor. Its returns are real, as
+  // nuScenes has them; preprocessing crops them.
+  const std::array<std::pair<Eigen::Vector3d, Eigen::Vector3d>, 2> body = {{{{1.35, 0.0, 0.55}, {2.05, 0.9, 0.35}},
+                                                                           {{1.2, 0.0, 1.2}, {1.0, 0.7, 0.3}}}};
   const double phase = rng.uniform(0.0, 2 * M_PI / lidar.azimuth_steps);
 
   PointCloud cloud;
