@@ -11,5 +11,6 @@ int plugins(const Args& args);
 int sections(const Args& args);
 int synth(const Args& args);
 int picture(const Args& args);
+int bench(const Args& args);
 
 }  // namespace flowcalib::cli

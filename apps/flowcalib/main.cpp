@@ -17,6 +17,9 @@ constexpr const char* kUsage = R"(usage: flowcalib COMMAND ...
                              write a synthetic dataset in the nuScenes layout (v1.0-synthetic)
   picture --out FILE.png [--seed K] [--sweep I]
                              draw one synthetic sweep from above and from the side
+  bench synth [--sweeps N] [--threads T] [--out FILE.json]
+  bench nuscenes [--dir DIR] [--scenes N] [--out FILE.json]
+                             the speed figures of docs/BENCHMARKS.md
   sections                   the keys of core's experiment sections, with defaults
   plugins                    list the plugins found on the search path
   plugins describe NAME      the parameters of one plugin
@@ -43,7 +46,8 @@ int main(int argc, char** argv) {
     if (args[0] == "sections") return flowcalib::cli::sections(rest);
     if (args[0] == "synth") return flowcalib::cli::synth(rest);
     if (args[0] == "picture") return flowcalib::cli::picture(rest);
-    std::cerr << "flowcalib: unknown command '" << args[0] << "' (run, validate, synth, picture, sections, plugins)\n";
+    if (args[0] == "bench") return flowcalib::cli::bench(rest);
+    std::cerr << "flowcalib: unknown command '" << args[0] << "' (run, validate, synth, picture, bench, sections, plugins)\n";
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "flowcalib: error: " << e.what() << "\n";

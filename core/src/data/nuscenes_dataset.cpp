@@ -1,6 +1,10 @@
 #include "flowcalib/nuscenes.hpp"
 
+#include <fcntl.h>
 #include <simdjson.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -19,17 +23,51 @@ namespace {
 
 constexpr double kMicro = 1e-6;
 
+// A table file mapped into memory (no copy, no fresh pages: the tables of v1.0-trainval are
+// 2.3 GB). simdjson reads SIMDJSON_PADDING bytes past the end: the rest of the last page
+// serves when it is long enough, else the file is read into a padded buffer.
+class TableFile {
+ public:
+  explicit TableFile(const fs::path& file) {
+    const int fd = ::open(file.c_str(), O_RDONLY);
+    if (fd < 0) throw Error(file.string() + ": cannot read");
+    struct stat st {};
+    ::fstat(fd, &st);
+    size_ = static_cast<std::size_t>(st.st_size);
+    const auto page = static_cast<std::size_t>(::sysconf(_SC_PAGESIZE));
+    if (size_ > 0 && size_ % page != 0 && page - size_ % page >= simdjson::SIMDJSON_PADDING) {
+      void* m = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+      if (m != MAP_FAILED) map_ = static_cast<const char*>(m);
+    }
+    ::close(fd);
+    if (!map_ && simdjson::padded_string::load(file.string()).get(copy_)) throw Error(file.string() + ": cannot read");
+  }
+  ~TableFile() {
+    if (map_) ::munmap(const_cast<char*>(map_), size_);
+  }
+  TableFile(const TableFile&) = delete;
+  TableFile& operator=(const TableFile&) = delete;
+  [[nodiscard]] simdjson::padded_string_view view() const {
+    return map_ ? simdjson::padded_string_view(map_, size_, size_ + simdjson::SIMDJSON_PADDING)
+                : simdjson::padded_string_view(copy_);
+  }
+
+ private:
+  const char* map_ = nullptr;
+  std::size_t size_ = 0;
+  simdjson::padded_string copy_;
+};
+
 // Calls `row(object)` for each object of `<dir>/<table>.json`; errors name the file and row.
 template <class Row>
 void for_each_row(const fs::path& dir, const std::string& table, Row&& row) {
   const fs::path file = dir / (table + ".json");
   if (!fs::exists(file)) throw Error(file.string() + ": missing table '" + table + "'");
-  simdjson::padded_string json;
-  if (simdjson::padded_string::load(file.string()).get(json)) throw Error(file.string() + ": cannot read");
+  const TableFile json(file);
   od::parser parser;
   std::size_t index = 0;
   try {
-    od::document doc = parser.iterate(json);
+    od::document doc = parser.iterate(json.view());
     for (auto item : doc.get_array()) {
       od::object object = item.get_object();
       row(object);
@@ -40,7 +78,17 @@ void for_each_row(const fs::path& dir, const std::string& table, Row&& row) {
   }
 }
 
-std::string text(od::object& o, const char* key) { return std::string(std::string_view(o[key].get_string())); }
+std::string_view view(od::object& o, const char* key) { return o[key].get_string(); }
+std::string text(od::object& o, const char* key) { return std::string(view(o, key)); }
+
+// Hash maps and sets keyed by token that look up string_views without a copy.
+struct TokenHash {
+  using is_transparent = void;
+  std::size_t operator()(std::string_view s) const { return std::hash<std::string_view>()(s); }
+};
+template <class V>
+using TokenMap = std::unordered_map<std::string, V, TokenHash, std::equal_to<>>;
+using TokenSet = std::unordered_set<std::string, TokenHash, std::equal_to<>>;
 
 template <std::size_t N>
 std::array<double, N> numbers(od::object& o, const char* key) {
@@ -105,7 +153,7 @@ NuScenesDataset::NuScenesDataset(const NuScenesOptions& o) : index_(std::make_un
 
   std::unordered_map<std::string, std::string> channel_of_sensor;
   for_each_row(dir, "sensor", [&](od::object& r) { channel_of_sensor[text(r, "token")] = text(r, "channel"); });
-  std::unordered_map<std::string, Eigen::Isometry3d> extrinsic;  // calibrated sensors of the channel
+  TokenMap<Eigen::Isometry3d> extrinsic;  // calibrated sensors of the channel
   for_each_row(dir, "calibrated_sensor", [&](od::object& r) {
     const auto token = text(r, "token");
     const auto sensor = text(r, "sensor_token");
@@ -114,8 +162,7 @@ NuScenesDataset::NuScenesDataset(const NuScenesOptions& o) : index_(std::make_un
   });
   std::vector<SweepRow> rows;
   for_each_row(dir, "sample_data", [&](od::object& r) {
-    const auto calibration = text(r, "calibrated_sensor_token");
-    const auto it = extrinsic.find(calibration);
+    const auto it = extrinsic.find(view(r, "calibrated_sensor_token"));
     if (it == extrinsic.end()) return;  // another channel (or a dangling token, checked below)
     SweepRow row;
     row.token = text(r, "token");
@@ -127,12 +174,12 @@ NuScenesDataset::NuScenesDataset(const NuScenesOptions& o) : index_(std::make_un
     row.extrinsic = it->second;
     rows.push_back(std::move(row));
   });
-  std::unordered_set<std::string> wanted_poses;
+  TokenSet wanted_poses;
   for (const auto& r : rows) wanted_poses.insert(r.ego_pose);
   std::unordered_map<std::string, Eigen::Isometry3d> poses;
   for_each_row(dir, "ego_pose", [&](od::object& r) {
-    auto token = text(r, "token");
-    if (wanted_poses.count(token)) poses[token] = pose_of(r, "ego_pose " + token);
+    const auto token = view(r, "token");
+    if (wanted_poses.find(token) != wanted_poses.end()) poses[std::string(token)] = pose_of(r, "ego_pose " + std::string(token));
   });
   std::unordered_map<std::string, std::string> scene_of_sample;
   std::unordered_map<std::string, double> sample_time;
@@ -158,7 +205,7 @@ NuScenesDataset::NuScenesDataset(const NuScenesOptions& o) : index_(std::make_un
     if (std::none_of(scene_rows.begin(), scene_rows.end(), [&](const SceneRow& s) { return s.name == name; }))
       throw Error("dataset.scenes: no scene '" + name + "' in " + dir.string());
 
-  std::unordered_set<std::string> kept_samples;
+  TokenSet kept_samples;
   for (const auto& s : scene_rows) {
     if (!o.scenes.empty() && std::find(o.scenes.begin(), o.scenes.end(), s.name) == o.scenes.end()) continue;
     auto it = sweeps_of_scene.find(s.token);
@@ -213,8 +260,9 @@ NuScenesDataset::NuScenesDataset(const NuScenesOptions& o) : index_(std::make_un
     category_of_instance[token] = lookup(category_name, text(r, "category_token"), "instance " + token + ": category_token");
   });
   for_each_row(dir, "sample_annotation", [&](od::object& r) {
-    const auto sample = text(r, "sample_token");
-    if (!kept_samples.count(sample)) return;
+    const auto sample_view = view(r, "sample_token");
+    if (kept_samples.find(sample_view) == kept_samples.end()) return;
+    const std::string sample(sample_view);
     Annotation a;
     a.token = text(r, "token");
     a.instance = text(r, "instance_token");
