@@ -4,7 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-packages=(cmake ninja-build g++ libeigen3-dev libpcl-dev libceres-dev libboost-dev
+packages=(cmake ninja-build g++ libeigen3-dev libpcl-dev libboost-dev
           libyaml-cpp-dev libnanoflann-dev libsimdjson-dev libcairo2-dev pkg-config catch2)
 missing=()
 for p in "${packages[@]}"; do
