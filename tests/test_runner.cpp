@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
 
+#include "flowcalib/nuscenes.hpp"
+#include "flowcalib/nuscenes_writer.hpp"
 #include "flowcalib/runner.hpp"
 #include "flowcalib/synthetic_world.hpp"
 #include "test_helpers.hpp"
@@ -28,13 +30,14 @@ class BlankedSweep final : public Dataset {
   std::size_t sweep_;
 };
 
-Experiment tiny_experiment(const std::string& extra = "") {
+Experiment tiny_experiment(const std::string& extra = "", const std::vector<std::string>& overrides = {}) {
   const auto dir = test::temp_dir("runner");
   test::write(dir / "exp.yaml", "dataset: {train_scenes: 1, test_scenes: 1, seconds: 2}\nsample: {frames: 3}\n"
                                 "flow: {plugin: icp}\nfeatures: [{plugin: geometric}]\n"
                                 "detector: {plugin: motion_geometry}\n" + (extra.empty() ? "run: {cache: false}\n" : extra));
   RunRequest r;
   r.file = dir / "exp.yaml";
+  r.overrides = overrides;
   return load_experiment(r).front();
 }
 
@@ -77,4 +80,33 @@ TEST_CASE("the same seed gives the same samples on 1 or 2 threads") {
   const auto other = compute_records(tiny_experiment("run: {seed: 99, cache: false}\n"), data, test::temp_dir("c3"),
                                      [](const std::string&) {});
   CHECK(other[0].truth.angles_deg != one[0].truth.angles_deg);
+}
+
+TEST_CASE("the synthetic source and the same world written as nuScenes and read back give identical samples") {
+  SyntheticOptions so;
+  so.train_scenes = 2, so.test_scenes = 1, so.seconds = 2;
+  const SyntheticDataset synthetic(so);
+  const auto root = test::temp_dir("identical");
+  write_nuscenes(synthetic, root);
+  NuScenesOptions no;
+  no.dataroot = root.string();
+  no.version = "v1.0-synthetic";
+  no.test_scene_names = {"synthetic-2"};
+  const NuScenesDataset read(no);
+  // Two frames a sample: the keyframes, whose boxes the tables hold exactly (sweeps between
+  // keyframes get interpolated boxes, as the devkit gives them).
+  const auto e = tiny_experiment("", {"sample.frames=2"});
+  const auto a = compute_records(e, synthetic, test::temp_dir("ca"), [](const std::string&) {});
+  const auto b = compute_records(e, read, test::temp_dir("cb"), [](const std::string&) {});
+  REQUIRE(a.size() == 9);
+  REQUIRE(b.size() == a.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    CHECK(a[i].id == b[i].id);
+    CHECK(a[i].split == b[i].split);
+    CHECK(a[i].truth.angles_deg == b[i].truth.angles_deg);
+    CHECK(a[i].input.flow.anchor == b[i].input.flow.anchor);
+    REQUIRE(a[i].input.flow.steps.size() == 1);
+    CHECK(a[i].input.flow.steps[0] == b[i].input.flow.steps[0]);
+    CHECK(a[i].input.features.at("geometric") == b[i].input.features.at("geometric"));
+  }
 }

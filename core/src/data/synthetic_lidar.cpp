@@ -183,7 +183,7 @@ PointCloud cast_sweep(const SyntheticScene& scene, const SyntheticOptions& o, st
       }
       if (!(best >= lidar.min_range && best <= lidar.max_range) || rng.chance(lidar.dropout)) continue;
       const double range = best + lidar.range_noise * rng.normal();
-      points.push_back(ds * range);
+      points.push_back((ds * range).cast<float>().cast<double>());  // float32, as a point file holds it
       cloud.intensity.push_back(std::clamp(intensity * static_cast<float>(rng.uniform(0.7, 1.3)), 0.0F, 255.0F));
       cloud.ring.push_back(static_cast<std::uint8_t>(b));
       cloud.time.push_back(static_cast<float>(dt_column));
