@@ -24,17 +24,25 @@ std::vector<double> plan_curvature(Rng& rng, double length, double step) {
     for (int i = 0; i < n; ++i) kappa.push_back(from + (to - from) * (i + 1.0) / n);
   };
   push_until(kLeadIn, 0.0, 0.0);
+  const double ramp = 8.0;
+  const auto arc = [&](double k, double angle) {  // a constant-radius turn between ramps
+    push_until(ramp, 0.0, k);
+    push_until(std::max(0.0, angle / std::abs(k) - ramp), k, k);
+    push_until(ramp, k, 0.0);
+  };
   while (static_cast<double>(kappa.size()) * step < length) {
-    if (rng.chance(0.45)) {
+    const double u = rng.uniform();
+    if (u < 0.4) {
       push_until(rng.uniform(20.0, 70.0), 0.0, 0.0);
+    } else if (u < 0.5) {  // a roundabout: in to the right, round it to the left, out to the right
+      const double radius = rng.uniform(14.0, 20.0);
+      arc(-1.0 / 25.0, 0.5);
+      arc(1.0 / radius, rng.uniform(2.5, 4.0));
+      arc(-1.0 / 25.0, 0.5);
     } else {
       const double radius = rng.uniform(20.0, 80.0);
       const double k = (rng.chance(0.5) ? 1.0 : -1.0) / radius;
-      const double angle = rng.uniform(20.0, 90.0) * kDegToRad;
-      const double ramp = 8.0;
-      push_until(ramp, 0.0, k);
-      push_until(std::max(0.0, angle * radius - ramp), k, k);
-      push_until(ramp, k, 0.0);
+      arc(k, rng.uniform(20.0, 90.0) * kDegToRad);
     }
   }
   return kappa;
@@ -235,6 +243,8 @@ void drive(Rng& rng, const SyntheticOptions& o, const std::vector<double>& kappa
   double v = rng.chance(0.2) ? 0.0 : target;
   double acc = 0.0;
   double next_change = rng.uniform(2.0, 6.0);
+  double lane_from = 0.0, lane_to = 0.0, lane_start = -10.0;
+  double next_lane_change = rng.chance(0.5) ? rng.uniform(1.0, 8.0) : 1e9;
   const double tilt = o.body_tilt_deg_per_mps2 * kDegToRad;
   const double max_tilt = 0.5 * kDegToRad;
   for (std::size_t i = 0; i < steps; ++i) {
@@ -248,10 +258,18 @@ void drive(Rng& rng, const SyntheticOptions& o, const std::vector<double>& kappa
       limit = std::min(limit, std::sqrt(kMaxLateralAcc / std::max(1e-6, std::abs(curvature(s + ahead)))));
     const double command = std::clamp(0.8 * (limit - v), -3.0, 2.0);
     acc += (command - acc) * dt / 0.4;
+    if (t >= next_lane_change && v > 5.0) {  // to the second lane and back, 3.5 m in about 4 s
+      lane_from = lane_to, lane_to = lane_to > 0 ? 0.0 : 3.5, lane_start = t;
+      next_lane_change = t + rng.uniform(6.0, 15.0);
+    }
+    const double f = std::clamp((t - lane_start) / 4.0, 0.0, 1.0), smooth = f * f * (3 - 2 * f);
+    const double lane = lane_from + (lane_to - lane_from) * smooth;
+    const double lane_rate = (lane_to - lane_from) * 6 * f * (1 - f) / 4.0;  // m/s sideways
     const Eigen::Vector3d a = scene.path.at(s);
     const double lateral_acc = v * v * curvature(s);
-    scene.track.push_back({a.x(), a.y(), a.z(), std::clamp(tilt * lateral_acc, -max_tilt, max_tilt),
-                           std::clamp(-tilt * acc, -max_tilt, max_tilt)});
+    const double heading = a.z() + (v > 0.1 ? std::atan2(lane_rate, v) : 0.0);
+    scene.track.push_back({a.x() - lane * std::sin(a.z()), a.y() + lane * std::cos(a.z()), heading,
+                           std::clamp(tilt * lateral_acc, -max_tilt, max_tilt), std::clamp(-tilt * acc, -max_tilt, max_tilt)});
     v = std::max(0.0, v + acc * dt);
     s += v * dt;
   }
