@@ -329,8 +329,10 @@ std::vector<VariantResult> run_experiment(const RunRequest& request) {
   std::map<std::string, std::vector<SampleRecord>> computed;  // by upstream hash
   std::vector<VariantResult> results;
   std::string tables;
+  std::set<std::string> noted;
   for (const auto& e : experiments) {
-    for (const auto& note : e.notes) log("note: " + note);
+    for (const auto& note : e.notes)
+      if (noted.insert(note).second) log("note: " + note);
     const std::string key = hex(hash_string(upstream_key(e)));
     if (!computed.count(key))
       computed[key] = compute_records(e, *make_dataset(e.dataset), out / "cache" / key, [&](const std::string& l) { log(l); });
