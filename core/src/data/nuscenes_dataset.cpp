@@ -102,13 +102,15 @@ std::array<double, N> numbers(od::object& o, const char* key) {
   return out;
 }
 
-Eigen::Isometry3d pose_of(od::object& o, const std::string& what) {
+// `what()` names the row in an error; it is only called when there is one.
+template <class What>
+Eigen::Isometry3d pose_of(od::object& o, const What& what) {
   const auto t = numbers<3>(o, "translation");
   const auto q = numbers<4>(o, "rotation");
   for (const double v : t)
-    if (!std::isfinite(v)) throw Error(what + ": translation is not finite");
+    if (!std::isfinite(v)) throw Error(what() + ": translation is not finite");
   for (const double v : q)
-    if (!std::isfinite(v)) throw Error(what + ": rotation is not finite");
+    if (!std::isfinite(v)) throw Error(what() + ": rotation is not finite");
   return make_isometry({t[0], t[1], t[2]}, quaternion_from_wxyz({q[0], q[1], q[2], q[3]}));
 }
 
@@ -124,10 +126,10 @@ struct Annotation {
   Box box;
 };
 
-template <class Map>
-const auto& lookup(const Map& map, const std::string& token, const std::string& what) {
+template <class Map, class Key, class What>
+const auto& lookup(const Map& map, const Key& token, const What& what) {
   const auto it = map.find(token);
-  if (it == map.end()) throw Error(what + " '" + token + "' points nowhere");
+  if (it == map.end()) throw Error(what() + " '" + std::string(token) + "' points nowhere");
   return it->second;
 }
 
@@ -157,8 +159,8 @@ NuScenesDataset::NuScenesDataset(const NuScenesOptions& o) : index_(std::make_un
   for_each_row(dir, "calibrated_sensor", [&](od::object& r) {
     const auto token = text(r, "token");
     const auto sensor = text(r, "sensor_token");
-    if (lookup(channel_of_sensor, sensor, "calibrated_sensor " + token + ": sensor_token") == o.channel)
-      extrinsic[token] = pose_of(r, "calibrated_sensor " + token);
+    if (lookup(channel_of_sensor, sensor, [&] { return std::string("calibrated_sensor ") + token + ": sensor_token"; }) == o.channel)
+      extrinsic[token] = pose_of(r, [&] { return std::string("calibrated_sensor ") + token; });
   });
   std::vector<SweepRow> rows;
   for_each_row(dir, "sample_data", [&](od::object& r) {
@@ -179,7 +181,7 @@ NuScenesDataset::NuScenesDataset(const NuScenesOptions& o) : index_(std::make_un
   std::unordered_map<std::string, Eigen::Isometry3d> poses;
   for_each_row(dir, "ego_pose", [&](od::object& r) {
     const auto token = view(r, "token");
-    if (wanted_poses.find(token) != wanted_poses.end()) poses[std::string(token)] = pose_of(r, "ego_pose " + std::string(token));
+    if (wanted_poses.find(token) != wanted_poses.end()) poses[std::string(token)] = pose_of(r, [&] { return std::string("ego_pose ") + std::string(token); });
   });
   std::unordered_map<std::string, std::string> scene_of_sample;
   std::unordered_map<std::string, double> sample_time;
@@ -198,8 +200,8 @@ NuScenesDataset::NuScenesDataset(const NuScenesOptions& o) : index_(std::make_un
 
   std::unordered_map<std::string, std::vector<const SweepRow*>> sweeps_of_scene;
   for (const auto& r : rows) {
-    sweeps_of_scene[lookup(scene_of_sample, r.sample, "sample_data " + r.token + ": sample_token")].push_back(&r);
-    lookup(poses, r.ego_pose, "sample_data " + r.token + ": ego_pose_token");
+    sweeps_of_scene[lookup(scene_of_sample, r.sample, [&] { return std::string("sample_data ") + r.token + ": sample_token"; })].push_back(&r);
+    lookup(poses, r.ego_pose, [&] { return std::string("sample_data ") + r.token + ": ego_pose_token"; });
   }
   for (const auto& name : o.scenes)
     if (std::none_of(scene_rows.begin(), scene_rows.end(), [&](const SceneRow& s) { return s.name == name; }))
@@ -252,37 +254,47 @@ NuScenesDataset::NuScenesDataset(const NuScenesOptions& o) : index_(std::make_un
   }
   if (ix.scenes.empty()) throw Error(dir.string() + ": no scene has " + o.channel + " data");
 
-  std::unordered_map<std::string, std::string> category_of_instance, category_name, attribute_name;
+  std::unordered_map<std::string, std::string> category_name;
+  TokenMap<std::string> category_of_instance;
   for_each_row(dir, "category", [&](od::object& r) { category_name[text(r, "token")] = text(r, "name"); });
-  for_each_row(dir, "attribute", [&](od::object& r) { attribute_name[text(r, "token")] = text(r, "name"); });
+  TokenMap<bool> moving_attribute;  // nuScenes' *.moving attributes and cycle.with_rider
+  for_each_row(dir, "attribute", [&](od::object& r) {
+    const auto token = text(r, "token");
+    const auto name = text(r, "name");
+    moving_attribute[token] = name.find("moving") != std::string::npos || name == "cycle.with_rider";
+  });
   for_each_row(dir, "instance", [&](od::object& r) {
     const auto token = text(r, "token");
-    category_of_instance[token] = lookup(category_name, text(r, "category_token"), "instance " + token + ": category_token");
+    category_of_instance[token] = lookup(category_name, text(r, "category_token"), [&] { return std::string("instance ") + token + ": category_token"; });
   });
+  std::string last_sample;
+  std::vector<Annotation>* last_list = nullptr;
   for_each_row(dir, "sample_annotation", [&](od::object& r) {
     const auto sample_view = view(r, "sample_token");
     if (kept_samples.find(sample_view) == kept_samples.end()) return;
-    const std::string sample(sample_view);
     Annotation a;
     a.token = text(r, "token");
     a.instance = text(r, "instance_token");
     a.next = text(r, "next");
     const auto size = numbers<3>(r, "size");  // w, l, h
-    const Eigen::Isometry3d pose = pose_of(r, "sample_annotation " + a.token);
+    const Eigen::Isometry3d pose = pose_of(r, [&] { return std::string("sample_annotation ") + a.token; });
     a.box.center = pose.translation();
     a.box.rotation = Eigen::Quaterniond(pose.linear());
     a.box.size = {size[1], size[0], size[2]};
-    a.box.category = lookup(category_of_instance, a.instance, "sample_annotation " + a.token + ": instance_token");
+    a.box.category = lookup(category_of_instance, a.instance, [&] { return std::string("sample_annotation ") + a.token + ": instance_token"; });
     a.box.instance = a.instance;
     for (auto t : r["attribute_tokens"].get_array()) {
-      const std::string token(std::string_view(t.get_string()));
-      const auto& name = lookup(attribute_name, token, "sample_annotation " + a.token + ": attribute token");
-      a.box.moving = a.box.moving || name.find("moving") != std::string::npos || name == "cycle.with_rider";
+      const std::string_view token = t.get_string();
+      a.box.moving = lookup(moving_attribute, token, [&] { return "sample_annotation " + a.token + ": attribute token"; }) || a.box.moving;
     }
-    ix.annotations[sample].push_back(std::move(a));
+    if (last_sample != sample_view) {  // annotations come grouped by sample
+      last_sample = sample_view;
+      last_list = &ix.annotations[std::string(sample_view)];
+    }
+    last_list->push_back(std::move(a));
   });
   for (const auto& [sample, list] : ix.annotations)
-    for (const auto& a : list) ix.by_token[a.token] = &a;
+    for (const auto& a : list) ix.by_token.emplace(a.token, &a);
 }
 
 const std::vector<SceneInfo>& NuScenesDataset::scenes() const { return index_->scenes; }
