@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <unordered_map>
+#include <thread>
 #include <unordered_set>
 
 #include "flowcalib/error.hpp"
@@ -153,6 +154,65 @@ NuScenesDataset::NuScenesDataset(const NuScenesOptions& o) : index_(std::make_un
   const fs::path dir = ix.root / o.version;
   if (!fs::is_directory(dir)) throw Error("dataset.dataroot: no folder '" + dir.string() + "' (dataroot/version)");
 
+  // Boxes are read on a second thread while this one reads the sweep chain and the poses;
+  // the samples of scenes not kept are dropped after.
+  std::unordered_map<std::string, std::vector<Annotation>> all_boxes;
+  std::exception_ptr boxes_failed;
+  const auto read_boxes = [&] {
+    std::unordered_map<std::string, std::string> category_name;
+    TokenMap<std::string> category_of_instance;
+    for_each_row(dir, "category", [&](od::object& r) { category_name[text(r, "token")] = text(r, "name"); });
+    TokenMap<bool> moving_attribute;  // nuScenes' *.moving attributes and cycle.with_rider
+    for_each_row(dir, "attribute", [&](od::object& r) {
+      const auto token = text(r, "token");
+      const auto name = text(r, "name");
+      moving_attribute[token] = name.find("moving") != std::string::npos || name == "cycle.with_rider";
+    });
+    for_each_row(dir, "instance", [&](od::object& r) {
+      const auto token = text(r, "token");
+      category_of_instance[token] = lookup(category_name, text(r, "category_token"), [&] { return std::string("instance ") + token + ": category_token"; });
+    });
+    std::string last_sample;
+    std::vector<Annotation>* last_list = nullptr;
+    for_each_row(dir, "sample_annotation", [&](od::object& r) {
+      const auto sample_view = view(r, "sample_token");
+      Annotation a;
+      a.token = text(r, "token");
+      a.instance = text(r, "instance_token");
+      a.next = text(r, "next");
+      const auto size = numbers<3>(r, "size");  // w, l, h
+      const Eigen::Isometry3d pose = pose_of(r, [&] { return std::string("sample_annotation ") + a.token; });
+      a.box.center = pose.translation();
+      a.box.rotation = Eigen::Quaterniond(pose.linear());
+      a.box.size = {size[1], size[0], size[2]};
+      a.box.category = lookup(category_of_instance, a.instance, [&] { return std::string("sample_annotation ") + a.token + ": instance_token"; });
+      a.box.instance = a.instance;
+      for (auto t : r["attribute_tokens"].get_array()) {
+        const std::string_view token = t.get_string();
+        a.box.moving = lookup(moving_attribute, token, [&] { return "sample_annotation " + a.token + ": attribute token"; }) || a.box.moving;
+      }
+      if (last_sample != sample_view) {  // annotations come grouped by sample
+        last_sample = sample_view;
+        last_list = &all_boxes[std::string(sample_view)];
+      }
+      last_list->push_back(std::move(a));
+    });
+  };
+  std::thread box_reader([&] {
+    try {
+      read_boxes();
+    } catch (...) {
+      boxes_failed = std::current_exception();
+    }
+  });
+  struct Joiner {
+    std::thread& t;
+    void join() {
+      if (t.joinable()) t.join();
+    }
+    ~Joiner() { join(); }
+  } joiner{box_reader};
+
   std::unordered_map<std::string, std::string> channel_of_sensor;
   for_each_row(dir, "sensor", [&](od::object& r) { channel_of_sensor[text(r, "token")] = text(r, "channel"); });
   TokenMap<Eigen::Isometry3d> extrinsic;  // calibrated sensors of the channel
@@ -254,45 +314,10 @@ NuScenesDataset::NuScenesDataset(const NuScenesOptions& o) : index_(std::make_un
   }
   if (ix.scenes.empty()) throw Error(dir.string() + ": no scene has " + o.channel + " data");
 
-  std::unordered_map<std::string, std::string> category_name;
-  TokenMap<std::string> category_of_instance;
-  for_each_row(dir, "category", [&](od::object& r) { category_name[text(r, "token")] = text(r, "name"); });
-  TokenMap<bool> moving_attribute;  // nuScenes' *.moving attributes and cycle.with_rider
-  for_each_row(dir, "attribute", [&](od::object& r) {
-    const auto token = text(r, "token");
-    const auto name = text(r, "name");
-    moving_attribute[token] = name.find("moving") != std::string::npos || name == "cycle.with_rider";
-  });
-  for_each_row(dir, "instance", [&](od::object& r) {
-    const auto token = text(r, "token");
-    category_of_instance[token] = lookup(category_name, text(r, "category_token"), [&] { return std::string("instance ") + token + ": category_token"; });
-  });
-  std::string last_sample;
-  std::vector<Annotation>* last_list = nullptr;
-  for_each_row(dir, "sample_annotation", [&](od::object& r) {
-    const auto sample_view = view(r, "sample_token");
-    if (kept_samples.find(sample_view) == kept_samples.end()) return;
-    Annotation a;
-    a.token = text(r, "token");
-    a.instance = text(r, "instance_token");
-    a.next = text(r, "next");
-    const auto size = numbers<3>(r, "size");  // w, l, h
-    const Eigen::Isometry3d pose = pose_of(r, [&] { return std::string("sample_annotation ") + a.token; });
-    a.box.center = pose.translation();
-    a.box.rotation = Eigen::Quaterniond(pose.linear());
-    a.box.size = {size[1], size[0], size[2]};
-    a.box.category = lookup(category_of_instance, a.instance, [&] { return std::string("sample_annotation ") + a.token + ": instance_token"; });
-    a.box.instance = a.instance;
-    for (auto t : r["attribute_tokens"].get_array()) {
-      const std::string_view token = t.get_string();
-      a.box.moving = lookup(moving_attribute, token, [&] { return "sample_annotation " + a.token + ": attribute token"; }) || a.box.moving;
-    }
-    if (last_sample != sample_view) {  // annotations come grouped by sample
-      last_sample = sample_view;
-      last_list = &ix.annotations[std::string(sample_view)];
-    }
-    last_list->push_back(std::move(a));
-  });
+  joiner.join();
+  if (boxes_failed) std::rethrow_exception(boxes_failed);
+  for (auto& [sample, list] : all_boxes)
+    if (kept_samples.find(sample) != kept_samples.end()) ix.annotations.emplace(sample, std::move(list));
   for (const auto& [sample, list] : ix.annotations)
     for (const auto& a : list) ix.by_token.emplace(a.token, &a);
 }
