@@ -145,6 +145,18 @@ TEST_CASE("FLOWCALIB_PLUGIN_PATH adds a user's plugin folder") {
   CHECK_THAT(missing.output, Catch::Contains("plugin folder '/no/such/dir' does not exist"));
 }
 
+TEST_CASE("flowcalib picture draws a sweep, and bad flags are named") {
+  const auto dir = test::temp_dir("picture");
+  const auto ok = test::run_flowcalib("picture --out " + (dir / "s.png").string() + " --sweep 40");
+  CHECK(ok.status == 0);
+  CHECK(fs::file_size(dir / "s.png") > 10000);
+  const auto bad = test::run_flowcalib("picture --out " + (dir / "s.png").string() + " --sweep forty");
+  CHECK(bad.status != 0);
+  CHECK_THAT(bad.output, Catch::Contains("--sweep: 'forty' is not an integer"));
+  const auto far = test::run_flowcalib("picture --out " + (dir / "s.png").string() + " --sweep 9999");
+  CHECK_THAT(far.output, Catch::Contains("--sweep 9999 is outside"));
+}
+
 TEST_CASE("the shipped experiment files validate") {
   for (const auto* f : {"experiments/quickstart.yaml"}) {
     const auto r = test::run_flowcalib(std::string("validate ") + FLOWCALIB_SOURCE_DIR + "/" + f);

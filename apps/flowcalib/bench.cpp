@@ -58,8 +58,8 @@ int bench_synth(const BenchArgs& a) {
   SyntheticOptions o;
   o.train_scenes = 1, o.test_scenes = 0, o.seconds = 12;
   const SyntheticDataset data(o);
-  const int sweeps = std::stoi(a.get("--sweeps", "200"));
-  int threads = std::stoi(a.get("--threads", "0"));
+  const int sweeps = int_flag("--sweeps", a.get("--sweeps", "200"));
+  int threads = int_flag("--threads", a.get("--threads", "0"));
   if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const auto count = static_cast<int>(data.scenes()[0].sweeps.size());
   std::atomic<int> next{0};
@@ -172,7 +172,7 @@ long peak_rss_kib() {
 
 int bench_nuscenes(const BenchArgs& a) {
   const std::filesystem::path root = a.get("--dir", "build/bench-nuscenes");
-  const int scenes = std::stoi(a.get("--scenes", "850"));
+  const int scenes = int_flag("--scenes", a.get("--scenes", "850"));
   const auto tables = root / "v1.0-trainval";
   double write_seconds = 0;
   if (!std::filesystem::exists(tables / "sample_data.json")) {

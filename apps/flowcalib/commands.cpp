@@ -1,6 +1,7 @@
 #include "commands.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <iostream>
 
 #include "flowcalib/error.hpp"
@@ -41,6 +42,13 @@ std::string param_line(const ParamSpec& p) {
 }
 
 }  // namespace
+
+int int_flag(const std::string& flag, const std::string& text) {
+  int value = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (ec != std::errc() || end != text.data() + text.size()) throw Error(flag + ": '" + text + "' is not an integer");
+  return value;
+}
 
 int run(const Args& args) {
   run_experiment(parse_request(args, true));

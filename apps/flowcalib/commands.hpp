@@ -5,6 +5,8 @@
 namespace flowcalib::cli {
 
 using Args = std::vector<std::string>;
+// The integer value of a command-line flag; an Error naming the flag otherwise.
+int int_flag(const std::string& flag, const std::string& text);
 int run(const Args& args);
 int validate(const Args& args);
 int plugins(const Args& args);

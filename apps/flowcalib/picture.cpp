@@ -28,8 +28,8 @@ int picture(const Args& args) {
       return args[++i];
     };
     if (args[i] == "--out") out = value();
-    else if (args[i] == "--seed") seed = std::stoi(value());
-    else if (args[i] == "--sweep") sweep = std::stoi(value());
+    else if (args[i] == "--seed") seed = int_flag("--seed", value());
+    else if (args[i] == "--sweep") sweep = int_flag("--sweep", value());
     else throw Error("picture: unknown argument '" + args[i] + "' (--out FILE.png --seed K --sweep I)");
   }
   if (out.empty()) throw Error("picture: --out FILE.png is required");
