@@ -35,6 +35,7 @@ struct SyntheticOptions {
   int cyclists = 1;         // at the kerb
   double body_tilt_deg_per_mps2 = 0.08;  // body pitch / roll per m/s^2 of acceleration
   double max_grade = 0.04;               // steepest road slope (rise over run)
+  double camber = 0.02;                  // road slope from the crown to the kerb
   LidarModel lidar;
   // Sensor -> vehicle: nuScenes LIDAR_TOP, 1.84 m up, turned -90 degrees in yaw.
   Eigen::Vector3d mount_translation{0.943713, 0.0, 1.84023};
@@ -59,13 +60,21 @@ struct MovingObject {
   std::string category = "vehicle.car";
 };
 
-// The ground's height: a sum of long waves (road grade of a few percent), world frame.
+// The ground's height, world frame: a sum of long waves (road grade of a few percent) plus
+// the road's camber, which falls from the crown between the carriageways to the kerbs and
+// is kept on a 1 m grid along the path (bilinear between its nodes).
 struct Terrain {
   struct Wave {
     Eigen::Vector2d k = Eigen::Vector2d::Zero();  // rad/m
     double amplitude = 0, phase = 0;
   };
   std::vector<Wave> waves;
+  double camber = 0;  // slope across the road, rise over run
+  Eigen::Vector2d grid_origin = Eigen::Vector2d::Zero();
+  int grid_nx = 0, grid_ny = 0;
+  std::vector<float> camber_grid;  // height offsets, row-major in y
+  double camber_outside = 0;       // the offset off the grid: the kerbs' level
+
   [[nodiscard]] double height(const Eigen::Vector2d& p) const;
   [[nodiscard]] Eigen::Vector2d gradient(const Eigen::Vector2d& p) const;
   [[nodiscard]] double max_slope() const;  // bound of |gradient|

@@ -40,6 +40,7 @@ const ParamTable<SyntheticOptions>& synthetic_table() {
         .add("pedestrians", [](auto& o) -> auto& { return o.pedestrians; }, "walking pedestrians per scene")
         .add("cyclists", [](auto& o) -> auto& { return o.cyclists; }, "cyclists per scene")
         .add("max_grade", [](auto& o) -> auto& { return o.max_grade; }, "steepest road slope (rise over run)")
+        .add("camber", [](auto& o) -> auto& { return o.camber; }, "road slope from the crown to the kerb (rise over run)")
         .add("body_tilt_deg_per_mps2", [](auto& o) -> auto& { return o.body_tilt_deg_per_mps2; },
              "body pitch and roll per m/s^2 of acceleration (capped at 0.5 deg)")
         .add("azimuth_steps", [](auto& o) -> auto& { return o.lidar.azimuth_steps; }, "LiDAR columns per turn")

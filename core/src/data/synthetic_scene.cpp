@@ -275,6 +275,37 @@ void drive(Rng& rng, const SyntheticOptions& o, const std::vector<double>& kappa
   }
 }
 
+// The camber: across the road, height falls by `camber` per metre from the crown (between
+// the two directions) to the kerbs and stays there beyond them.
+void stamp_camber(Terrain& t, const Path& path, double camber) {
+  t.camber = camber;
+  Eigen::Vector2d lo = path.points.front(), hi = lo;
+  for (const auto& p : path.points) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  const double reach = 20.0;
+  t.grid_origin = (lo.array() - reach).floor();
+  t.grid_nx = static_cast<int>(hi.x() + reach - t.grid_origin.x()) + 2;
+  t.grid_ny = static_cast<int>(hi.y() + reach - t.grid_origin.y()) + 2;
+  const double crown = 0.5 * (kRightEdge + kLeftEdge), half = 0.5 * (kLeftEdge - kRightEdge);
+  t.camber_outside = -camber * half;
+  t.camber_grid.assign(static_cast<std::size_t>(t.grid_nx) * static_cast<std::size_t>(t.grid_ny),
+                       static_cast<float>(t.camber_outside));
+  std::vector<float> distance(t.camber_grid.size(), 1e9F);  // to the station that set the node
+  for (std::size_t k = 0; k < path.points.size(); ++k) {
+    const Eigen::Vector2d n(-std::sin(path.headings[k]), std::cos(path.headings[k]));
+    for (double lateral = -reach; lateral <= reach; lateral += 0.5) {
+      const Eigen::Vector2d p = path.points[k] + lateral * n - t.grid_origin;
+      const int i = static_cast<int>(std::lround(p.x())), j = static_cast<int>(std::lround(p.y()));
+      if (i < 0 || j < 0 || i >= t.grid_nx || j >= t.grid_ny) continue;
+      const auto cell = static_cast<std::size_t>(j) * static_cast<std::size_t>(t.grid_nx) + static_cast<std::size_t>(i);
+      // The node's own lateral offset, corrected for rounding it onto the grid.
+      const double exact = lateral + (Eigen::Vector2d(i, j) - p).dot(n);
+      if (std::abs(exact) >= distance[cell]) continue;
+      distance[cell] = static_cast<float>(std::abs(exact));
+      t.camber_grid[cell] = static_cast<float>(-camber * std::min(std::abs(exact - crown), half));
+    }
+  }
+}
+
 Terrain make_terrain(Rng& rng, double max_grade) {
   Terrain t;
   for (int i = 0; i < 3; ++i) {
@@ -290,20 +321,38 @@ Terrain make_terrain(Rng& rng, double max_grade) {
 
 }  // namespace
 
+namespace {
+
+// Bilinear interpolation of the camber grid (0 outside it) and its gradient.
+double camber_at(const Terrain& t, const Eigen::Vector2d& p, Eigen::Vector2d* gradient) {
+  if (gradient) gradient->setZero();
+  const Eigen::Vector2d u = p - t.grid_origin;
+  const int i = static_cast<int>(std::floor(u.x())), j = static_cast<int>(std::floor(u.y()));
+  if (i < 0 || j < 0 || i + 1 >= t.grid_nx || j + 1 >= t.grid_ny) return t.camber_outside;
+  const double fx = u.x() - i, fy = u.y() - j;
+  const auto at = [&](int x, int y) { return static_cast<double>(t.camber_grid[static_cast<std::size_t>(y) * t.grid_nx + x]); };
+  const double h00 = at(i, j), h10 = at(i + 1, j), h01 = at(i, j + 1), h11 = at(i + 1, j + 1);
+  if (gradient) *gradient = {(1 - fy) * (h10 - h00) + fy * (h11 - h01), (1 - fx) * (h01 - h00) + fx * (h11 - h10)};
+  return (1 - fx) * (1 - fy) * h00 + fx * (1 - fy) * h10 + (1 - fx) * fy * h01 + fx * fy * h11;
+}
+
+}  // namespace
+
 double Terrain::height(const Eigen::Vector2d& p) const {
-  double h = 0;
+  double h = camber_at(*this, p, nullptr);
   for (const auto& w : waves) h += w.amplitude * std::sin(w.k.dot(p) + w.phase);
   return h;
 }
 
 Eigen::Vector2d Terrain::gradient(const Eigen::Vector2d& p) const {
-  Eigen::Vector2d g = Eigen::Vector2d::Zero();
+  Eigen::Vector2d g;
+  camber_at(*this, p, &g);
   for (const auto& w : waves) g += w.amplitude * std::cos(w.k.dot(p) + w.phase) * w.k;
   return g;
 }
 
 double Terrain::max_slope() const {
-  double m = 0;
+  double m = std::sqrt(2.0) * camber;  // a bilinear cell can tilt in both directions
   for (const auto& w : waves) m += w.amplitude * w.k.norm();
   return m;
 }
@@ -366,6 +415,7 @@ SyntheticScene make_synthetic_scene(const SyntheticOptions& o, int index, const 
   const double length = kLeadIn + o.max_speed * o.seconds + kLeadIn;
   const auto kappa = plan_curvature(rng, length, 0.5);
   scene.path = integrate_path(kappa, 0.5);
+  stamp_camber(scene.terrain, scene.path, o.camber);
   drive(rng, o, kappa, scene);
 
   const PathIndex index_of_path(scene.path);
