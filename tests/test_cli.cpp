@@ -157,6 +157,19 @@ TEST_CASE("flowcalib picture draws a sweep, and bad flags are named") {
   CHECK_THAT(far.output, Catch::Contains("--sweep 9999 is outside"));
 }
 
+TEST_CASE("the benchmarks run and write their JSON") {
+  const auto dir = test::temp_dir("bench");
+  const auto synth = test::run_flowcalib("bench synth --sweeps 6 --threads 2 --out " + (dir / "s.json").string());
+  CHECK(synth.status == 0);
+  CHECK_THAT(synth.output, Catch::Contains("\"sweeps_per_second\": "));
+  CHECK(fs::exists(dir / "s.json"));
+  const auto nu = test::run_flowcalib("bench nuscenes --scenes 3 --dir " + (dir / "tables").string());
+  INFO(nu.output);
+  CHECK(nu.status == 0);
+  CHECK_THAT(nu.output, Catch::Contains("\"scenes\": 3, \"lidar_sweeps\": 1200"));
+  CHECK(test::run_flowcalib("bench nope").status != 0);
+}
+
 TEST_CASE("the shipped experiment files validate") {
   for (const auto* f : {"experiments/quickstart.yaml"}) {
     const auto r = test::run_flowcalib(std::string("validate ") + FLOWCALIB_SOURCE_DIR + "/" + f);
