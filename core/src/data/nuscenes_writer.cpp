@@ -3,7 +3,6 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
-#include <sstream>
 
 #include "flowcalib/error.hpp"
 #include "flowcalib/point_files.hpp"
@@ -122,6 +121,7 @@ NuScenesWriteStats write_nuscenes(const Dataset& data, const fs::path& out, cons
     }
     std::map<std::string, std::vector<std::pair<std::size_t, Box>>> annotations;  // by instance
     poses_json += (s ? ",\n" : "\n") + json_string(name) + ": [";
+    fs::create_directories(out / "ground_truth" / "flow" / name);
     for (std::size_t i = 0; i <= last; ++i) {
       const auto& sw = scene.sweeps[i];
       const std::size_t k = sample_of[i];
@@ -157,7 +157,6 @@ NuScenesWriteStats write_nuscenes(const Dataset& data, const fs::path& out, cons
         for (Eigen::Index p = 0; p < cloud.size(); ++p)
           for (const auto& b : movers)
             if (b.contains(cloud.points.col(p))) flow.points.col(p).setConstant(NAN);
-        fs::create_directories(out / "ground_truth" / "flow" / name);
         write_point_file(out / "ground_truth" / "flow" / name / (std::to_string(i) + ".bin"), flow, PointFormat::Kitti);
       }
     }
