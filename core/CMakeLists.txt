@@ -14,6 +14,7 @@ add_library(flowcalib_core SHARED
   src/data/point_files.cpp
   src/data/dataset.cpp
   src/data/nuscenes_dataset.cpp
+  src/data/nuscenes_splits.cpp
   src/data/nuscenes_writer.cpp
   src/data/kitti_dataset.cpp
   src/pipeline/preprocess.cpp

@@ -223,3 +223,26 @@ TEST_CASE("a synthetic dataset written in the nuScenes layout reads back the sam
                             "sample_annotation", "sample_data", "scene", "sensor", "visibility"})
     CHECK(fs::exists(root / "v1.0-synthetic" / (std::string(table) + ".json")));
 }
+
+TEST_CASE("versions the devkit splits use its scene lists; official val is our test split") {
+  CHECK(nuscenes_official_split("v1.0-trainval", "scene-0003") == "val");
+  CHECK(nuscenes_official_split("v1.0-trainval", "scene-0092") == "val");
+  CHECK(nuscenes_official_split("v1.0-trainval", "scene-1073") == "val");
+  CHECK(nuscenes_official_split("v1.0-trainval", "scene-0001") == "train");
+  CHECK(nuscenes_official_split("v1.0-trainval", "scene-1110") == "train");
+  CHECK(nuscenes_official_split("v1.0-mini", "scene-0916") == "val");
+  CHECK(nuscenes_official_split("v1.0-mini", "scene-0061") == "train");
+  CHECK(nuscenes_official_split("v1.0-test", "scene-0077") == "test");
+  CHECK_FALSE(nuscenes_official_split("v1.0-synthetic", "scene-0003"));
+  CHECK_FALSE(nuscenes_official_split("v1.0-trainval", "scene-12x"));
+
+  NuScenesOptions o;
+  const auto root = keyframe_database();
+  o.dataroot = root.string();
+  CHECK(NuScenesDataset(o).scenes()[0].split != "test");  // scene-0061 is official train
+  replace_in(root / "v1.0-mini/scene.json", "scene-0061", "scene-0103");
+  CHECK(NuScenesDataset(o).scenes()[0].split == "test");
+  o.official_splits = false;
+  o.test_fraction = 0;
+  CHECK(NuScenesDataset(o).scenes()[0].split != "test");
+}

@@ -4,7 +4,9 @@
 // boxes in the global frame, interpolated for sweeps (centre linear, rotation slerp, as the
 // devkit does); splits by scene.
 #include <filesystem>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "flowcalib/dataset.hpp"
@@ -16,9 +18,13 @@ struct NuScenesOptions {
   std::string version = "v1.0-mini";
   std::string channel = "LIDAR_TOP";
   std::vector<std::string> scenes;  // names; empty: every scene with data of `channel`
-  // Scenes named here go to that split, the rest to train; with both lists empty each scene
-  // draws its split from (seed, name).
+  // Scenes named here go to that split, the rest to train. With both lists empty and
+  // official_splits on, versions the devkit splits (v1.0-trainval, v1.0-mini, v1.0-test) use
+  // its lists: official val scenes are our test split (nuScenes test has no boxes) and our
+  // validation is drawn among the official train scenes. Otherwise each scene draws its
+  // split from (seed, name).
   std::vector<std::string> val_scene_names, test_scene_names;
+  bool official_splits = true;
   double val_fraction = 0.1, test_fraction = 0.2;
   int seed = 1;
 };
@@ -37,6 +43,9 @@ class NuScenesDataset final : public Dataset {
   struct Index;
   std::unique_ptr<Index> index_;
 };
+
+// The devkit's split ("train", "val" or "test") of a scene of a version it splits.
+std::optional<std::string> nuscenes_official_split(std::string_view version, std::string_view scene_name);
 
 std::vector<ParamSpec> nuscenes_param_specs();
 std::unique_ptr<Dataset> make_nuscenes_dataset(const Params& params);

@@ -282,12 +282,14 @@ NuScenesDataset::NuScenesDataset(const NuScenesOptions& o) : index_(std::make_un
     const auto in = [&](const std::vector<std::string>& names) {
       return std::find(names.begin(), names.end(), s.name) != names.end();
     };
-    if (!o.val_scene_names.empty() || !o.test_scene_names.empty()) {
+    const double u = Rng(mix(static_cast<std::uint64_t>(o.seed), hash_string(s.name))).uniform();
+    const auto official = o.official_splits ? nuscenes_official_split(o.version, s.name) : std::nullopt;
+    if (!o.val_scene_names.empty() || !o.test_scene_names.empty())
       info.split = in(o.test_scene_names) ? "test" : in(o.val_scene_names) ? "val" : "train";
-    } else {
-      const double u = Rng(mix(static_cast<std::uint64_t>(o.seed), hash_string(s.name))).uniform();
+    else if (official)
+      info.split = *official != "train" ? "test" : u < o.val_fraction ? "val" : "train";
+    else
       info.split = u < o.test_fraction ? "test" : u < o.test_fraction + o.val_fraction ? "val" : "train";
-    }
     const auto keyframe = std::find_if(list.begin(), list.end(), [](const SweepRow* r) { return r->keyframe; });
     info.extrinsic = (keyframe != list.end() ? *keyframe : list.front())->extrinsic;
     std::vector<fs::path> files;
@@ -368,6 +370,8 @@ const ParamTable<NuScenesOptions>& nuscenes_table() {
         .add("val_scene_names", [](auto& o) -> auto& { return o.val_scene_names; }, "scenes of the validation split")
         .add("test_scene_names", [](auto& o) -> auto& { return o.test_scene_names; },
              "scenes of the test split (with both lists empty, splits are drawn per scene)")
+        .add("official_splits", [](auto& o) -> auto& { return o.official_splits; },
+             "use the devkit's scene splits for v1.0-trainval/mini/test (official val is our test)")
         .add("val_fraction", [](auto& o) -> auto& { return o.val_fraction; }, "share of scenes drawn for validation")
         .add("test_fraction", [](auto& o) -> auto& { return o.test_fraction; }, "share of scenes drawn for test")
         .add("seed", [](auto& o) -> auto& { return o.seed; }, "seed of the drawn splits");
