@@ -1,5 +1,9 @@
 #include <catch2/catch.hpp>
 
+#include <map>
+#include <set>
+
+#include "flowcalib/config.hpp"
 #include "flowcalib/error.hpp"
 #include "flowcalib/geometry.hpp"
 #include "flowcalib/nuscenes.hpp"
@@ -245,4 +249,78 @@ TEST_CASE("versions the devkit splits use its scene lists; official val is our t
   o.official_splits = false;
   o.test_fraction = 0;
   CHECK(NuScenesDataset(o).scenes()[0].split != "test");
+}
+
+// The fields and cross-references the devkit's NuScenes() constructor reads (its
+// schema_nuscenes.md and __make_reverse_index__), checked on the tables `synth` writes.
+TEST_CASE("written tables carry every field and reference the devkit reads") {
+  SyntheticOptions so;
+  so.train_scenes = 1, so.test_scenes = 0, so.seconds = 1;
+  const auto root = test::temp_dir("synth-schema");
+  write_nuscenes(SyntheticDataset(so), root);
+  const std::map<std::string, std::vector<std::string>> fields = {
+      {"attribute", {"token", "name", "description"}},
+      {"calibrated_sensor", {"token", "sensor_token", "translation", "rotation", "camera_intrinsic"}},
+      {"category", {"token", "name", "description"}},
+      {"ego_pose", {"token", "timestamp", "rotation", "translation"}},
+      {"instance", {"token", "category_token", "nbr_annotations", "first_annotation_token", "last_annotation_token"}},
+      {"log", {"token", "logfile", "vehicle", "date_captured", "location"}},
+      {"map", {"token", "log_tokens", "category", "filename"}},
+      {"sample", {"token", "timestamp", "scene_token", "next", "prev"}},
+      {"sample_annotation", {"token", "sample_token", "instance_token", "attribute_tokens", "visibility_token",
+                             "translation", "size", "rotation", "num_lidar_pts", "num_radar_pts", "next", "prev"}},
+      {"sample_data", {"token", "sample_token", "ego_pose_token", "calibrated_sensor_token", "filename", "fileformat",
+                       "width", "height", "timestamp", "is_key_frame", "next", "prev"}},
+      {"scene", {"token", "name", "description", "log_token", "nbr_samples", "first_sample_token", "last_sample_token"}},
+      {"sensor", {"token", "channel", "modality"}},
+      {"visibility", {"token", "level", "description"}}};
+  std::map<std::string, ConfigNode> tables;
+  std::map<std::string, std::set<std::string>> tokens;
+  for (const auto& [table, names] : fields) {
+    const auto file = root / "v1.0-synthetic" / (table + ".json");
+    std::ifstream in(file);
+    auto node = parse_yaml(std::string((std::istreambuf_iterator<char>(in)), {}), file.string());
+    REQUIRE(node.kind == ConfigNode::Kind::List);
+    REQUIRE_FALSE(node.items.empty());
+    for (const auto& row : node.items) {
+      for (const auto& f : names) {
+        INFO(table << "." << f);
+        CHECK(row.find(f) != nullptr);
+      }
+      tokens[table].insert(row.find("token")->value);
+    }
+    tables[table] = std::move(node);
+  }
+  const auto refers = [&](const std::string& table, const std::string& field, const std::string& target) {
+    for (const auto& row : tables[table].items) {
+      const auto* value = row.find(field);
+      const auto check = [&](const std::string& token) {
+        INFO(table << "." << field << " = " << token);
+        const bool chain_end = token.empty() && (field == "prev" || field == "next");
+        CHECK((chain_end || tokens[target].count(token) == 1));
+      };
+      if (value->kind == ConfigNode::Kind::List)
+        for (const auto& item : value->items) check(item.value);
+      else
+        check(value->value);
+    }
+  };
+  refers("calibrated_sensor", "sensor_token", "sensor");
+  refers("instance", "category_token", "category");
+  refers("instance", "first_annotation_token", "sample_annotation");
+  refers("map", "log_tokens", "log");
+  refers("sample", "scene_token", "scene");
+  refers("sample", "next", "sample");
+  refers("sample_annotation", "sample_token", "sample");
+  refers("sample_annotation", "instance_token", "instance");
+  refers("sample_annotation", "attribute_tokens", "attribute");
+  refers("sample_annotation", "visibility_token", "visibility");
+  refers("sample_data", "sample_token", "sample");
+  refers("sample_data", "ego_pose_token", "ego_pose");
+  refers("sample_data", "calibrated_sensor_token", "calibrated_sensor");
+  refers("sample_data", "next", "sample_data");
+  refers("scene", "log_token", "log");
+  refers("scene", "first_sample_token", "sample");
+  for (const auto& row : tables["sample_data"].items)
+    CHECK(fs::exists(root / row.find("filename")->value));
 }
