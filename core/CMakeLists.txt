@@ -25,7 +25,12 @@ add_library(flowcalib_core SHARED
   src/pipeline/record_cache.cpp
   src/pipeline/runner.cpp
   src/eval/metrics.cpp
-  src/eval/tables.cpp)
+  src/eval/tables.cpp
+  src/nn/adam.cpp
+  src/nn/gemm.cpp
+  src/nn/layers.cpp
+  src/nn/sequential.cpp
+  src/util/thread_pool.cpp)
 add_library(flowcalib::core ALIAS flowcalib_core)
 target_include_directories(flowcalib_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -33,7 +38,7 @@ target_include_directories(flowcalib_core PUBLIC
 target_compile_definitions(flowcalib_core PUBLIC BOOST_DLL_USE_STD_FS)
 target_link_libraries(flowcalib_core
   PUBLIC Eigen3::Eigen Boost::headers ${CMAKE_DL_LIBS} Threads::Threads
-  PRIVATE yaml-cpp simdjson::simdjson ${PCL_LIBRARIES})
+  PRIVATE yaml-cpp simdjson::simdjson ${PCL_LIBRARIES} PkgConfig::OpenBLAS)
 target_include_directories(flowcalib_core SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(flowcalib_core PRIVATE ${PCL_DEFINITIONS})
 set_target_properties(flowcalib_core PROPERTIES OUTPUT_NAME flowcalib_core EXPORT_NAME core)

@@ -5,7 +5,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 packages=(cmake ninja-build g++ libeigen3-dev libpcl-dev libboost-dev
-          libyaml-cpp-dev libnanoflann-dev libsimdjson-dev libcairo2-dev pkg-config catch2)
+          libyaml-cpp-dev libnanoflann-dev libsimdjson-dev libcairo2-dev pkg-config catch2
+          libopenblas-dev libceres-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -24,7 +24,8 @@ add_executable(flowcalib_tests
   test_point_files.cpp
   test_nuscenes.cpp
   test_kitti.cpp
-  test_cli.cpp)
+  test_cli.cpp
+  test_nn.cpp)
 target_link_libraries(flowcalib_tests PRIVATE flowcalib_core Catch2::Catch2)
 target_compile_definitions(flowcalib_tests PRIVATE
   FLOWCALIB_TEST_PLUGIN_DIR="${TEST_PLUGIN_DIR}"

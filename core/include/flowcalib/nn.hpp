@@ -1,0 +1,120 @@
+#pragma once
+// The project's small neural-network toolkit: float32, Eigen, forward and backward by hand.
+// Tensors hold one column per point (or sample) and one row per feature, so a layer applied
+// to every point is one matrix product. Sequential cuts the columns into as many blocks as
+// its thread pool has threads and runs each block through all layers in parallel; each
+// layer keeps per-block state and per-block gradient partials, summed in block order, so
+// the same seed and thread count give the same numbers.
+#include <memory>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "flowcalib/rng.hpp"
+#include "flowcalib/thread_pool.hpp"
+
+namespace flowcalib::nn {
+
+using Tensor = Eigen::MatrixXf;
+using ConstView = Eigen::Map<const Tensor>;
+
+struct Parameter {
+  Tensor value, grad;
+};
+
+class Layer {
+ public:
+  virtual ~Layer() = default;
+  virtual void set_blocks(int blocks) = 0;
+  // `x` must stay valid until backward of the same block.
+  virtual const Tensor& forward(ConstView x, int block) = 0;
+  // Adds this block's parameter gradients to its partials; returns d(loss)/dx when need_dx.
+  virtual const Tensor& backward(ConstView dy, int block, bool need_dx) = 0;
+  virtual std::vector<Parameter*> parameters() { return {}; }
+  // Adds the per-block partials, in block order, to Parameter::grad and clears them.
+  virtual void reduce_gradients() {}
+};
+
+// y = W x + b, initialised as PyTorch's nn.Linear: W and b ~ U(-1/sqrt(in), 1/sqrt(in)).
+class Linear final : public Layer {
+ public:
+  Linear(int in, int out, Rng& rng);
+  void set_blocks(int blocks) override;
+  const Tensor& forward(ConstView x, int block) override;
+  const Tensor& backward(ConstView dy, int block, bool need_dx) override;
+  std::vector<Parameter*> parameters() override { return {&weight_, &bias_}; }
+  void reduce_gradients() override;
+
+ private:
+  struct Block {
+    const float* x = nullptr;
+    Eigen::Index cols = 0;
+    Tensor y, dx, dw, db;
+  };
+  Parameter weight_, bias_;
+  std::vector<Block> blocks_;
+};
+
+class ReLU final : public Layer {
+ public:
+  void set_blocks(int blocks) override { blocks_.resize(static_cast<std::size_t>(blocks)); }
+  const Tensor& forward(ConstView x, int block) override;
+  const Tensor& backward(ConstView dy, int block, bool need_dx) override;
+
+ private:
+  struct Block {
+    Tensor y, dx;
+  };
+  std::vector<Block> blocks_;
+};
+
+class Sequential {
+ public:
+  void add(std::unique_ptr<Layer> layer) { layers_.push_back(std::move(layer)); }
+  // `x` must stay valid until backward.
+  const Tensor& forward(const Tensor& x, ThreadPool& pool);
+  // Adds to the parameters' gradients; returns d(loss)/dx when need_dx (else an empty tensor).
+  const Tensor& backward(const Tensor& dy, ThreadPool& pool, bool need_dx);
+  [[nodiscard]] std::vector<Parameter*> parameters() const;
+  void zero_grad();
+
+ private:
+  void prepare(Eigen::Index cols, ThreadPool& pool);
+  std::vector<std::unique_ptr<Layer>> layers_;
+  int blocks_ = 0;
+  Eigen::Index cols_ = 0;
+  Tensor out_, dx_;
+};
+
+// in -> [Linear(width) + ReLU] x hidden_layers -> Linear(out): the MLP of NSFP (Li et al. 2021).
+Sequential make_mlp(int in, int width, int hidden_layers, int out, Rng& rng);
+
+// Copies of the parameter values (e.g. to keep the best state of an optimisation).
+std::vector<Tensor> snapshot(const std::vector<Parameter*>& params);
+void restore(const std::vector<Parameter*>& params, const std::vector<Tensor>& values);
+
+struct AdamOptions {
+  float lr = 1e-3F;
+  float beta1 = 0.9F, beta2 = 0.999F, eps = 1e-8F;
+  float weight_decay = 0.0F;  // L2 added to the gradient (torch.optim.Adam) unless decoupled
+  bool decoupled = false;     // AdamW: p *= 1 - lr * weight_decay before the step
+  void validate() const;      // throws an Error naming the broken constraint
+};
+
+class Adam {
+ public:
+  Adam(std::vector<Parameter*> params, const AdamOptions& options);
+  void step();
+  void reset();  // forgets the moments, as a fresh optimiser
+
+ private:
+  std::vector<Parameter*> params_;
+  AdamOptions o_;
+  std::vector<Tensor> m_, v_;
+  long t_ = 0;
+};
+
+// C = alpha op(A) op(B) + beta C, single-threaded (BLAS underneath); C must be sized.
+void gemm(bool transpose_a, bool transpose_b, float alpha, ConstView a, ConstView b, float beta, Tensor& c);
+
+}  // namespace flowcalib::nn

@@ -1,0 +1,43 @@
+#pragma once
+// A fixed set of worker threads for data-parallel loops. Task i always runs on worker
+// i % threads, and a loop's tasks write disjoint outputs, so results depend on the thread
+// count but never on timing.
+#include <condition_variable>
+#include <functional>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace flowcalib {
+
+class ThreadPool {
+ public:
+  explicit ThreadPool(int threads);  // <= 0: one per core
+  ~ThreadPool();
+  ThreadPool(const ThreadPool&) = delete;
+  ThreadPool& operator=(const ThreadPool&) = delete;
+
+  [[nodiscard]] int threads() const { return threads_; }
+  // Runs fn(0) ... fn(tasks - 1); the calling thread takes part. The first exception thrown
+  // by a task is rethrown here after every task has finished.
+  void run(int tasks, const std::function<void(int)>& fn);
+
+ private:
+  void work(int worker);
+  void run_share(int worker);
+
+  int threads_;
+  std::vector<std::thread> workers_;
+  std::mutex mutex_;
+  std::condition_variable wake_, done_;
+  const std::function<void(int)>* job_ = nullptr;
+  int tasks_ = 0, pending_ = 0;
+  unsigned long generation_ = 0;
+  bool stop_ = false;
+  std::exception_ptr error_;
+};
+
+// [begin, end) of block `task` when `count` items are cut into `tasks` near-equal blocks.
+std::pair<long, long> block_range(long count, int tasks, int task);
+
+}  // namespace flowcalib

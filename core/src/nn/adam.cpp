@@ -1,0 +1,51 @@
+// Adam (Kingma & Ba 2015) as torch.optim.Adam computes it, and AdamW (Loshchilov & Hutter
+// 2019) with the decay decoupled from the gradient.
+#include <cmath>
+
+#include "flowcalib/error.hpp"
+#include "flowcalib/nn.hpp"
+
+namespace flowcalib::nn {
+
+void AdamOptions::validate() const {
+  if (!(lr > 0)) throw Error("adam: lr must be > 0, got " + std::to_string(lr));
+  if (!(beta1 >= 0 && beta1 < 1)) throw Error("adam: beta1 must be in [0, 1), got " + std::to_string(beta1));
+  if (!(beta2 >= 0 && beta2 < 1)) throw Error("adam: beta2 must be in [0, 1), got " + std::to_string(beta2));
+  if (!(eps > 0)) throw Error("adam: eps must be > 0");
+  if (!(weight_decay >= 0)) throw Error("adam: weight_decay must be >= 0, got " + std::to_string(weight_decay));
+}
+
+Adam::Adam(std::vector<Parameter*> params, const AdamOptions& options) : params_(std::move(params)), o_(options) {
+  o_.validate();
+  reset();
+}
+
+void Adam::reset() {
+  m_.clear();
+  v_.clear();
+  for (const auto* p : params_) {
+    m_.push_back(Tensor::Zero(p->value.rows(), p->value.cols()));
+    v_.push_back(Tensor::Zero(p->value.rows(), p->value.cols()));
+  }
+  t_ = 0;
+}
+
+void Adam::step() {
+  ++t_;
+  const float c1 = 1.0F - std::pow(o_.beta1, static_cast<float>(t_));
+  const float c2 = 1.0F - std::pow(o_.beta2, static_cast<float>(t_));
+  const float step = o_.lr / c1, root_c2 = std::sqrt(c2);
+  for (std::size_t i = 0; i < params_.size(); ++i) {
+    auto& p = *params_[i];
+    auto g = p.grad.array();
+    if (o_.decoupled)
+      p.value *= 1.0F - o_.lr * o_.weight_decay;
+    else if (o_.weight_decay > 0)
+      g += o_.weight_decay * p.value.array();
+    m_[i].array() = o_.beta1 * m_[i].array() + (1.0F - o_.beta1) * g;
+    v_[i].array() = o_.beta2 * v_[i].array() + (1.0F - o_.beta2) * g.square();
+    p.value.array() -= step * m_[i].array() / (v_[i].array().sqrt() / root_c2 + o_.eps);
+  }
+}
+
+}  // namespace flowcalib::nn

@@ -1,0 +1,144 @@
+#include <catch2/catch.hpp>
+
+#include "flowcalib/error.hpp"
+#include "flowcalib/nn.hpp"
+
+using namespace flowcalib;
+using namespace flowcalib::nn;
+
+namespace {
+
+Tensor random_tensor(Eigen::Index rows, Eigen::Index cols, Rng& rng) {
+  Tensor t(rows, cols);
+  for (Eigen::Index i = 0; i < t.size(); ++i) t.data()[i] = static_cast<float>(rng.uniform(-1, 1));
+  return t;
+}
+
+// loss = sum(weights .* net(x)): its gradient with respect to the output is `weights`.
+double weighted_loss(Sequential& net, const Tensor& x, const Tensor& weights, ThreadPool& pool) {
+  return static_cast<double>((net.forward(x, pool).array() * weights.array()).sum());
+}
+
+// Compares backward's gradients of every parameter and of the input with central differences.
+void check_gradients(Sequential& net, Tensor x, ThreadPool& pool) {
+  Rng rng(7);
+  const Tensor& out = net.forward(x, pool);
+  const Tensor weights = random_tensor(out.rows(), out.cols(), rng);
+  net.zero_grad();
+  net.forward(x, pool);
+  const Tensor dx = net.backward(weights, pool, true);
+  const double eps = 1e-3;
+  const auto compare = [&](float& value, double analytic) {
+    const float saved = value;
+    value = static_cast<float>(saved + eps);
+    const double up = weighted_loss(net, x, weights, pool);
+    value = static_cast<float>(saved - eps);
+    const double down = weighted_loss(net, x, weights, pool);
+    value = saved;
+    const double numeric = (up - down) / (2 * eps);
+    CHECK(analytic == Approx(numeric).margin(2e-3).epsilon(1e-2));
+  };
+  for (auto* p : net.parameters())
+    for (Eigen::Index i = 0; i < p->value.size(); i += 3) compare(p->value.data()[i], p->grad.data()[i]);
+  for (Eigen::Index i = 0; i < x.size(); ++i) compare(x.data()[i], dx.data()[i]);
+}
+
+}  // namespace
+
+TEST_CASE("Linear and ReLU gradients match finite differences, alone and as a network") {
+  Rng rng(3);
+  const Tensor x = random_tensor(3, 7, rng);
+  for (const int threads : {1, 2}) {
+    ThreadPool pool(threads);
+    SECTION("Linear, " + std::to_string(threads) + " threads") {
+      Sequential net;
+      net.add(std::make_unique<Linear>(3, 4, rng));
+      check_gradients(net, x, pool);
+    }
+    SECTION("Linear + ReLU, " + std::to_string(threads) + " threads") {
+      Sequential net;
+      net.add(std::make_unique<Linear>(3, 6, rng));
+      net.add(std::make_unique<ReLU>());
+      check_gradients(net, x, pool);
+    }
+    SECTION("an NSFP-shaped MLP, " + std::to_string(threads) + " threads") {
+      auto net = make_mlp(3, 16, 3, 3, rng);
+      check_gradients(net, x, pool);
+    }
+  }
+}
+
+TEST_CASE("Linear is initialised as PyTorch's: U(-1/sqrt(in), 1/sqrt(in)), seeded") {
+  Rng a(11), b(11);
+  auto net = make_mlp(3, 128, 7, 3, a);
+  auto same = make_mlp(3, 128, 7, 3, b);
+  const auto params = net.parameters();
+  REQUIRE(params.size() == 16);  // 8 Linear layers, weight and bias each
+  CHECK(params[0]->value.rows() == 128);
+  CHECK(params[0]->value.cols() == 3);
+  CHECK(params[0]->value.cwiseAbs().maxCoeff() <= 1 / std::sqrt(3.0F));
+  CHECK(params[0]->value.cwiseAbs().maxCoeff() > 0.9F / std::sqrt(3.0F));
+  CHECK(params[2]->value.cwiseAbs().maxCoeff() <= 1 / std::sqrt(128.0F));
+  CHECK(std::abs(params[2]->value.mean()) < 0.002F);
+  for (std::size_t i = 0; i < params.size(); ++i) CHECK(params[i]->value == same.parameters()[i]->value);
+}
+
+TEST_CASE("Adam and AdamW take torch.optim's steps") {
+  Parameter p;
+  p.value = Tensor::Constant(1, 1, 2.0F);
+  p.grad = Tensor::Constant(1, 1, 0.5F);
+  SECTION("Adam with L2 decay: the first step moves every parameter by lr") {
+    Adam adam({&p}, {.lr = 0.1F, .weight_decay = 0.01F});
+    adam.step();
+    CHECK(p.value(0, 0) == Approx(1.9).epsilon(1e-5));
+    p.grad(0, 0) = 0.5F;
+    adam.step();  // m = 0.9*0.52 + 0.1*0.519, v likewise: the step stays lr
+    CHECK(p.value(0, 0) == Approx(1.8).epsilon(1e-4));
+  }
+  SECTION("AdamW decays the value, not the gradient") {
+    Adam adam({&p}, {.lr = 0.1F, .weight_decay = 0.5F, .decoupled = true});
+    adam.step();
+    CHECK(p.value(0, 0) == Approx(2.0 * (1 - 0.05) - 0.1).epsilon(1e-5));
+  }
+  SECTION("a broken option names its constraint") {
+    CHECK_THROWS_WITH(Adam({&p}, {.lr = 0}), Catch::Contains("lr must be > 0"));
+    CHECK_THROWS_WITH(Adam({&p}, {.beta2 = 1.0F}), Catch::Contains("beta2"));
+  }
+}
+
+TEST_CASE("an MLP fits a smooth function, the same on each run with the same thread count") {
+  const auto fit = [](int threads) {
+    Rng rng(5);
+    ThreadPool pool(threads);
+    auto net = make_mlp(3, 32, 2, 3, rng);
+    const Tensor x = random_tensor(3, 256, rng);
+    const Tensor target = (x.array() * 1.5F).sin().matrix();
+    Adam adam(net.parameters(), {.lr = 0.01F});
+    double loss = 0;
+    for (int it = 0; it < 400; ++it) {
+      net.zero_grad();
+      const Tensor diff = net.forward(x, pool) - target;
+      loss = diff.squaredNorm() / static_cast<double>(diff.size());
+      net.backward(2.0F * diff / static_cast<float>(diff.size()), pool, false);
+      adam.step();
+    }
+    return std::pair{loss, net.parameters()[0]->value};
+  };
+  const auto [loss, w] = fit(2);
+  CHECK(loss < 0.01);
+  const auto [loss2, w2] = fit(2);
+  CHECK(loss2 == loss);
+  CHECK(w2 == w);
+}
+
+TEST_CASE("the thread pool runs every task once and passes on a task's exception") {
+  ThreadPool pool(2);
+  std::vector<int> hits(37, 0);
+  pool.run(37, [&](int t) { ++hits[static_cast<std::size_t>(t)]; });
+  CHECK(std::all_of(hits.begin(), hits.end(), [](int h) { return h == 1; }));
+  CHECK_THROWS_WITH(pool.run(4, [](int t) { if (t == 3) throw Error("task 3 failed"); }), "task 3 failed");
+  pool.run(2, [&](int t) { hits[static_cast<std::size_t>(t)] = 5; });  // still usable
+  CHECK(hits[1] == 5);
+  CHECK(block_range(10, 3, 0) == std::pair<long, long>{0, 4});
+  CHECK(block_range(10, 3, 2) == std::pair<long, long>{7, 10});
+}
