@@ -12,6 +12,7 @@ add_library(flowcalib_core SHARED
   src/data/synthetic_lidar.cpp
   src/data/synthetic_dataset.cpp
   src/data/point_files.cpp
+  src/data/pcd_file.cpp
   src/data/dataset.cpp
   src/data/nuscenes_dataset.cpp
   src/data/nuscenes_splits.cpp

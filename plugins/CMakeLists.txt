@@ -1,3 +1,5 @@
 add_subdirectory(flow/icp)
+add_subdirectory(flow/nsfp)
+add_subdirectory(flow/ceres_rigid)
 add_subdirectory(features/geometric)
 add_subdirectory(detectors/motion_geometry)

@@ -25,7 +25,8 @@ add_executable(flowcalib_tests
   test_nuscenes.cpp
   test_kitti.cpp
   test_cli.cpp
-  test_nn.cpp)
+  test_nn.cpp
+  test_nsfp.cpp)
 target_link_libraries(flowcalib_tests PRIVATE flowcalib_core Catch2::Catch2)
 target_compile_definitions(flowcalib_tests PRIVATE
   FLOWCALIB_TEST_PLUGIN_DIR="${TEST_PLUGIN_DIR}"
@@ -34,7 +35,7 @@ target_compile_definitions(flowcalib_tests PRIVATE
   FLOWCALIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 flowcalib_set_warnings(flowcalib_tests)
 add_dependencies(flowcalib_tests flowcalib flowcalib_test_zero_flow flowcalib_test_throwing flowcalib_test_wrong_abi
-                 flowcalib_not_a_plugin flowcalib_icp flowcalib_geometric flowcalib_motion_geometry)
+                 flowcalib_not_a_plugin flowcalib_icp flowcalib_nsfp flowcalib_ceres_rigid flowcalib_geometric flowcalib_motion_geometry)
 catch_discover_tests(flowcalib_tests)
 
 add_test(NAME install_and_build_example

@@ -91,7 +91,7 @@ TEST_CASE("bad experiment files give one-line errors and a non-zero exit") {
       {kTiny + "preprocesing: {voxel: 0.2}\n", "", "unknown key 'preprocesing'; did you mean 'preprocessing'?"},
       {kTiny, "--set flow.params.max_iteratons=3", "did you mean 'flow.params.max_iterations'?"},
       {kTiny, "--set flow.params.max_iterations=many", "'many' is not a int"},
-      {kTiny, "--set flow.plugin=nsfp_nope", "unknown flow plugin 'nsfp_nope'; available: icp"},
+      {kTiny, "--set flow.plugin=nsfp_nope", "unknown flow plugin 'nsfp_nope'; available: ceres_rigid, icp, nsfp"},
       {kTiny + "plugin_paths: [does/not/exist]\n", "", "plugin folder"},
       {kTiny, "--set detector.plugin=" + std::string(FLOWCALIB_TEST_PLUGIN_DIR) + "/flowcalib_not_a_plugin.so",
        "not a FlowCalib plugin"},

@@ -5,24 +5,14 @@
 #include "flowcalib/preprocess.hpp"
 #include "flowcalib/registry.hpp"
 #include "flowcalib/synthetic_world.hpp"
+#include "flow_helpers.hpp"
 
 using namespace flowcalib;
 
 namespace {
 
-std::unique_ptr<FlowEstimator> icp(const std::string& yaml = "{}") {
-  static const PluginRegistry registry({FLOWCALIB_PLUGIN_DIR});
-  const auto& d = registry.find(PluginKind::Flow, "icp");
-  return make_flow(d, Params(d.params, parse_yaml(yaml, "test"), "flow.params"));
-}
-
-Matrix3X synthetic_frame(const SyntheticDataset& data, std::size_t sweep) {
-  PreprocessStats stats;
-  const auto& scene = data.scenes()[0];
-  std::vector<Box> boxes;
-  for (const auto& b : data.boxes(0, sweep)) boxes.push_back(b.transformed(scene.sweeps[sweep].ego_pose.inverse()));
-  return preprocess_sweep(data.load_sweep(0, sweep), scene.extrinsic, boxes, Eigen::Matrix3d::Identity(), {}, stats).points;
-}
+std::unique_ptr<FlowEstimator> icp(const std::string& yaml = "{}") { return test::flow_plugin("icp", yaml); }
+using test::synthetic_frame;
 
 // Returns the flow of a fixed rigid motion, whatever the clouds.
 struct RigidFlow final : FlowEstimator {

@@ -39,7 +39,7 @@ TEST_CASE("a plugin dropped into a folder of the user's is loaded by name and wo
 TEST_CASE("an unknown plugin name lists the plugins that exist") {
   const PluginRegistry registry({FLOWCALIB_PLUGIN_DIR});
   CHECK_THROWS_WITH(registry.find(PluginKind::Flow, "nsfp_typo"),
-                    Catch::Contains("unknown flow plugin 'nsfp_typo'") && Catch::Contains("available: icp"));
+                    Catch::Contains("unknown flow plugin 'nsfp_typo'") && Catch::Contains("available: ceres_rigid, icp, nsfp"));
 }
 
 TEST_CASE("a plugin folder that does not exist is an error naming it") {

@@ -2,6 +2,7 @@
 //   bench synth     ray-cast sweeps per second of the synthetic world on T threads
 //   bench nuscenes  index time and peak memory of the nuScenes reader on tables of
 //                   v1.0-trainval size (written once into --dir, in a child process)
+//   bench flow      accuracy and speed of the flow plugins on synthetic pairs (bench_flow.cpp)
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -14,6 +15,7 @@
 #include <map>
 #include <thread>
 
+#include "bench_args.hpp"
 #include "commands.hpp"
 #include "flowcalib/error.hpp"
 #include "flowcalib/nuscenes.hpp"
@@ -22,37 +24,6 @@
 
 namespace flowcalib::cli {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
-
-struct BenchArgs {
-  std::map<std::string, std::string> values;
-  std::string get(const std::string& key, const std::string& fallback) const {
-    const auto it = values.find(key);
-    return it == values.end() ? fallback : it->second;
-  }
-};
-
-BenchArgs parse(const Args& args, std::size_t from, const std::vector<std::string>& keys) {
-  BenchArgs b;
-  for (std::size_t i = from; i < args.size(); ++i) {
-    if (std::find(keys.begin(), keys.end(), args[i]) == keys.end() || i + 1 >= args.size())
-      throw Error("bench: unexpected '" + args[i] + "'; options: " + join(keys, " "));
-    b.values[args[i]] = args[i + 1];
-    ++i;
-  }
-  return b;
-}
-
-void emit(const std::string& json, const std::string& out) {
-  std::cout << json;
-  if (!out.empty()) {
-    std::ofstream f(out);
-    f << json;
-    if (!f) throw Error(out + ": cannot write");
-  }
-}
 
 int bench_synth(const BenchArgs& a) {
   SyntheticOptions o;
@@ -214,10 +185,12 @@ int bench_nuscenes(const BenchArgs& a) {
 }  // namespace
 
 int bench(const Args& args) {
-  if (args.empty()) throw Error("usage: flowcalib bench synth|nuscenes [options]");
+  if (args.empty()) throw Error("usage: flowcalib bench synth|nuscenes|flow [options]");
   if (args[0] == "synth") return bench_synth(parse(args, 1, {"--sweeps", "--threads", "--out"}));
   if (args[0] == "nuscenes") return bench_nuscenes(parse(args, 1, {"--dir", "--scenes", "--out"}));
-  throw Error("bench: unknown benchmark '" + args[0] + "' (synth, nuscenes)");
+  if (args[0] == "flow")
+    return bench_flow(parse(args, 1, {"--plugins", "--pairs", "--threads", "--seed", "--out"}));
+  throw Error("bench: unknown benchmark '" + args[0] + "' (synth, nuscenes, flow)");
 }
 
 }  // namespace flowcalib::cli

@@ -14,5 +14,6 @@ int sections(const Args& args);
 int synth(const Args& args);
 int picture(const Args& args);
 int bench(const Args& args);
+int flow(const Args& args);
 
 }  // namespace flowcalib::cli

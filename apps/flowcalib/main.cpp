@@ -13,6 +13,9 @@ constexpr const char* kUsage = R"(usage: flowcalib COMMAND ...
                              run an experiment file and print its tables
   validate FILE [--set key.path=value ...]
                              check an experiment file (keys, types, plugins) without running it
+  flow SRC DST --plugin NAME [--set key=value ...] --out FLOW
+                             scene flow between two point files (.bin, .pcd.bin, .pcd),
+                             written as float32 x3 per source point
   synth --out DIR [--scenes N] [--seconds S] [--seed K] [--set key=value ...]
                              write a synthetic dataset in the nuScenes layout (v1.0-synthetic)
   picture --out FILE.png [--seed K] [--sweep I]
@@ -44,10 +47,11 @@ int main(int argc, char** argv) {
     if (args[0] == "validate") return flowcalib::cli::validate(rest);
     if (args[0] == "plugins") return flowcalib::cli::plugins(rest);
     if (args[0] == "sections") return flowcalib::cli::sections(rest);
+    if (args[0] == "flow") return flowcalib::cli::flow(rest);
     if (args[0] == "synth") return flowcalib::cli::synth(rest);
     if (args[0] == "picture") return flowcalib::cli::picture(rest);
     if (args[0] == "bench") return flowcalib::cli::bench(rest);
-    std::cerr << "flowcalib: unknown command '" << args[0] << "' (run, validate, synth, picture, bench, sections, plugins)\n";
+    std::cerr << "flowcalib: unknown command '" << args[0] << "' (run, validate, flow, synth, picture, bench, sections, plugins)\n";
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "flowcalib: error: " << e.what() << "\n";

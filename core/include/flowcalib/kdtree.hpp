@@ -8,6 +8,8 @@
 
 namespace flowcalib {
 
+class ThreadPool;
+
 class KdTree {
  public:
   explicit KdTree(const Matrix3X& points);  // keeps a reference: `points` must outlive the tree
@@ -17,6 +19,9 @@ class KdTree {
 
   // Index of the nearest point and its squared distance.
   [[nodiscard]] std::pair<Eigen::Index, double> nearest(const Eigen::Vector3d& q) const;
+  // The nearest point closer than sqrt(max_squared_distance), or index -1: much faster when
+  // many queries have no neighbour that near.
+  [[nodiscard]] std::pair<Eigen::Index, double> nearest(const Eigen::Vector3d& q, double max_squared_distance) const;
   // The k nearest (fewer if the tree is smaller), nearest first.
   void knn(const Eigen::Vector3d& q, std::size_t k, std::vector<Eigen::Index>& indices,
            std::vector<double>& squared_distances) const;
@@ -28,7 +33,9 @@ class KdTree {
   std::unique_ptr<Index> index_;
 };
 
-// Unit normals by PCA of each point's k nearest neighbours (zero where fewer than 3).
-Matrix3X estimate_normals(const KdTree& tree, std::size_t k);
+// Unit normals by PCA of each point's k nearest neighbours; zero where fewer than 3 or
+// where they lie along a line (middle eigenvalue under 1 % of the largest).
+// With a pool, the points are shared among its threads (the result does not change).
+Matrix3X estimate_normals(const KdTree& tree, std::size_t k, ThreadPool* pool = nullptr);
 
 }  // namespace flowcalib

@@ -39,8 +39,10 @@ struct PreprocessedFrame {
 long drop_invalid(PointCloud& cloud);
 // The RANSAC ground plane (PCL) of `points` and the mask of its inliers.
 Plane fit_ground(const Matrix3X& points, const PreprocessOptions& options, std::vector<bool>& inlier);
-// Centroid of the points in each voxel, in a deterministic order.
-Matrix3X voxel_downsample(const Matrix3X& points, double voxel);
+// One point per voxel, in the order of each voxel's first point: the centroid of its points
+// or (First) that first point itself, which keeps the points unbiased samples of surfaces.
+enum class VoxelPoint { Centroid, First };
+Matrix3X voxel_downsample(const Matrix3X& points, double voxel, VoxelPoint keep = VoxelPoint::Centroid);
 
 // `boxes` in the vehicle frame; `injection` rotates the vehicle-frame points (p' = R_e p).
 PreprocessedFrame preprocess_sweep(PointCloud cloud, const Eigen::Isometry3d& extrinsic, const std::vector<Box>& boxes,

@@ -2,8 +2,11 @@
 // A small, portable random generator (xoshiro256**) so that a seed gives the same numbers
 // on every standard library; seeds of sub-streams come from mix().
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
+#include <numeric>
 #include <string_view>
+#include <vector>
 
 namespace flowcalib {
 
@@ -50,5 +53,17 @@ class Rng {
   static std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
   std::uint64_t s_[4];
 };
+
+// `count` distinct indices of [0, population), in draw order (partial Fisher-Yates); all of
+// them, in order, when count >= population.
+inline std::vector<std::ptrdiff_t> draw_indices(std::ptrdiff_t population, std::ptrdiff_t count, Rng& rng) {
+  std::vector<std::ptrdiff_t> idx(static_cast<std::size_t>(population));
+  std::iota(idx.begin(), idx.end(), std::ptrdiff_t{0});
+  if (count >= population) return idx;
+  for (std::size_t i = 0; i < static_cast<std::size_t>(count); ++i)
+    std::swap(idx[i], idx[i + static_cast<std::size_t>(rng.uniform() * static_cast<double>(idx.size() - i))]);
+  idx.resize(static_cast<std::size_t>(count));
+  return idx;
+}
 
 }  // namespace flowcalib

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "flowcalib/error.hpp"
+#include "pcd_file.hpp"
 
 namespace flowcalib {
 namespace fs = std::filesystem;
@@ -14,7 +15,8 @@ PointFormat resolve(const fs::path& file, PointFormat format) {
   const auto name = file.filename().string();
   if (name.ends_with(".pcd.bin")) return PointFormat::NuScenes;
   if (name.ends_with(".bin")) return PointFormat::Kitti;
-  throw Error(file.string() + ": unknown point file type (expected .pcd.bin or .bin)");
+  if (name.ends_with(".pcd")) return PointFormat::Pcd;
+  throw Error(file.string() + ": unknown point file type (expected .pcd.bin, .bin or .pcd)");
 }
 
 std::size_t floats_per_point(PointFormat f) { return f == PointFormat::NuScenes ? 5 : 4; }
@@ -26,6 +28,7 @@ const char* format_name(PointFormat f) {
 
 PointCloud read_point_file(const fs::path& file, PointFormat format) {
   format = resolve(file, format);
+  if (format == PointFormat::Pcd) return read_pcd(file);
   std::error_code ec;
   const auto bytes = fs::file_size(file, ec);
   if (ec) throw Error(file.string() + ": no such point file");
@@ -54,6 +57,7 @@ PointCloud read_point_file(const fs::path& file, PointFormat format) {
 
 void write_point_file(const fs::path& file, const PointCloud& c, PointFormat format) {
   format = resolve(file, format);
+  if (format == PointFormat::Pcd) return write_pcd(file, c);
   const std::size_t k = floats_per_point(format);
   std::vector<float> raw(static_cast<std::size_t>(c.size()) * k, 0.0F);
   for (Eigen::Index i = 0; i < c.size(); ++i) {

@@ -3,6 +3,8 @@
 #include <Eigen/Eigenvalues>
 #include <nanoflann.hpp>
 
+#include "flowcalib/thread_pool.hpp"
+
 namespace flowcalib {
 namespace {
 
@@ -36,6 +38,18 @@ std::pair<Eigen::Index, double> KdTree::nearest(const Eigen::Vector3d& q) const 
   return {static_cast<Eigen::Index>(index), d2};
 }
 
+std::pair<Eigen::Index, double> KdTree::nearest(const Eigen::Vector3d& q, double max_squared_distance) const {
+  std::size_t index = 0;
+  double d2 = INFINITY;
+  if (points_.cols() == 0) return {-1, INFINITY};
+  nanoflann::KNNResultSet<double, std::size_t> result(1);
+  result.init(&index, &d2);
+  d2 = max_squared_distance;  // the search only enters cells closer than this
+  index_->tree.findNeighbors(result, q.data(), nanoflann::SearchParams());
+  if (result.size() == 0) return {-1, INFINITY};
+  return {static_cast<Eigen::Index>(index), d2};
+}
+
 void KdTree::knn(const Eigen::Vector3d& q, std::size_t k, std::vector<Eigen::Index>& indices,
                  std::vector<double>& squared_distances) const {
   std::vector<std::size_t> found(k);
@@ -45,22 +59,30 @@ void KdTree::knn(const Eigen::Vector3d& q, std::size_t k, std::vector<Eigen::Ind
   squared_distances.resize(n);
 }
 
-Matrix3X estimate_normals(const KdTree& tree, std::size_t k) {
+Matrix3X estimate_normals(const KdTree& tree, std::size_t k, ThreadPool* pool) {
   const Matrix3X& p = tree.points();
   Matrix3X normals = Matrix3X::Zero(3, p.cols());
-  std::vector<Eigen::Index> idx;
-  std::vector<double> d2;
-  for (Eigen::Index i = 0; i < p.cols(); ++i) {
-    tree.knn(p.col(i), k, idx, d2);
-    if (idx.size() < 3) continue;
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    for (const auto j : idx) mean += p.col(j);
-    mean /= static_cast<double>(idx.size());
-    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-    for (const auto j : idx) cov += (p.col(j) - mean) * (p.col(j) - mean).transpose();
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
-    normals.col(i) = eig.eigenvectors().col(0);  // smallest eigenvalue
-  }
+  const int blocks = pool ? pool->threads() : 1;
+  const auto work = [&](int block) {
+    std::vector<Eigen::Index> idx;
+    std::vector<double> d2;
+    const auto [begin, end] = block_range(p.cols(), blocks, block);
+    for (Eigen::Index i = begin; i < end; ++i) {
+      tree.knn(p.col(i), k, idx, d2);
+      if (idx.size() < 3) continue;
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      for (const auto j : idx) mean += p.col(j);
+      mean /= static_cast<double>(idx.size());
+      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+      for (const auto j : idx) cov += (p.col(j) - mean) * (p.col(j) - mean).transpose();
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+      // Neighbours along a line (one LiDAR ring, a pole's edge) fix no plane: no normal.
+      if (eig.eigenvalues()(1) < 0.01 * eig.eigenvalues()(2)) continue;
+      normals.col(i) = eig.eigenvectors().col(0);  // smallest eigenvalue
+    }
+  };
+  if (pool) pool->run(blocks, work);
+  else work(0);
   return normals;
 }
 

@@ -30,8 +30,8 @@ const Tensor& Linear::forward(ConstView x, int block) {
   b.x = x.data();
   b.cols = x.cols();
   b.y.resize(weight_.value.rows(), x.cols());
-  gemm(false, false, 1.0F, ConstView(weight_.value.data(), weight_.value.rows(), weight_.value.cols()), x, 0.0F, b.y);
-  b.y.colwise() += bias_.value.col(0);
+  b.y.colwise() = bias_.value.col(0);  // then y += W x: one pass fewer than adding b after
+  gemm(false, false, 1.0F, ConstView(weight_.value.data(), weight_.value.rows(), weight_.value.cols()), x, 1.0F, b.y);
   return b.y;
 }
 
@@ -65,7 +65,11 @@ const Tensor& ReLU::forward(ConstView x, int block) {
 
 const Tensor& ReLU::backward(ConstView dy, int block, bool /*need_dx*/) {
   auto& b = blocks_[static_cast<std::size_t>(block)];
-  b.dx = (b.y.array() > 0.0F).select(dy, 0.0F);
+  b.dx.resize(dy.rows(), dy.cols());
+  const float* y = b.y.data();
+  const float* g = dy.data();
+  float* dx = b.dx.data();
+  for (Eigen::Index i = 0; i < dy.size(); ++i) dx[i] = y[i] > 0.0F ? g[i] : 0.0F;
   return b.dx;
 }
 

@@ -60,7 +60,7 @@ long drop_invalid(PointCloud& cloud) {
   return dropped;
 }
 
-Matrix3X voxel_downsample(const Matrix3X& points, double voxel) {
+Matrix3X voxel_downsample(const Matrix3X& points, double voxel, VoxelPoint keep) {
   if (voxel <= 0) return points;
   struct Cell {
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
@@ -84,7 +84,8 @@ Matrix3X voxel_downsample(const Matrix3X& points, double voxel) {
   std::sort(ordered.begin(), ordered.end(), [](const Cell* a, const Cell* b) { return a->first < b->first; });
   Matrix3X out(3, static_cast<Eigen::Index>(ordered.size()));
   for (std::size_t i = 0; i < ordered.size(); ++i)
-    out.col(static_cast<Eigen::Index>(i)) = ordered[i]->sum / ordered[i]->count;
+    out.col(static_cast<Eigen::Index>(i)) =
+        keep == VoxelPoint::First ? Eigen::Vector3d(points.col(ordered[i]->first)) : Eigen::Vector3d(ordered[i]->sum / ordered[i]->count);
   return out;
 }
 

@@ -14,7 +14,7 @@ using namespace flowcalib::icp;
 
 class IcpFlow final : public FlowEstimator {
  public:
-  explicit IcpFlow(const Options& o) : o_(o) {}
+  explicit IcpFlow(const Options& o) : o_(o), pool_(o.threads) {}
 
   PairFlow estimate(const Matrix3X& source, const Matrix3X& target, const FlowHint& hint) override {
     if (source.cols() < o_.min_points || target.cols() < o_.min_points)
@@ -27,11 +27,12 @@ class IcpFlow final : public FlowEstimator {
       guess = *hint.initial_motion;
     } else {
       const auto coarse = align(voxel_downsample(source, o_.coarse_voxel), voxel_downsample(target, o_.coarse_voxel),
-                                guess, o_.coarse_correspondence, o_);
+                                guess, o_.coarse_correspondence, o_, pool_);
       guess = coarse.transform;
       iterations += coarse.iterations;
     }
-    const auto fine = align(source, target, guess, o_.max_correspondence, o_);
+    const auto fine = align(o_.source_voxel > 0 ? voxel_downsample(source, o_.source_voxel, VoxelPoint::First) : source,
+                            target, guess, o_.max_correspondence, o_, pool_);
     PairFlow out;
     out.transform = fine.transform;
     out.flow = ((fine.transform.linear() * source).colwise() + fine.transform.translation()) - source;
@@ -41,6 +42,7 @@ class IcpFlow final : public FlowEstimator {
 
  private:
   Options o_;
+  ThreadPool pool_;
 };
 
 const ParamTable<Options>& table() {
@@ -58,6 +60,10 @@ const ParamTable<Options>& table() {
         .add("robust_kernel", [](auto& o) -> auto& { return o.robust_kernel; },
              "Tukey kernel width on point-to-plane residuals at the end of a stage, m")
         .add("normal_neighbours", [](auto& o) -> auto& { return o.normal_neighbours; }, "neighbours per target normal")
+        .add("source_voxel", [](auto& o) -> auto& { return o.source_voxel; },
+             "the fine stage aligns one source point per voxel of this size, m (0: every point)")
+        .add("threads", [](auto& o) -> auto& { return o.threads; },
+             "threads per estimate (<= 0: one per core; 1 when run.threads already fills the cores)")
         .add("use_hint", [](auto& o) -> auto& { return o.use_hint; }, "start from the previous step's motion when there is one");
     return t;
   }();

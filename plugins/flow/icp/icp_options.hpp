@@ -1,6 +1,7 @@
 #pragma once
 #include <Eigen/Geometry>
 
+#include "flowcalib/thread_pool.hpp"
 #include "flowcalib/types.hpp"
 
 namespace flowcalib::icp {
@@ -9,14 +10,16 @@ enum class Method { PointToPlane, PclPointToPoint };
 
 struct Options {
   Method method = Method::PointToPlane;
-  double max_correspondence = 0.6;     // m, fine stage
+  double max_correspondence = 0.3;     // m, fine stage
   double coarse_correspondence = 2.5;  // m, coarse stage (no hint)
   double coarse_voxel = 1.0;           // m
   int max_iterations = 30;             // per stage
   double robust_kernel = 0.1;          // m, Tukey's c on point-to-plane residuals
-  int normal_neighbours = 10;
+  int normal_neighbours = 20;          // enough to span two LiDAR rings on the ground
+  double source_voxel = 0.0;           // m: the fine stage aligns one source point per voxel (0: all)
   bool use_hint = true;
   int min_points = 20;
+  int threads = 0;                     // <= 0: one per core
 };
 
 struct Alignment {
@@ -26,8 +29,8 @@ struct Alignment {
 
 // One stage of ICP from `guess` with correspondences up to `radius`.
 Alignment align_point_to_plane(const Matrix3X& source, const Matrix3X& target, const Eigen::Isometry3d& guess,
-                               double radius, const Options& options);
+                               double radius, const Options& options, ThreadPool& pool);
 Alignment align_pcl_point_to_point(const Matrix3X& source, const Matrix3X& target, const Eigen::Isometry3d& guess,
-                                   double radius, const Options& options);
+                                   double radius, const Options& options, ThreadPool& pool);
 
 }  // namespace flowcalib::icp

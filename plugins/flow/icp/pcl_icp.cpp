@@ -8,7 +8,7 @@
 namespace flowcalib::icp {
 
 Alignment align_pcl_point_to_point(const Matrix3X& source, const Matrix3X& target, const Eigen::Isometry3d& guess,
-                                   double radius, const Options& o) {
+                                   double radius, const Options& o, ThreadPool& /*pool*/) {
   using Cloud = pcl::PointCloud<pcl::PointXYZ>;
   const auto to_pcl = [](const Matrix3X& m) {
     auto c = std::make_shared<Cloud>();

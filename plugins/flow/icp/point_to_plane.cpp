@@ -9,39 +9,57 @@
 
 namespace flowcalib::icp {
 
+namespace {
+
+using Vector6 = Eigen::Matrix<double, 6, 1>;
+using Matrix6 = Eigen::Matrix<double, 6, 6>;
+
+}  // namespace
+
 Alignment align_point_to_plane(const Matrix3X& source, const Matrix3X& target, const Eigen::Isometry3d& guess,
-                               double radius, const Options& o) {
+                               double radius, const Options& o, ThreadPool& pool) {
   const KdTree tree(target);
-  const Matrix3X normals = estimate_normals(tree, static_cast<std::size_t>(o.normal_neighbours));
+  const Matrix3X normals = estimate_normals(tree, static_cast<std::size_t>(o.normal_neighbours), &pool);
   Alignment a;
   a.transform = guess;
   const double r2 = radius * radius;
+  const int blocks = pool.threads();
+  std::vector<Matrix6> As(static_cast<std::size_t>(blocks));
+  std::vector<Vector6> bs(static_cast<std::size_t>(blocks));
   double c = std::max(radius, o.robust_kernel);
   for (a.iterations = 1; a.iterations <= o.max_iterations; ++a.iterations, c = std::max(o.robust_kernel, 0.7 * c)) {
-    Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
-    Eigen::Matrix<double, 6, 1> b = Eigen::Matrix<double, 6, 1>::Zero();
-    for (Eigen::Index i = 0; i < source.cols(); ++i) {
-      const Eigen::Vector3d p = a.transform * Eigen::Vector3d(source.col(i));
-      const auto [j, d2] = tree.nearest(p);
-      if (d2 > r2) continue;
-      const Eigen::Vector3d n = normals.col(j);
-      if (n.squaredNorm() < 0.5) continue;
-      const double e = n.dot(p - target.col(j));
-      if (std::abs(e) >= c) continue;
-      const double w = (1 - (e / c) * (e / c)) * (1 - (e / c) * (e / c));
-      Eigen::Matrix<double, 6, 1> J;
-      J << p.cross(n), n;
-      A.noalias() += w * J * J.transpose();
-      b.noalias() += w * e * J;
-    }
+    pool.run(blocks, [&](int block) {
+      Matrix6 A = Matrix6::Zero();
+      Vector6 b = Vector6::Zero();
+      const auto [begin, end] = block_range(source.cols(), blocks, block);
+      for (Eigen::Index i = begin; i < end; ++i) {
+        const Eigen::Vector3d p = a.transform * Eigen::Vector3d(source.col(i));
+        const auto [j, d2] = tree.nearest(p, r2);
+        if (j < 0) continue;
+        const Eigen::Vector3d n = normals.col(j);
+        if (n.squaredNorm() < 0.5) continue;
+        const double e = n.dot(p - target.col(j));
+        if (std::abs(e) >= c) continue;
+        const double w = (1 - (e / c) * (e / c)) * (1 - (e / c) * (e / c));
+        Vector6 J;
+        J << p.cross(n), n;
+        A.noalias() += w * J * J.transpose();
+        b.noalias() += w * e * J;
+      }
+      As[static_cast<std::size_t>(block)] = A;
+      bs[static_cast<std::size_t>(block)] = b;
+    });
+    Matrix6 A = Matrix6::Zero();
+    Vector6 b = Vector6::Zero();
+    for (int k = 0; k < blocks; ++k) A += As[static_cast<std::size_t>(k)], b += bs[static_cast<std::size_t>(k)];
     A.diagonal().array() += 1e-9 * (A.trace() + 1.0);  // keeps directions no plane constrains at rest
-    const Eigen::Matrix<double, 6, 1> delta = -A.ldlt().solve(b);
+    const Vector6 delta = -A.ldlt().solve(b);
     const Eigen::Vector3d w = delta.head<3>();
     Eigen::Isometry3d step = Eigen::Isometry3d::Identity();
     if (w.norm() > 0) step.linear() = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix();
     step.translation() = delta.tail<3>();
     a.transform = step * a.transform;
-    if (c <= o.robust_kernel && w.norm() < 1e-7 && delta.tail<3>().norm() < 1e-6) break;
+    if (c <= o.robust_kernel && w.norm() < 2e-6 && delta.tail<3>().norm() < 2e-5) break;  // 1e-4 deg, 0.02 mm
   }
   a.iterations = std::min(a.iterations, o.max_iterations);
   return a;

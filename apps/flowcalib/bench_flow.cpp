@@ -1,0 +1,220 @@
+// `flowcalib bench flow`: each flow plugin on consecutive sweeps of the synthetic world with
+// their true static flow (the ego motion; motion distortion off, moving objects and the
+// car's own returns removed, ground kept: about 30k points a sweep). Scene-flow metrics as
+// FlowNet3D and NSFP report them; for nsfp also ms per iteration at N = 2048 and 8192 beside
+// the floor that this machine's measured FP32 GEMM rate sets.
+#include <cstdio>
+#include <sstream>
+
+#include "bench_args.hpp"
+#include "flowcalib/geometry.hpp"
+#include "flowcalib/nn.hpp"
+#include "flowcalib/preprocess.hpp"
+#include "flowcalib/registry.hpp"
+#include "flowcalib/synthetic_world.hpp"
+
+namespace flowcalib::cli {
+namespace {
+
+struct Pair {
+  Matrix3X source, target, truth;  // truth: the static flow of each source point
+  Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();  // the true source -> target motion
+};
+
+struct Run {
+  std::string label, plugin, params;
+  int points = 0;  // clouds subsampled to this many points first; 0 keeps all
+};
+
+Matrix3X vehicle_frame(const SyntheticDataset& data, std::size_t sweep) {
+  const auto& scene = data.scenes()[0];
+  PointCloud cloud = data.load_sweep(0, sweep);
+  drop_invalid(cloud);
+  const Matrix3X p = (scene.extrinsic.linear() * cloud.points).colwise() + scene.extrinsic.translation();
+  const auto ego = PreprocessOptions{}.ego_box;
+  std::vector<Eigen::Index> keep;
+  for (Eigen::Index i = 0; i < p.cols(); ++i) {
+    const Eigen::Vector3d q = p.col(i);
+    const bool own = (q.array() >= Eigen::Array3d(ego[0], ego[1], ego[2])).all() &&
+                     (q.array() <= Eigen::Array3d(ego[3], ego[4], ego[5])).all();
+    if (!own) keep.push_back(i);  // the world has no moving objects: every other point is static
+  }
+  return p(Eigen::all, keep);
+}
+
+std::vector<Pair> make_pairs(int count, std::uint64_t seed) {
+  SyntheticOptions o;
+  o.seed = seed;
+  o.train_scenes = 1, o.test_scenes = 0, o.seconds = 2.0 + 0.05 * count;
+  o.lidar.motion_distortion = false;
+  o.moving_objects = 0, o.pedestrians = 0, o.cyclists = 0;
+  o.lidar.azimuth_steps = 1350;  // about 30k static points a sweep once the car's own returns are cut
+  const SyntheticDataset data(o);
+  const auto& sweeps = data.scenes()[0].sweeps;
+  std::vector<Pair> pairs;
+  for (int k = 0; k < count; ++k) {
+    const auto i = static_cast<std::size_t>(20 + k);  // from 1 s on, as chain_flow does: later -> earlier
+    Pair p{vehicle_frame(data, i + 1), vehicle_frame(data, i), {}, sweeps[i].ego_pose.inverse() * sweeps[i + 1].ego_pose};
+    p.truth = ((p.motion.linear() * p.source).colwise() + p.motion.translation()) - p.source;
+    pairs.push_back(std::move(p));
+  }
+  return pairs;
+}
+
+Pair subsample(const Pair& p, int n, Rng& rng) {
+  const auto s = draw_indices(p.source.cols(), n, rng);
+  return {p.source(Eigen::all, s), p.target(Eigen::all, draw_indices(p.target.cols(), n, rng)), p.truth(Eigen::all, s), p.motion};
+}
+
+struct Scores {
+  double epe = 0, acc_strict = 0, acc_relaxed = 0, outliers = 0, seconds = 0, iterations = 0, points = 0;
+  double rotation_deg = 0, translation_m = 0;  // of the motion fitted to the flow
+};
+
+// EPE3D; Acc3DS: error < 5 cm or < 5 %; Acc3DR: < 10 cm or < 10 %; outliers: > 30 cm or > 10 %.
+void score(const Matrix3X& flow, const Matrix3X& truth, Scores& s) {
+  const Eigen::ArrayXd err = (flow - truth).colwise().norm().transpose().array();
+  const Eigen::ArrayXd rel = err / truth.colwise().norm().transpose().array().max(1e-9);
+  const auto n = static_cast<double>(err.size());
+  s.epe += err.mean();
+  s.acc_strict += ((err < 0.05) || (rel < 0.05)).cast<double>().sum() / n;
+  s.acc_relaxed += ((err < 0.1) || (rel < 0.1)).cast<double>().sum() / n;
+  s.outliers += ((err > 0.3) || (rel > 0.1)).cast<double>().sum() / n;
+  s.points += n;
+}
+
+std::unique_ptr<FlowEstimator> instantiate(const PluginRegistry& registry, const std::string& plugin, const std::string& yaml) {
+  const auto& d = registry.find(PluginKind::Flow, plugin);
+  return make_flow(d, Params(d.params, parse_yaml(yaml, "bench flow"), "flow.params"));
+}
+
+// The pairs in sequence, each started from the previous pair's motion as chain_flow does.
+Scores run_pairs(FlowEstimator& estimator, const std::vector<Pair>& pairs) {
+  Scores s;
+  FlowHint hint;
+  for (const auto& p : pairs) {
+    const auto t0 = Clock::now();
+    const PairFlow f = estimator.estimate(p.source, p.target, hint);
+    s.seconds += since(t0);
+    s.iterations += f.iterations;
+    score(f.flow, p.truth, s);
+    hint.initial_motion = f.transform ? *f.transform : fit_rigid_robust(p.source, p.source + f.flow).transform;
+    const Eigen::Isometry3d error = *hint.initial_motion * p.motion.inverse();
+    s.rotation_deg += Eigen::AngleAxisd(error.linear()).angle() * kRadToDeg;
+    s.translation_m += (hint.initial_motion->translation() - p.motion.translation()).norm();
+  }
+  const auto n = static_cast<double>(pairs.size());
+  for (double* v : {&s.epe, &s.acc_strict, &s.acc_relaxed, &s.outliers, &s.seconds, &s.iterations, &s.points,
+                    &s.rotation_deg, &s.translation_m})
+    *v /= n;
+  return s;
+}
+
+// FP32 GEMM rate of the toolkit's matrix products (one BLAS call per column block and
+// thread, as nn::Sequential runs them) on the shapes of a 128-wide layer over n points.
+double gemm_gflops(long n, ThreadPool& pool) {
+  Rng rng(1);
+  const nn::Tensor w = nn::Tensor::Random(128, 128), x = nn::Tensor::Random(128, n);
+  std::vector<nn::Tensor> y(static_cast<std::size_t>(pool.threads())), dx(y), dw(y.size(), nn::Tensor::Zero(128, 128));
+  const int blocks = pool.threads();
+  const auto once = [&] {
+    pool.run(blocks, [&](int b) {
+      const auto [c0, c1] = block_range(n, blocks, b);
+      const nn::ConstView xb(x.data() + c0 * 128, 128, c1 - c0), wv(w.data(), 128, 128);
+      auto& yb = y[static_cast<std::size_t>(b)];
+      yb.resize(128, c1 - c0);
+      dx[static_cast<std::size_t>(b)].resize(128, c1 - c0);
+      nn::gemm(false, false, 1, wv, xb, 0, yb);
+      nn::gemm(true, false, 1, wv, nn::ConstView(yb.data(), 128, yb.cols()), 0, dx[static_cast<std::size_t>(b)]);
+      nn::gemm(false, true, 1, nn::ConstView(yb.data(), 128, yb.cols()), xb, 1, dw[static_cast<std::size_t>(b)]);
+    });
+  };
+  once();
+  const int reps = static_cast<int>(std::max(20L, 400L * 2048 / n));
+  const auto t0 = Clock::now();
+  for (int r = 0; r < reps; ++r) once();
+  return 3.0 * 2.0 * 128 * 128 * static_cast<double>(n) * reps / since(t0) / 1e9;
+}
+
+// One nsfp fit of exactly `iterations` iterations on n points.
+double nsfp_seconds(const PluginRegistry& registry, const Pair& pair, int n, int iterations, int threads) {
+  const std::string params = "{points: " + std::to_string(n) + ", max_iterations: " + std::to_string(iterations) +
+                             ", patience: 1000000, threads: " + std::to_string(threads) + "}";
+  auto nsfp = instantiate(registry, "nsfp", params);
+  const auto t0 = Clock::now();
+  nsfp->estimate(pair.source, pair.target, {});
+  return since(t0);
+}
+
+std::string fmt(const char* format, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, format, v);
+  return buf;
+}
+
+}  // namespace
+
+int bench_flow(const BenchArgs& a) {
+  const int count = int_flag("--pairs", a.get("--pairs", "4"));
+  const int threads_flag = int_flag("--threads", a.get("--threads", "0"));
+  const auto seed = static_cast<std::uint64_t>(int_flag("--seed", a.get("--seed", "1")));
+  if (count < 1) throw Error("--pairs must be >= 1");
+  std::vector<std::string> wanted;
+  std::stringstream list(a.get("--plugins", "icp,ceres_rigid,nsfp"));
+  for (std::string name; std::getline(list, name, ',');) wanted.push_back(name);
+  ThreadPool pool(threads_flag);
+  const int threads = pool.threads();
+  const std::string t = ", threads: " + std::to_string(threads);
+  const std::vector<Run> runs = {
+      {"icp", "icp", "{}", 0},
+
+      {"ceres_rigid", "ceres_rigid", "{}", 0},
+      {"nsfp_2048", "nsfp", "{points: 2048" + t + "}", 2048},
+      {"nsfp_2048_warm", "nsfp", "{points: 2048, warm_start: true" + t + "}", 2048},
+      {"nsfp_8192", "nsfp", "{points: 8192" + t + "}", 8192},
+      {"nsfp_8192_warm", "nsfp", "{points: 8192, warm_start: true" + t + "}", 8192}};
+  const PluginRegistry registry(PluginRegistry::default_search_path());
+  const auto pairs = make_pairs(count, seed);
+  std::string json = "{\"benchmark\": \"flow\", \"pairs\": " + std::to_string(count) + ", \"threads\": " +
+                     std::to_string(threads) + ", \"data\": \"synthetic, seed " + std::to_string(seed) +
+                     ", consecutive 20 Hz sweeps, no motion distortion, static points\", \"runs\": [";
+  bool first = true;
+  for (const auto& r : runs) {
+    if (std::find(wanted.begin(), wanted.end(), r.plugin) == wanted.end()) continue;
+    Rng rng(seed);
+    std::vector<Pair> input;
+    for (const auto& p : pairs) input.push_back(r.points > 0 ? subsample(p, r.points, rng) : p);
+    auto estimator = instantiate(registry, r.plugin, r.params);
+    const Scores s = run_pairs(*estimator, input);
+    json += std::string(first ? "" : ",") + "\n  {\"label\": \"" + r.label + "\", \"plugin\": \"" + r.plugin +
+            "\", \"params\": \"" + r.params + "\", \"points\": " + fmt("%.0f", s.points) + ", \"epe3d_m\": " +
+            fmt("%.4f", s.epe) + ", \"acc3d_strict\": " + fmt("%.4f", s.acc_strict) + ", \"acc3d_relaxed\": " +
+            fmt("%.4f", s.acc_relaxed) + ", \"outliers\": " + fmt("%.4f", s.outliers) + ", \"seconds_per_pair\": " +
+            fmt("%.4f", s.seconds) + ", \"iterations_per_pair\": " + fmt("%.1f", s.iterations) + ", \"rotation_error_deg\": " + fmt("%.4f", s.rotation_deg) +
+            ", \"translation_error_m\": " + fmt("%.4f", s.translation_m) + "}";
+    first = false;
+    std::cerr << "  " << r.label << ": EPE " << s.epe << " m, " << s.seconds << " s per pair\n";
+  }
+  json += "\n]";
+  if (std::find(wanted.begin(), wanted.end(), "nsfp") != wanted.end()) {
+    json += ", \"nsfp_iteration\": [";
+    for (const int n : {2048, 8192}) {
+      Rng rng(seed);
+      const Pair p = subsample(pairs[0], n, rng);
+      const int short_run = 10, long_run = 60;
+      const double ms = 1e3 * (nsfp_seconds(registry, p, n, long_run, threads) - nsfp_seconds(registry, p, n, short_run, threads)) /
+                        (long_run - short_run);
+      const double rate = gemm_gflops(n, pool);
+      const double flop = 2.0 * 3.0 * 2.0 * (3 * 128 + 7 * 128 * 128 + 128 * 3) * n;  // f and g, forward + backward
+      json += std::string(n == 2048 ? "" : ",") + "\n  {\"points\": " + std::to_string(n) + ", \"ms_per_iteration\": " +
+              fmt("%.2f", ms) + ", \"gemm_gflops\": " + fmt("%.1f", rate) + ", \"gflop_per_iteration\": " +
+              fmt("%.3f", flop / 1e9) + ", \"floor_ms\": " + fmt("%.2f", flop / rate / 1e6) + ", \"ratio_to_floor\": " +
+              fmt("%.3f", ms / (flop / rate / 1e6)) + "}";
+    }
+    json += "\n]";
+  }
+  emit(json + "}\n", a.get("--out", ""));
+  return 0;
+}
+
+}  // namespace flowcalib::cli

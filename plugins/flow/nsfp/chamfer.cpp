@@ -1,0 +1,54 @@
+#include "flowcalib/kdtree.hpp"
+#include "nsfp_options.hpp"
+
+namespace flowcalib::nsfp {
+
+struct ChamferTarget::Impl {
+  Matrix3X y;
+  KdTree tree{y};
+  double truncate;
+  Impl(const Matrix3X& points, double t) : y(points), truncate(t) {}
+};
+
+ChamferTarget::ChamferTarget(const Matrix3X& y, double truncate) : impl_(std::make_unique<Impl>(y, truncate)) {}
+ChamferTarget::~ChamferTarget() = default;
+
+double ChamferTarget::loss(const nn::Tensor& x, nn::Tensor& dx, ThreadPool& pool) const {
+  const auto& y = impl_->y;
+  const double truncate = impl_->truncate;
+  const Matrix3X xd = x.cast<double>();
+  const KdTree x_tree(xd);
+  const auto nx = static_cast<double>(xd.cols()), ny = static_cast<double>(y.cols());
+  const int blocks = pool.threads();
+  std::vector<double> sum_x(static_cast<std::size_t>(blocks), 0.0), sum_y(sum_x);
+  std::vector<Eigen::Index> nearest_x(static_cast<std::size_t>(y.cols()));
+  std::vector<double> d2_y(static_cast<std::size_t>(y.cols()));
+  dx.resize(3, x.cols());
+  pool.run(blocks, [&](int block) {
+    const auto [b0, b1] = block_range(xd.cols(), blocks, block);
+    for (long i = b0; i < b1; ++i) {  // x -> y: each point's own gradient
+      const auto [j, d2] = impl_->tree.nearest(xd.col(i));
+      const bool kept = d2 < truncate;
+      sum_x[static_cast<std::size_t>(block)] += kept ? d2 : 0.0;
+      const Eigen::Vector3d grad = kept ? Eigen::Vector3d(2.0 / nx * (xd.col(i) - y.col(j))) : Eigen::Vector3d::Zero();
+      dx.col(i) = grad.cast<float>();
+    }
+    const auto [c0, c1] = block_range(y.cols(), blocks, block);
+    for (long j = c0; j < c1; ++j) {  // y -> x: gradients gathered below, in order
+      const auto [i, d2] = x_tree.nearest(y.col(j));
+      nearest_x[static_cast<std::size_t>(j)] = i;
+      d2_y[static_cast<std::size_t>(j)] = d2;
+      sum_y[static_cast<std::size_t>(block)] += d2 < truncate ? d2 : 0.0;
+    }
+  });
+  for (Eigen::Index j = 0; j < y.cols(); ++j) {
+    if (d2_y[static_cast<std::size_t>(j)] >= truncate) continue;
+    const auto i = nearest_x[static_cast<std::size_t>(j)];
+    dx.col(i) += (2.0 / ny * (xd.col(i) - y.col(j))).cast<float>();
+  }
+  double lx = 0, ly = 0;
+  for (int b = 0; b < blocks; ++b) lx += sum_x[static_cast<std::size_t>(b)], ly += sum_y[static_cast<std::size_t>(b)];
+  return lx / nx + ly / ny;
+}
+
+}  // namespace flowcalib::nsfp
