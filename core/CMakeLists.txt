@@ -28,6 +28,8 @@ add_library(flowcalib_core SHARED
   src/eval/metrics.cpp
   src/eval/tables.cpp
   src/nn/adam.cpp
+  src/nn/chamfer.cpp
+  src/nn/distance_transform.cpp
   src/nn/gemm.cpp
   src/nn/layers.cpp
   src/nn/sequential.cpp
@@ -39,8 +41,8 @@ target_include_directories(flowcalib_core PUBLIC
 target_compile_definitions(flowcalib_core PUBLIC BOOST_DLL_USE_STD_FS)
 target_link_libraries(flowcalib_core
   PUBLIC Eigen3::Eigen Boost::headers ${CMAKE_DL_LIBS} Threads::Threads
-  PRIVATE yaml-cpp simdjson::simdjson ${PCL_LIBRARIES} PkgConfig::OpenBLAS)
-target_include_directories(flowcalib_core SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  PRIVATE yaml-cpp simdjson::simdjson ${PCL_LIBRARIES})
+target_include_directories(flowcalib_core SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenBLAS_INCLUDE_DIRS})
 target_compile_definitions(flowcalib_core PRIVATE ${PCL_DEFINITIONS})
 set_target_properties(flowcalib_core PROPERTIES OUTPUT_NAME flowcalib_core EXPORT_NAME core)
 flowcalib_set_warnings(flowcalib_core)

@@ -9,6 +9,7 @@ dataset:
   seconds: 10
 flow:
   plugin: icp
+  params: {threads: 1}   # run.threads already puts a sample on every core
 features:
   - plugin: geometric
 detector:

@@ -2,6 +2,9 @@
 // ends with a one-line error naming the file, key or value, and a non-zero exit.
 #include <catch2/catch.hpp>
 
+#include "flow_helpers.hpp"
+#include "flowcalib/geometry.hpp"
+#include "flowcalib/point_files.hpp"
 #include "test_helpers.hpp"
 
 using namespace flowcalib;
@@ -167,7 +170,59 @@ TEST_CASE("the benchmarks run and write their JSON") {
   INFO(nu.output);
   CHECK(nu.status == 0);
   CHECK_THAT(nu.output, Catch::Contains("\"scenes\": 3, \"lidar_sweeps\": 1200"));
+  const auto flow = test::run_flowcalib("bench flow --pairs 1 --plugins icp --out " + (dir / "f.json").string());
+  INFO(flow.output);
+  CHECK(flow.status == 0);
+  CHECK_THAT(flow.output, Catch::Contains("\"label\": \"icp_rigid\"") && Catch::Contains("\"epe3d_m\": "));
+  CHECK(fs::exists(dir / "f.json"));
   CHECK(test::run_flowcalib("bench nope").status != 0);
+}
+
+TEST_CASE("flowcalib flow writes float32 x3 per source point, and bad input is named") {
+  SyntheticOptions o;
+  o.train_scenes = 1, o.test_scenes = 0, o.seconds = 1;
+  const SyntheticDataset data(o);
+  PointCloud src;
+  src.points = test::synthetic_frame(data, 5).leftCols(4000);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = rotation_from_rpy(0.0, 0.002, 0.01);
+  T.translation() << -0.5, 0.02, 0.0;
+  PointCloud dst;
+  dst.points = test::moved(T, src.points);
+  const auto dir = test::temp_dir("flowcmd");
+  write_point_file(dir / "a.bin", src);
+  write_point_file(dir / "b.pcd", dst);
+  const auto r = test::run_flowcalib("flow " + (dir / "a.bin").string() + " " + (dir / "b.pcd").string() +
+                                     " --plugin icp --out " + (dir / "f.bin").string());
+  INFO(r.output);
+  REQUIRE(r.status == 0);
+  CHECK_THAT(r.output, Catch::Contains("4000 source points, 4000 target points, icp"));
+  std::ifstream in(dir / "f.bin", std::ios::binary);
+  std::vector<float> raw((std::istreambuf_iterator<char>(in)), {});
+  Eigen::Matrix3Xf flow(3, 4000);
+  REQUIRE(fs::file_size(dir / "f.bin") == 4000 * 3 * sizeof(float));
+  std::ifstream(dir / "f.bin", std::ios::binary).read(reinterpret_cast<char*>(flow.data()), 4000 * 3 * sizeof(float));
+  CHECK((flow.cast<double>() - (dst.points - src.points)).colwise().norm().maxCoeff() < 0.01);
+
+  const auto nsfp = test::run_flowcalib("flow " + (dir / "a.bin").string() + " " + (dir / "b.pcd").string() +
+                                        " --plugin nsfp --set max_iterations=3 --set filter_size=16 --out " + (dir / "g.bin").string());
+  CHECK(nsfp.status == 0);
+  CHECK_THAT(nsfp.output, Catch::Contains("nsfp, 3 iterations"));
+
+  test::write(dir / "short.bin", std::string(4 * 4 * 10 + 6, '\0'));
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {(dir / "short.bin").string() + " " + (dir / "b.pcd").string() + " --plugin icp --out x", "short.bin: size 166 bytes"},
+      {(dir / "a.bin").string() + " " + (dir / "b.pcd").string() + " --plugin raft --out x", "unknown flow plugin 'raft'"},
+      {(dir / "a.bin").string() + " " + (dir / "b.pcd").string() + " --plugin icp", "usage: flowcalib flow"},
+      {(dir / "a.bin").string() + " " + (dir / "b.pcd").string() + " --plugin icp --set max_iteration=3 --out x",
+       "max_iteration"},
+      {(dir / "a.bin").string() + " " + (dir / "none.pcd").string() + " --plugin icp --out x", "none.pcd: no such point file"}};
+  for (const auto& [args, expected] : bad) {
+    const auto e = test::run_flowcalib("flow " + args);
+    INFO(e.output);
+    CHECK(e.status != 0);
+    CHECK_THAT(e.output, Catch::Contains(expected));
+  }
 }
 
 TEST_CASE("the shipped experiment files validate") {

@@ -54,6 +54,28 @@ TEST_CASE("icp follows the ego motion between two sweeps of the synthetic world"
   CHECK(Eigen::AngleAxisd(pair.transform->linear() * truth.linear().transpose()).angle() * kRadToDeg < 0.2);
 }
 
+TEST_CASE("ceres_rigid recovers a known rigid motion and follows the ego motion between sweeps") {
+  SyntheticOptions o;
+  o.train_scenes = 1, o.test_scenes = 0, o.seconds = 2;
+  const SyntheticDataset data(o);
+  const Matrix3X src = synthetic_frame(data, 10);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = rotation_from_rpy(0.002, -0.003, 0.02);
+  T.translation() << -1.1, 0.04, 0.01;
+  const PairFlow pair = test::flow_plugin("ceres_rigid")->estimate(src, test::moved(T, src), {});
+  REQUIRE(pair.transform);
+  CHECK((pair.transform->translation() - T.translation()).norm() < 5e-3);
+  CHECK(Eigen::AngleAxisd(pair.transform->linear() * T.linear().transpose()).angle() * kRadToDeg < 0.02);
+
+  const auto& s = data.scenes()[0];
+  const PairFlow sweeps = test::flow_plugin("ceres_rigid")->estimate(synthetic_frame(data, 12), synthetic_frame(data, 10), {});
+  const Eigen::Isometry3d truth = s.sweeps[10].ego_pose.inverse() * s.sweeps[12].ego_pose;
+  CHECK((sweeps.transform->translation() - truth.translation()).head<2>().norm() < 0.05);
+  CHECK(Eigen::AngleAxisd(sweeps.transform->linear() * truth.linear().transpose()).angle() * kRadToDeg < 0.2);
+  CHECK_THROWS_WITH(test::flow_plugin("ceres_rigid")->estimate(src.leftCols(5), src, {}), Catch::Contains("ceres_rigid: needs at least"));
+  CHECK_THROWS_WITH(test::flow_plugin("ceres_rigid", "{loss_scale: 0}"), Catch::Contains("loss_scale must be > 0"));
+}
+
 TEST_CASE("too few points is a clear error") {
   const Matrix3X tiny = Matrix3X::Random(3, 5);
   CHECK_THROWS_WITH(icp()->estimate(tiny, tiny, {}), Catch::Contains("icp: needs at least"));

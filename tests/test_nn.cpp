@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include "flowcalib/error.hpp"
+#include "flowcalib/chamfer.hpp"
 #include "flowcalib/nn.hpp"
 
 using namespace flowcalib;
@@ -141,4 +142,43 @@ TEST_CASE("the thread pool runs every task once and passes on a task's exception
   CHECK(hits[1] == 5);
   CHECK(block_range(10, 3, 0) == std::pair<long, long>{0, 4});
   CHECK(block_range(10, 3, 2) == std::pair<long, long>{7, 10});
+}
+
+TEST_CASE("the Chamfer and distance-transform losses have the gradients of their values") {
+  Rng rng(9);
+  Matrix3X y(3, 300);
+  for (Eigen::Index i = 0; i < y.cols(); ++i) y.col(i) << rng.uniform(-3, 3), rng.uniform(-3, 3), rng.uniform(-0.5, 0.5);
+  Tensor x = (y.leftCols(200).array() + 0.15).cast<float>().matrix();  // near y, inside the truncation
+  ThreadPool pool(2);
+  const ChamferTarget chamfer(y, 2.0);
+  const DistanceTransformTarget transform(y, 2.0, 0.05);
+  for (const FitLoss* loss : {static_cast<const FitLoss*>(&chamfer), static_cast<const FitLoss*>(&transform)}) {
+    Tensor dx, scratch;
+    const double value = loss->loss(x, dx, pool);
+    CHECK(value > 0);
+    // Both are piecewise smooth (a nearest neighbour switches, a grid cell ends): a
+    // difference that straddles a seam may disagree, so nearly all, not all, must match.
+    int checked = 0, agree = 0;
+    for (Eigen::Index i = 0; i < x.size(); i += 7, ++checked) {
+      const float saved = x.data()[i];
+      const float eps = 2e-4F;
+      x.data()[i] = saved + eps;
+      const double up = loss->loss(x, scratch, pool);
+      x.data()[i] = saved - eps;
+      const double down = loss->loss(x, scratch, pool);
+      x.data()[i] = saved;
+      const double numeric = (up - down) / (2 * eps);
+      agree += std::abs(dx.data()[i] - numeric) <= 2e-5 + 0.05 * std::abs(numeric) ? 1 : 0;
+    }
+    CHECK(agree >= 0.95 * checked);
+  }
+  // Zero where x sits on y; the grid's squared distance is within a cell of the exact one.
+  Tensor on_y = y.cast<float>(), dx;
+  CHECK(chamfer.loss(on_y, dx, pool) == Approx(0).margin(1e-9));
+  const Tensor off = (y.array() + 0.3).cast<float>().matrix();
+  const double exact = chamfer.loss(off, dx, pool);
+  const double ratio = transform.loss(off, dx, pool) / exact;  // one-sided: about half the two-sided sum
+  CHECK(ratio > 0.3);
+  CHECK(ratio < 0.7);
+  CHECK_THROWS_WITH(DistanceTransformTarget(y, 2.0, 0.001), Catch::Contains("use a larger cell"));
 }

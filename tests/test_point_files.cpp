@@ -119,3 +119,28 @@ TEST_CASE("point files round-trip, and a truncated one is an error naming it") {
   CHECK_THROWS_WITH(read_point_file(dir / "missing.pcd.bin"), Catch::Contains("missing.pcd.bin: no such point file"));
   CHECK_THROWS_WITH(read_point_file(dir / "a.txt"), Catch::Contains("unknown point file type"));
 }
+
+TEST_CASE("PCD files: binary and ascii read, binary written, bad headers and truncation named") {
+  const auto dir = test::temp_dir("pcd");
+  PointCloud c;
+  c.points = Matrix3X::Random(3, 50);
+  c.intensity.assign(50, 7.0F);
+  write_point_file(dir / "a.pcd", c);
+  const auto back = read_point_file(dir / "a.pcd");
+  REQUIRE(back.size() == 50);
+  CHECK((back.points - c.points).cwiseAbs().maxCoeff() < 1e-6);
+  CHECK(back.intensity[3] == 7.0F);
+  test::write(dir / "b.pcd", "# .PCD v0.7\nVERSION 0.7\nFIELDS rgb x y z\nSIZE 4 4 4 8\nTYPE U F F F\nCOUNT 1 1 1 1\n"
+                             "WIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA ascii\n0 1 2 3\n0 4 5 nan\n");
+  const auto ascii = read_point_file(dir / "b.pcd");
+  REQUIRE(ascii.size() == 2);
+  CHECK(ascii.points.col(0) == Eigen::Vector3d(1, 2, 3));
+  CHECK(std::isnan(ascii.points(2, 1)));  // organised clouds mark missing returns with NaN
+  test::write(dir / "c.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nPOINTS 3\nDATA binary\n" + std::string(20, '\0'));
+  CHECK_THROWS_WITH(read_point_file(dir / "c.pcd"), Catch::Contains("c.pcd: truncated: 1 of 3 points"));
+  test::write(dir / "d.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nPOINTS 3\nDATA binary_compressed\n");
+  CHECK_THROWS_WITH(read_point_file(dir / "d.pcd"), Catch::Contains("d.pcd: DATA binary_compressed is not supported"));
+  test::write(dir / "e.pcd", "FIELDS a b\nSIZE 4 4\nTYPE F F\nCOUNT 1 1\nPOINTS 0\nDATA ascii\n");
+  CHECK_THROWS_WITH(read_point_file(dir / "e.pcd"), Catch::Contains("e.pcd: FIELDS lack x, y or z"));
+  CHECK_THROWS_WITH(read_point_file(dir / "f.xyz"), Catch::Contains("unknown point file type"));
+}

@@ -21,10 +21,17 @@ struct Pair {
   Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();  // the true source -> target motion
 };
 
+// sweeps: consecutive sweeps as recorded; rigid: the source and the same points moved by the
+// true motion (a clean rigid pair, as the reference NSFP's figure of about 1 cm EPE).
+enum class PairKind { Sweeps, Rigid };
+
 struct Run {
   std::string label, plugin, params;
   int points = 0;  // clouds subsampled to this many points first; 0 keeps all
+  PairKind kind = PairKind::Sweeps;
 };
+
+Pair rigid_copy(const Pair& p) { return {p.source, p.source + p.truth, p.truth, p.motion}; }
 
 Matrix3X vehicle_frame(const SyntheticDataset& data, std::size_t sweep) {
   const auto& scene = data.scenes()[0];
@@ -110,30 +117,29 @@ Scores run_pairs(FlowEstimator& estimator, const std::vector<Pair>& pairs) {
   return s;
 }
 
-// FP32 GEMM rate of the toolkit's matrix products (one BLAS call per column block and
-// thread, as nn::Sequential runs them) on the shapes of a 128-wide layer over n points.
-double gemm_gflops(long n, ThreadPool& pool) {
-  Rng rng(1);
-  const nn::Tensor w = nn::Tensor::Random(128, 128), x = nn::Tensor::Random(128, n);
-  std::vector<nn::Tensor> y(static_cast<std::size_t>(pool.threads())), dx(y), dw(y.size(), nn::Tensor::Zero(128, 128));
-  const int blocks = pool.threads();
+// This machine's FP32 GEMM rate through the toolkit's nn::gemm (single-threaded BLAS calls,
+// one column block per task on every thread of `pool`): C (m x n) = A (m x k) B (k x n) in
+// blocks of `block` columns, repeated for at least half a second.
+double gemm_gflops(long m, long k, long n, long block, ThreadPool& pool) {
+  const nn::Tensor a = nn::Tensor::Random(m, k), b = nn::Tensor::Random(k, n);
+  const int blocks = static_cast<int>((n + block - 1) / block);
+  std::vector<nn::Tensor> c(static_cast<std::size_t>(blocks));
   const auto once = [&] {
-    pool.run(blocks, [&](int b) {
-      const auto [c0, c1] = block_range(n, blocks, b);
-      const nn::ConstView xb(x.data() + c0 * 128, 128, c1 - c0), wv(w.data(), 128, 128);
-      auto& yb = y[static_cast<std::size_t>(b)];
-      yb.resize(128, c1 - c0);
-      dx[static_cast<std::size_t>(b)].resize(128, c1 - c0);
-      nn::gemm(false, false, 1, wv, xb, 0, yb);
-      nn::gemm(true, false, 1, wv, nn::ConstView(yb.data(), 128, yb.cols()), 0, dx[static_cast<std::size_t>(b)]);
-      nn::gemm(false, true, 1, nn::ConstView(yb.data(), 128, yb.cols()), xb, 1, dw[static_cast<std::size_t>(b)]);
+    pool.run(blocks, [&](int i) {
+      const auto [c0, c1] = block_range(n, blocks, i);
+      auto& out = c[static_cast<std::size_t>(i)];
+      out.resize(m, c1 - c0);
+      nn::gemm(false, false, 1, nn::ConstView(a.data(), m, k), nn::ConstView(b.data() + c0 * k, k, c1 - c0), 0, out);
     });
   };
   once();
-  const int reps = static_cast<int>(std::max(20L, 400L * 2048 / n));
+  long reps = 0;
   const auto t0 = Clock::now();
-  for (int r = 0; r < reps; ++r) once();
-  return 3.0 * 2.0 * 128 * 128 * static_cast<double>(n) * reps / since(t0) / 1e9;
+  do {
+    once();
+    ++reps;
+  } while (since(t0) < 0.5);
+  return 2.0 * static_cast<double>(m * k * n * reps) / since(t0) / 1e9;
 }
 
 // One nsfp fit of exactly `iterations` iterations on n points.
@@ -158,7 +164,7 @@ int bench_flow(const BenchArgs& a) {
   const int count = int_flag("--pairs", a.get("--pairs", "4"));
   const int threads_flag = int_flag("--threads", a.get("--threads", "0"));
   const auto seed = static_cast<std::uint64_t>(int_flag("--seed", a.get("--seed", "1")));
-  if (count < 1) throw Error("--pairs must be >= 1");
+  if (count < 0) throw Error("--pairs must be >= 0 (0: the nsfp iteration figures only)");
   std::vector<std::string> wanted;
   std::stringstream list(a.get("--plugins", "icp,ceres_rigid,nsfp"));
   for (std::string name; std::getline(list, name, ',');) wanted.push_back(name);
@@ -166,28 +172,33 @@ int bench_flow(const BenchArgs& a) {
   const int threads = pool.threads();
   const std::string t = ", threads: " + std::to_string(threads);
   const std::vector<Run> runs = {
-      {"icp", "icp", "{}", 0},
-
-      {"ceres_rigid", "ceres_rigid", "{}", 0},
-      {"nsfp_2048", "nsfp", "{points: 2048" + t + "}", 2048},
-      {"nsfp_2048_warm", "nsfp", "{points: 2048, warm_start: true" + t + "}", 2048},
-      {"nsfp_8192", "nsfp", "{points: 8192" + t + "}", 8192},
-      {"nsfp_8192_warm", "nsfp", "{points: 8192, warm_start: true" + t + "}", 8192}};
+      {"icp_sweeps", "icp", "{}", 0, PairKind::Sweeps},
+      {"icp_rigid", "icp", "{}", 0, PairKind::Rigid},
+      {"ceres_rigid_sweeps", "ceres_rigid", "{}", 0, PairKind::Sweeps},
+      {"ceres_rigid_rigid", "ceres_rigid", "{}", 0, PairKind::Rigid},
+      {"nsfp_2048_rigid", "nsfp", "{points: 2048" + t + "}", 2048, PairKind::Rigid},
+      {"nsfp_2048_rigid_warm", "nsfp", "{points: 2048, warm_start: true" + t + "}", 2048, PairKind::Rigid},
+      {"nsfp_8192_rigid", "nsfp", "{points: 8192" + t + "}", 8192, PairKind::Rigid},
+      {"nsfp_8192_rigid_warm", "nsfp", "{points: 8192, warm_start: true" + t + "}", 8192, PairKind::Rigid},
+      {"nsfp_2048_sweeps", "nsfp", "{points: 2048" + t + "}", 2048, PairKind::Sweeps}};
   const PluginRegistry registry(PluginRegistry::default_search_path());
-  const auto pairs = make_pairs(count, seed);
+  const auto pairs = make_pairs(std::max(count, 1), seed);
   std::string json = "{\"benchmark\": \"flow\", \"pairs\": " + std::to_string(count) + ", \"threads\": " +
                      std::to_string(threads) + ", \"data\": \"synthetic, seed " + std::to_string(seed) +
                      ", consecutive 20 Hz sweeps, no motion distortion, static points\", \"runs\": [";
   bool first = true;
   for (const auto& r : runs) {
-    if (std::find(wanted.begin(), wanted.end(), r.plugin) == wanted.end()) continue;
+    if (count == 0 || std::find(wanted.begin(), wanted.end(), r.plugin) == wanted.end()) continue;
     Rng rng(seed);
     std::vector<Pair> input;
-    for (const auto& p : pairs) input.push_back(r.points > 0 ? subsample(p, r.points, rng) : p);
+    for (const auto& p : pairs) {
+      const Pair drawn = r.points > 0 ? subsample(p, r.points, rng) : p;
+      input.push_back(r.kind == PairKind::Rigid ? rigid_copy(drawn) : drawn);
+    }
     auto estimator = instantiate(registry, r.plugin, r.params);
     const Scores s = run_pairs(*estimator, input);
     json += std::string(first ? "" : ",") + "\n  {\"label\": \"" + r.label + "\", \"plugin\": \"" + r.plugin +
-            "\", \"params\": \"" + r.params + "\", \"points\": " + fmt("%.0f", s.points) + ", \"epe3d_m\": " +
+            "\", \"pairs\": \"" + (r.kind == PairKind::Rigid ? "rigid" : "sweeps") + "\", \"params\": \"" + r.params + "\", \"points\": " + fmt("%.0f", s.points) + ", \"epe3d_m\": " +
             fmt("%.4f", s.epe) + ", \"acc3d_strict\": " + fmt("%.4f", s.acc_strict) + ", \"acc3d_relaxed\": " +
             fmt("%.4f", s.acc_relaxed) + ", \"outliers\": " + fmt("%.4f", s.outliers) + ", \"seconds_per_pair\": " +
             fmt("%.4f", s.seconds) + ", \"iterations_per_pair\": " + fmt("%.1f", s.iterations) + ", \"rotation_error_deg\": " + fmt("%.4f", s.rotation_deg) +
@@ -197,17 +208,21 @@ int bench_flow(const BenchArgs& a) {
   }
   json += "\n]";
   if (std::find(wanted.begin(), wanted.end(), "nsfp") != wanted.end()) {
-    json += ", \"nsfp_iteration\": [";
+    json += ", \"blas_kernel\": \"" + nn::gemm_kernel() + "\", \"nsfp_iteration\": [";
     for (const int n : {2048, 8192}) {
       Rng rng(seed);
       const Pair p = subsample(pairs[0], n, rng);
       const int short_run = 10, long_run = 60;
       const double ms = 1e3 * (nsfp_seconds(registry, p, n, long_run, threads) - nsfp_seconds(registry, p, n, short_run, threads)) /
                         (long_run - short_run);
-      const double rate = gemm_gflops(n, pool);
+      // The best of a large square product and the network's own layer shape.
+      const double square = gemm_gflops(2048, 2048, 2048, 1024, pool);
+      const double layer = gemm_gflops(128, 128, n, nn::Sequential::kBlockColumns, pool);
+      const double rate = std::max(square, layer);
       const double flop = 2.0 * 3.0 * 2.0 * (3 * 128 + 7 * 128 * 128 + 128 * 3) * n;  // f and g, forward + backward
       json += std::string(n == 2048 ? "" : ",") + "\n  {\"points\": " + std::to_string(n) + ", \"ms_per_iteration\": " +
-              fmt("%.2f", ms) + ", \"gemm_gflops\": " + fmt("%.1f", rate) + ", \"gflop_per_iteration\": " +
+              fmt("%.2f", ms) + ", \"gemm_gflops\": " + fmt("%.1f", rate) + ", \"gemm_gflops_square_2048\": " +
+              fmt("%.1f", square) + ", \"gemm_gflops_layer\": " + fmt("%.1f", layer) + ", \"gflop_per_iteration\": " +
               fmt("%.3f", flop / 1e9) + ", \"floor_ms\": " + fmt("%.2f", flop / rate / 1e6) + ", \"ratio_to_floor\": " +
               fmt("%.3f", ms / (flop / rate / 1e6)) + "}";
     }

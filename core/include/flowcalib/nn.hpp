@@ -1,11 +1,13 @@
 #pragma once
 // The project's small neural-network toolkit: float32, Eigen, forward and backward by hand.
 // Tensors hold one column per point (or sample) and one row per feature, so a layer applied
-// to every point is one matrix product. Sequential cuts the columns into as many blocks as
-// its thread pool has threads and runs each block through all layers in parallel; each
-// layer keeps per-block state and per-block gradient partials, summed in block order, so
-// the same seed and thread count give the same numbers.
+// to every point is one matrix product. Sequential cuts the columns into blocks small enough
+// that a block's activations stay in the core's cache while it passes through all layers,
+// and shares the blocks among its pool's threads (block b on worker b % threads, in order).
+// Gradients are summed per worker and then over workers in order, so the same seed and
+// thread count give the same numbers.
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -25,13 +27,14 @@ struct Parameter {
 class Layer {
  public:
   virtual ~Layer() = default;
-  virtual void set_blocks(int blocks) = 0;
+  virtual void set_blocks(int blocks, int workers) = 0;
   // `x` must stay valid until backward of the same block.
   virtual const Tensor& forward(ConstView x, int block) = 0;
-  // Adds this block's parameter gradients to its partials; returns d(loss)/dx when need_dx.
-  virtual const Tensor& backward(ConstView dy, int block, bool need_dx) = 0;
+  // Adds the block's parameter gradients to the worker's partials; returns d(loss)/dx when
+  // need_dx, in the worker's scratch (valid until its next backward).
+  virtual const Tensor& backward(ConstView dy, int block, int worker, bool need_dx) = 0;
   virtual std::vector<Parameter*> parameters() { return {}; }
-  // Adds the per-block partials, in block order, to Parameter::grad and clears them.
+  // Adds the per-worker partials, in worker order, to Parameter::grad and clears them.
   virtual void reduce_gradients() {}
 };
 
@@ -39,9 +42,9 @@ class Layer {
 class Linear final : public Layer {
  public:
   Linear(int in, int out, Rng& rng);
-  void set_blocks(int blocks) override;
+  void set_blocks(int blocks, int workers) override;
   const Tensor& forward(ConstView x, int block) override;
-  const Tensor& backward(ConstView dy, int block, bool need_dx) override;
+  const Tensor& backward(ConstView dy, int block, int worker, bool need_dx) override;
   std::vector<Parameter*> parameters() override { return {&weight_, &bias_}; }
   void reduce_gradients() override;
 
@@ -49,27 +52,30 @@ class Linear final : public Layer {
   struct Block {
     const float* x = nullptr;
     Eigen::Index cols = 0;
-    Tensor y, dx, dw, db;
+    Tensor y;
+  };
+  struct Worker {
+    Tensor dx, dw, db;
   };
   Parameter weight_, bias_;
   std::vector<Block> blocks_;
+  std::vector<Worker> workers_;
 };
 
 class ReLU final : public Layer {
  public:
-  void set_blocks(int blocks) override { blocks_.resize(static_cast<std::size_t>(blocks)); }
+  void set_blocks(int blocks, int workers) override;
   const Tensor& forward(ConstView x, int block) override;
-  const Tensor& backward(ConstView dy, int block, bool need_dx) override;
+  const Tensor& backward(ConstView dy, int block, int worker, bool need_dx) override;
 
  private:
-  struct Block {
-    Tensor y, dx;
-  };
-  std::vector<Block> blocks_;
+  std::vector<Tensor> y_, dx_;  // per block, per worker
 };
 
 class Sequential {
  public:
+  static constexpr Eigen::Index kBlockColumns = 512;  // 256 KB per 128-wide activation
+
   void add(std::unique_ptr<Layer> layer) { layers_.push_back(std::move(layer)); }
   // `x` must stay valid until backward.
   const Tensor& forward(const Tensor& x, ThreadPool& pool);
@@ -81,8 +87,8 @@ class Sequential {
  private:
   void prepare(Eigen::Index cols, ThreadPool& pool);
   std::vector<std::unique_ptr<Layer>> layers_;
-  int blocks_ = 0;
-  Eigen::Index cols_ = 0;
+  int blocks_ = 0, workers_ = 0;
+  Eigen::Index cols_ = 0, in_rows_ = 0;
   Tensor out_, dx_;
 };
 
@@ -116,5 +122,7 @@ class Adam {
 
 // C = alpha op(A) op(B) + beta C, single-threaded (BLAS underneath); C must be sized.
 void gemm(bool transpose_a, bool transpose_b, float alpha, ConstView a, ConstView b, float beta, Tensor& c);
+// The BLAS kernel in use (OpenBLAS's core name, e.g. "SkylakeX", "Haswell").
+std::string gemm_kernel();
 
 }  // namespace flowcalib::nn

@@ -1,18 +1,58 @@
 // Matrix products through OpenBLAS, kept single-threaded: the toolkit parallelises over
-// column blocks itself, which on this kind of machine beats BLAS's own threading and keeps
-// the results independent of BLAS's thread scheduling.
+// column blocks itself. Debian 12's OpenBLAS 0.3.21 does not recognise AMD Zen 4 and runs
+// its AVX2 (Haswell) kernels there, half the speed of its AVX-512 (SkylakeX) ones on the
+// same cores. So on a CPU with the AVX-512 subsets those kernels use, OPENBLAS_CORETYPE is
+// set to SKYLAKEX (unless the user set it) when this library loads, before any OpenBLAS in
+// the process initialises (plugins load Ceres and PCL, which bring their own), and OpenBLAS
+// is opened at the first product rather than linked.
 #include <cblas.h>
+#include <dlfcn.h>
 
-#include <mutex>
+#include <cstdlib>
 
 #include "flowcalib/error.hpp"
 #include "flowcalib/nn.hpp"
 
 namespace flowcalib::nn {
+namespace {
+
+using Sgemm = decltype(&cblas_sgemm);
+
+struct Blas {
+  Sgemm sgemm = nullptr;
+  std::string kernel;
+
+  Blas() {
+    void* lib = dlopen("libopenblas.so.0", RTLD_NOW | RTLD_LOCAL);
+    if (!lib) throw Error(std::string("nn: cannot load OpenBLAS (libopenblas.so.0, Debian libopenblas0): ") + dlerror());
+    sgemm = reinterpret_cast<Sgemm>(dlsym(lib, "cblas_sgemm"));
+    const auto set_threads = reinterpret_cast<decltype(&openblas_set_num_threads)>(dlsym(lib, "openblas_set_num_threads"));
+    const auto core = reinterpret_cast<char* (*)()>(dlsym(lib, "openblas_get_corename"));
+    if (!sgemm || !set_threads) throw Error("nn: libopenblas.so.0 lacks cblas_sgemm or openblas_set_num_threads");
+    set_threads(1);
+    kernel = core ? core() : "unknown";
+  }
+};
+
+__attribute__((constructor)) void choose_openblas_kernel() {
+#if defined(__x86_64__) && defined(__GNUC__)
+  __builtin_cpu_init();  // constructors may run before the compiler's own CPU probe
+  if (!std::getenv("OPENBLAS_CORETYPE") && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+      __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl"))
+    setenv("OPENBLAS_CORETYPE", "SKYLAKEX", 0);
+#endif
+}
+
+const Blas& blas() {
+  static const Blas instance;
+  return instance;
+}
+
+}  // namespace
+
+std::string gemm_kernel() { return blas().kernel; }
 
 void gemm(bool transpose_a, bool transpose_b, float alpha, ConstView a, ConstView b, float beta, Tensor& c) {
-  static std::once_flag single_threaded;
-  std::call_once(single_threaded, [] { openblas_set_num_threads(1); });
   const auto m = transpose_a ? a.cols() : a.rows(), k = transpose_a ? a.rows() : a.cols();
   const auto n = transpose_b ? b.rows() : b.cols(), kb = transpose_b ? b.cols() : b.rows();
   if (k != kb || c.rows() != m || c.cols() != n)
@@ -24,9 +64,9 @@ void gemm(bool transpose_a, bool transpose_b, float alpha, ConstView a, ConstVie
     c *= beta;
     return;
   }
-  cblas_sgemm(CblasColMajor, transpose_a ? CblasTrans : CblasNoTrans, transpose_b ? CblasTrans : CblasNoTrans,
-              static_cast<int>(m), static_cast<int>(n), static_cast<int>(k), alpha, a.data(),
-              static_cast<int>(a.rows()), b.data(), static_cast<int>(b.rows()), beta, c.data(), static_cast<int>(m));
+  blas().sgemm(CblasColMajor, transpose_a ? CblasTrans : CblasNoTrans, transpose_b ? CblasTrans : CblasNoTrans,
+               static_cast<int>(m), static_cast<int>(n), static_cast<int>(k), alpha, a.data(),
+               static_cast<int>(a.rows()), b.data(), static_cast<int>(b.rows()), beta, c.data(), static_cast<int>(m));
 }
 
 }  // namespace flowcalib::nn

@@ -3,6 +3,36 @@
 #include "flowcalib/nn.hpp"
 
 namespace flowcalib::nn {
+namespace {
+
+// The element-wise loops, compiled for AVX-512 and AVX2 beside the baseline and picked at
+// run time (GCC function multi-versioning): the build stays portable.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define FLOWCALIB_SIMD_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define FLOWCALIB_SIMD_CLONES
+#endif
+
+FLOWCALIB_SIMD_CLONES void relu(const float* __restrict x, float* __restrict y, long n) {
+  for (long i = 0; i < n; ++i) y[i] = x[i] > 0.0F ? x[i] : 0.0F;
+}
+
+FLOWCALIB_SIMD_CLONES void relu_gradient(const float* __restrict y, const float* __restrict dy, float* __restrict dx,
+                                         long n) {
+  for (long i = 0; i < n; ++i) dx[i] = y[i] > 0.0F ? dy[i] : 0.0F;
+}
+
+FLOWCALIB_SIMD_CLONES void fill_columns(const float* __restrict b, float* __restrict y, long rows, long cols) {
+  for (long j = 0; j < cols; ++j)
+    for (long i = 0; i < rows; ++i) y[j * rows + i] = b[i];
+}
+
+FLOWCALIB_SIMD_CLONES void add_row_sums(const float* __restrict dy, float* __restrict db, long rows, long cols) {
+  for (long j = 0; j < cols; ++j)
+    for (long i = 0; i < rows; ++i) db[i] += dy[j * rows + i];
+}
+
+}  // namespace
 
 Linear::Linear(int in, int out, Rng& rng) {
   const double bound = 1.0 / std::sqrt(static_cast<double>(in));
@@ -17,11 +47,12 @@ Linear::Linear(int in, int out, Rng& rng) {
   bias_.grad = Tensor::Zero(out, 1);
 }
 
-void Linear::set_blocks(int blocks) {
+void Linear::set_blocks(int blocks, int workers) {
   blocks_.resize(static_cast<std::size_t>(blocks));
-  for (auto& b : blocks_) {
-    b.dw = Tensor::Zero(weight_.value.rows(), weight_.value.cols());
-    b.db = Tensor::Zero(bias_.value.rows(), 1);
+  workers_.resize(static_cast<std::size_t>(workers));
+  for (auto& w : workers_) {
+    w.dw = Tensor::Zero(weight_.value.rows(), weight_.value.cols());
+    w.db = Tensor::Zero(bias_.value.rows(), 1);
   }
 }
 
@@ -30,47 +61,52 @@ const Tensor& Linear::forward(ConstView x, int block) {
   b.x = x.data();
   b.cols = x.cols();
   b.y.resize(weight_.value.rows(), x.cols());
-  b.y.colwise() = bias_.value.col(0);  // then y += W x: one pass fewer than adding b after
+  fill_columns(bias_.value.data(), b.y.data(), b.y.rows(), b.y.cols());  // then y += W x: a pass fewer than adding b after
   gemm(false, false, 1.0F, ConstView(weight_.value.data(), weight_.value.rows(), weight_.value.cols()), x, 1.0F, b.y);
   return b.y;
 }
 
-const Tensor& Linear::backward(ConstView dy, int block, bool need_dx) {
-  auto& b = blocks_[static_cast<std::size_t>(block)];
+const Tensor& Linear::backward(ConstView dy, int block, int worker, bool need_dx) {
+  const auto& b = blocks_[static_cast<std::size_t>(block)];
+  auto& w = workers_[static_cast<std::size_t>(worker)];
   const ConstView x(b.x, weight_.value.cols(), b.cols);
-  gemm(false, true, 1.0F, dy, x, 1.0F, b.dw);  // dW += dy x^T
-  b.db.col(0) += dy.rowwise().sum();
+  gemm(false, true, 1.0F, dy, x, 1.0F, w.dw);  // dW += dy x^T
+  add_row_sums(dy.data(), w.db.data(), dy.rows(), dy.cols());
   if (need_dx) {
-    b.dx.resize(x.rows(), x.cols());
+    w.dx.resize(x.rows(), x.cols());
     gemm(true, false, 1.0F, ConstView(weight_.value.data(), weight_.value.rows(), weight_.value.cols()), dy, 0.0F,
-         b.dx);
+         w.dx);
   }
-  return b.dx;
+  return w.dx;
 }
 
 void Linear::reduce_gradients() {
-  for (auto& b : blocks_) {
-    weight_.grad += b.dw;
-    bias_.grad += b.db;
-    b.dw.setZero();
-    b.db.setZero();
+  for (auto& w : workers_) {
+    weight_.grad += w.dw;
+    bias_.grad += w.db;
+    w.dw.setZero();
+    w.db.setZero();
   }
 }
 
-const Tensor& ReLU::forward(ConstView x, int block) {
-  auto& b = blocks_[static_cast<std::size_t>(block)];
-  b.y = x.cwiseMax(0.0F);
-  return b.y;
+void ReLU::set_blocks(int blocks, int workers) {
+  y_.resize(static_cast<std::size_t>(blocks));
+  dx_.resize(static_cast<std::size_t>(workers));
 }
 
-const Tensor& ReLU::backward(ConstView dy, int block, bool /*need_dx*/) {
-  auto& b = blocks_[static_cast<std::size_t>(block)];
-  b.dx.resize(dy.rows(), dy.cols());
-  const float* y = b.y.data();
-  const float* g = dy.data();
-  float* dx = b.dx.data();
-  for (Eigen::Index i = 0; i < dy.size(); ++i) dx[i] = y[i] > 0.0F ? g[i] : 0.0F;
-  return b.dx;
+const Tensor& ReLU::forward(ConstView x, int block) {
+  auto& y = y_[static_cast<std::size_t>(block)];
+  y.resize(x.rows(), x.cols());
+  relu(x.data(), y.data(), x.size());
+  return y;
+}
+
+const Tensor& ReLU::backward(ConstView dy, int block, int worker, bool /*need_dx*/) {
+  const auto& y = y_[static_cast<std::size_t>(block)];
+  auto& dx = dx_[static_cast<std::size_t>(worker)];
+  dx.resize(dy.rows(), dy.cols());
+  relu_gradient(y.data(), dy.data(), dx.data(), dy.size());
+  return dx;
 }
 
 }  // namespace flowcalib::nn

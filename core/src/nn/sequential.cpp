@@ -8,60 +8,57 @@ ConstView columns(const Tensor& t, std::pair<long, long> range) {
   return {t.data() + range.first * t.rows(), t.rows(), range.second - range.first};
 }
 
-// Runs `step` through the layers (forwards or backwards) on every block and gathers the
-// blocks' last results into `out`, `cols` columns in all.
-template <typename Step>
-void run_blocks(const Tensor& in, int blocks, ThreadPool& pool, Tensor& out, Step step) {
-  std::vector<const Tensor*> last(static_cast<std::size_t>(blocks));
-  pool.run(blocks, [&](int block) { last[static_cast<std::size_t>(block)] = step(columns(in, block_range(in.cols(), blocks, block)), block); });
-  if (!last[0]) {
-    out.resize(0, 0);
-    return;
-  }
-  out.resize(last[0]->rows(), in.cols());
-  for (int block = 0; block < blocks; ++block) {
-    const auto [begin, end] = block_range(in.cols(), blocks, block);
-    out.middleCols(begin, end - begin) = *last[static_cast<std::size_t>(block)];
-  }
-}
-
 }  // namespace
 
 void Sequential::prepare(Eigen::Index cols, ThreadPool& pool) {
   if (layers_.empty()) throw Error("nn::Sequential: no layers");
   if (cols == 0) throw Error("nn::Sequential: empty input");
-  const int blocks = static_cast<int>(std::min<Eigen::Index>(pool.threads(), cols));
-  if (blocks != blocks_) {
-    blocks_ = blocks;
-    for (auto& l : layers_) l->set_blocks(blocks);
+  const int blocks = static_cast<int>((cols + kBlockColumns - 1) / kBlockColumns);
+  const int workers = std::min(pool.threads(), blocks);
+  if (blocks != blocks_ || workers != workers_) {
+    blocks_ = blocks, workers_ = workers;
+    for (auto& l : layers_) l->set_blocks(blocks, workers);
   }
 }
 
 const Tensor& Sequential::forward(const Tensor& x, ThreadPool& pool) {
   prepare(x.cols(), pool);
-  cols_ = x.cols();
-  run_blocks(x, blocks_, pool, out_, [&](ConstView h, int block) {
+  cols_ = x.cols(), in_rows_ = x.rows();
+  std::vector<const Tensor*> last(static_cast<std::size_t>(blocks_));
+  pool.run(blocks_, [&](int block) {
+    ConstView h = columns(x, block_range(x.cols(), blocks_, block));
     const Tensor* y = nullptr;
     for (auto& l : layers_) {
       y = &l->forward(h, block);
       new (&h) ConstView(y->data(), y->rows(), y->cols());  // Eigen::Map rebinds by placement
     }
-    return y;
+    last[static_cast<std::size_t>(block)] = y;
   });
+  out_.resize(last[0]->rows(), x.cols());
+  for (int block = 0; block < blocks_; ++block) {
+    const auto [begin, end] = block_range(x.cols(), blocks_, block);
+    out_.middleCols(begin, end - begin) = *last[static_cast<std::size_t>(block)];
+  }
   return out_;
 }
 
 const Tensor& Sequential::backward(const Tensor& dy, ThreadPool& pool, bool need_dx) {
   if (dy.cols() != cols_ || dy.rows() != out_.rows()) throw Error("nn::Sequential: gradient shape differs from the output");
-  run_blocks(dy, blocks_, pool, dx_, [&](ConstView g, int block) {
-    const Tensor* dx = nullptr;
+  dx_.resize(need_dx ? in_rows_ : 0, need_dx ? cols_ : 0);
+  // Task b runs on worker b % threads (ThreadPool's contract): the worker owns its partials.
+  pool.run(blocks_, [&](int block) {
+    const int worker = block % pool.threads();
+    const auto range = block_range(cols_, blocks_, block);
+    ConstView g = columns(dy, range);
     for (auto l = layers_.rbegin(); l != layers_.rend(); ++l) {
       const bool first = std::next(l) == layers_.rend();
-      dx = &(*l)->backward(g, block, need_dx || !first);
-      if (first && !need_dx) return static_cast<const Tensor*>(nullptr);
-      new (&g) ConstView(dx->data(), dx->rows(), dx->cols());
+      const Tensor& dx = (*l)->backward(g, block, worker, need_dx || !first);
+      if (first) {
+        if (need_dx) dx_.middleCols(range.first, range.second - range.first) = dx;
+      } else {
+        new (&g) ConstView(dx.data(), dx.rows(), dx.cols());
+      }
     }
-    return dx;
   });
   for (auto& l : layers_) l->reduce_gradients();
   return dx_;
@@ -96,7 +93,8 @@ std::vector<Tensor> snapshot(const std::vector<Parameter*>& params) {
 }
 
 void restore(const std::vector<Parameter*>& params, const std::vector<Tensor>& values) {
-  if (params.size() != values.size()) throw Error("nn::restore: " + std::to_string(values.size()) + " tensors for " + std::to_string(params.size()) + " parameters");
+  if (params.size() != values.size())
+    throw Error("nn::restore: " + std::to_string(values.size()) + " tensors for " + std::to_string(params.size()) + " parameters");
   for (std::size_t i = 0; i < params.size(); ++i) params[i]->value = values[i];
 }
 

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "flowcalib/chamfer.hpp"
 #include "flowcalib/error.hpp"
 #include "flowcalib/plugin.hpp"
 #include "nsfp_options.hpp"
@@ -32,8 +33,8 @@ class NsfpFlow final : public FlowEstimator {
     if (!source.allFinite() || !target.allFinite()) throw Error("nsfp: non-finite point coordinates");
     Rng rng(static_cast<std::uint64_t>(o_.seed));
     const Tensor x = draw_points(source, o_.points, rng).cast<float>();
-    const ChamferTarget to_target(draw_points(target, o_.points, rng), o_.truncate);
-    const ChamferTarget to_source(x.cast<double>(), o_.truncate);
+    const auto to_target = fit_loss(draw_points(target, o_.points, rng));
+    const auto to_source = o_.cycle ? fit_loss(x.cast<double>()) : nullptr;
     if (!(o_.warm_start && hint.initial_motion && net_)) net_ = fresh_networks(rng);
     auto& [f, g] = *net_;
     std::vector<nn::Parameter*> params = f.parameters();
@@ -49,10 +50,12 @@ class NsfpFlow final : public FlowEstimator {
       f.zero_grad();
       g.zero_grad();
       const Tensor warped = x + f.forward(x, pool_);  // pc1 + f(pc1)
-      double loss = to_target.loss(warped, d_warped, pool_);
+      // Truncation would count an overflowing flow as a zero loss: check the flow itself.
+      if (!warped.allFinite()) throw Error("nsfp: the loss turned non-finite at iteration " + std::to_string(it) + " (the flow overflowed)");
+      double loss = to_target->loss(warped, d_warped, pool_);
       if (o_.cycle) {
         const Tensor back = warped - g.forward(warped, pool_);  // pc1 + f - g(pc1 + f)
-        loss += to_source.loss(back, d_back, pool_);
+        loss += to_source->loss(back, d_back, pool_);
         d_warped += d_back;
         d_warped += g.backward(-d_back, pool_, true);
       }
@@ -82,6 +85,11 @@ class NsfpFlow final : public FlowEstimator {
   }
 
  private:
+  [[nodiscard]] std::unique_ptr<nn::FitLoss> fit_loss(const Matrix3X& fixed) const {
+    if (o_.loss == Loss::DistanceTransform) return std::make_unique<nn::DistanceTransformTarget>(fixed, o_.truncate, o_.dt_cell);
+    return std::make_unique<nn::ChamferTarget>(fixed, o_.truncate);
+  }
+
   Networks fresh_networks(Rng& rng) const {
     Networks n{nn::make_mlp(3, o_.filter_size, o_.layer_size, 3, rng), nn::make_mlp(3, o_.filter_size, o_.layer_size, 3, rng)};
     return n;

@@ -1,8 +1,6 @@
 #pragma once
 // Options of the `nsfp` flow plugin; defaults are the reference code's (Li et al. 2021,
 // github.com/Lilac-Lee/Neural_Scene_Flow_Prior, optimization.py).
-#include "flowcalib/nn.hpp"
-#include "flowcalib/types.hpp"
 
 namespace flowcalib::nsfp {
 
@@ -20,26 +18,11 @@ struct Options {
   double truncate = 2.0;     // squared nearest-neighbour distances >= this count as 0, m^2
   bool cycle = true;         // the backward network g and its cycle-consistency term
   Loss loss = Loss::Chamfer;
-  double dt_cell = 0.1;      // distance-transform grid cell, m (loss: distance_transform)
+  double dt_cell = 0.2;      // distance-transform grid cell, m (loss: distance_transform)
   bool warm_start = false;   // start from the previous pair's networks when the chain continues
   int threads = 0;           // <= 0: one per core
   int seed = 1;
   int min_points = 32;       // fewer points in either cloud is an error
-};
-
-// The truncated two-sided Chamfer loss of the reference code against a fixed cloud `y`:
-// mean over x of min_y |x - y|^2 plus mean over y of min_x |x - y|^2, each squared distance
-// >= truncate counted as 0. The tree on y is built once; the one on x at every call.
-class ChamferTarget {
- public:
-  ChamferTarget(const Matrix3X& y, double truncate);
-  ~ChamferTarget();
-  // The loss at x (3 x n) and its gradient, written to dx.
-  double loss(const nn::Tensor& x, nn::Tensor& dx, ThreadPool& pool) const;
-
- private:
-  struct Impl;
-  std::unique_ptr<Impl> impl_;
 };
 
 }  // namespace flowcalib::nsfp

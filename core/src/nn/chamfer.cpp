@@ -1,7 +1,8 @@
-#include "flowcalib/kdtree.hpp"
-#include "nsfp_options.hpp"
+#include "flowcalib/chamfer.hpp"
 
-namespace flowcalib::nsfp {
+#include "flowcalib/kdtree.hpp"
+
+namespace flowcalib::nn {
 
 struct ChamferTarget::Impl {
   Matrix3X y;
@@ -13,7 +14,8 @@ struct ChamferTarget::Impl {
 ChamferTarget::ChamferTarget(const Matrix3X& y, double truncate) : impl_(std::make_unique<Impl>(y, truncate)) {}
 ChamferTarget::~ChamferTarget() = default;
 
-double ChamferTarget::loss(const nn::Tensor& x, nn::Tensor& dx, ThreadPool& pool) const {
+
+double ChamferTarget::loss(const Tensor& x, Tensor& dx, ThreadPool& pool) const {
   const auto& y = impl_->y;
   const double truncate = impl_->truncate;
   const Matrix3X xd = x.cast<double>();
@@ -51,4 +53,4 @@ double ChamferTarget::loss(const nn::Tensor& x, nn::Tensor& dx, ThreadPool& pool
   return lx / nx + ly / ny;
 }
 
-}  // namespace flowcalib::nsfp
+}  // namespace flowcalib::nn
