@@ -189,7 +189,7 @@ int bench(const Args& args) {
   if (args[0] == "synth") return bench_synth(parse(args, 1, {"--sweeps", "--threads", "--out"}));
   if (args[0] == "nuscenes") return bench_nuscenes(parse(args, 1, {"--dir", "--scenes", "--out"}));
   if (args[0] == "flow")
-    return bench_flow(parse(args, 1, {"--plugins", "--pairs", "--threads", "--seed", "--out"}));
+    return bench_flow(parse(args, 1, {"--plugins", "--pairs", "--threads", "--seed", "--nsfp", "--out"}));
   throw Error("bench: unknown benchmark '" + args[0] + "' (synth, nuscenes, flow)");
 }
 

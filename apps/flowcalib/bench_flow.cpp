@@ -21,9 +21,12 @@ struct Pair {
   Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();  // the true source -> target motion
 };
 
-// sweeps: consecutive sweeps as recorded; rigid: the source and the same points moved by the
-// true motion (a clean rigid pair, as the reference NSFP's figure of about 1 cm EPE).
-enum class PairKind { Sweeps, Rigid };
+// sweeps: consecutive sweeps as recorded; near: the same without the ground (RANSAC) and
+// beyond 35 m, the scene-flow benchmarks' protocol that NSFP was published on; rigid: the
+// source and the same points moved by the true motion (a clean rigid pair, as the reference
+// NSFP's figure of about 1 cm EPE).
+enum class PairKind { Sweeps, Near, Rigid };
+const char* to_string(PairKind k) { return k == PairKind::Rigid ? "rigid" : k == PairKind::Near ? "near" : "sweeps"; }
 
 struct Run {
   std::string label, plugin, params;
@@ -32,6 +35,20 @@ struct Run {
 };
 
 Pair rigid_copy(const Pair& p) { return {p.source, p.source + p.truth, p.truth, p.motion}; }
+
+std::vector<Eigen::Index> near_non_ground(const Matrix3X& points) {
+  std::vector<bool> ground;
+  fit_ground(points, PreprocessOptions{}, ground);
+  std::vector<Eigen::Index> keep;
+  for (Eigen::Index i = 0; i < points.cols(); ++i)
+    if (!ground[static_cast<std::size_t>(i)] && points.col(i).head<2>().norm() < 35.0) keep.push_back(i);
+  return keep;
+}
+
+Pair near_copy(const Pair& p) {
+  const auto s = near_non_ground(p.source);
+  return {p.source(Eigen::all, s), p.target(Eigen::all, near_non_ground(p.target)), p.truth(Eigen::all, s), p.motion};
+}
 
 Matrix3X vehicle_frame(const SyntheticDataset& data, std::size_t sweep) {
   const auto& scene = data.scenes()[0];
@@ -168,9 +185,15 @@ int bench_flow(const BenchArgs& a) {
   std::vector<std::string> wanted;
   std::stringstream list(a.get("--plugins", "icp,ceres_rigid,nsfp"));
   for (std::string name; std::getline(list, name, ',');) wanted.push_back(name);
+  // A run is selected when a listed name starts its label: "nsfp" takes every nsfp run and
+  // the per-iteration figures, "nsfp_2048_rigid" one run.
+  const auto selected = [&](const std::string& label) {
+    return std::any_of(wanted.begin(), wanted.end(), [&](const std::string& w) { return label.starts_with(w); });
+  };
   ThreadPool pool(threads_flag);
   const int threads = pool.threads();
-  const std::string t = ", threads: " + std::to_string(threads);
+  const std::string extra = a.get("--nsfp", "");  // e.g. "patience: 30": added to every nsfp run
+  const std::string t = ", threads: " + std::to_string(threads) + (extra.empty() ? "" : ", " + extra);
   const std::vector<Run> runs = {
       {"icp_sweeps", "icp", "{}", 0, PairKind::Sweeps},
       {"icp_rigid", "icp", "{}", 0, PairKind::Rigid},
@@ -178,9 +201,11 @@ int bench_flow(const BenchArgs& a) {
       {"ceres_rigid_rigid", "ceres_rigid", "{}", 0, PairKind::Rigid},
       {"nsfp_2048_rigid", "nsfp", "{points: 2048" + t + "}", 2048, PairKind::Rigid},
       {"nsfp_2048_rigid_warm", "nsfp", "{points: 2048, warm_start: true" + t + "}", 2048, PairKind::Rigid},
+      {"nsfp_2048_rigid_fast", "nsfp", "{points: 2048, warm_start: true, patience: 50" + t + "}", 2048, PairKind::Rigid},
       {"nsfp_8192_rigid", "nsfp", "{points: 8192" + t + "}", 8192, PairKind::Rigid},
       {"nsfp_8192_rigid_warm", "nsfp", "{points: 8192, warm_start: true" + t + "}", 8192, PairKind::Rigid},
-      {"nsfp_2048_sweeps", "nsfp", "{points: 2048" + t + "}", 2048, PairKind::Sweeps}};
+      {"nsfp_8192_rigid_fast", "nsfp", "{points: 8192, warm_start: true, patience: 50" + t + "}", 8192, PairKind::Rigid},
+      {"nsfp_2048_near", "nsfp", "{points: 2048" + t + "}", 2048, PairKind::Near}};
   const PluginRegistry registry(PluginRegistry::default_search_path());
   const auto pairs = make_pairs(std::max(count, 1), seed);
   std::string json = "{\"benchmark\": \"flow\", \"pairs\": " + std::to_string(count) + ", \"threads\": " +
@@ -188,17 +213,18 @@ int bench_flow(const BenchArgs& a) {
                      ", consecutive 20 Hz sweeps, no motion distortion, static points\", \"runs\": [";
   bool first = true;
   for (const auto& r : runs) {
-    if (count == 0 || std::find(wanted.begin(), wanted.end(), r.plugin) == wanted.end()) continue;
+    if (count == 0 || !selected(r.label)) continue;
     Rng rng(seed);
     std::vector<Pair> input;
     for (const auto& p : pairs) {
-      const Pair drawn = r.points > 0 ? subsample(p, r.points, rng) : p;
+      const Pair base = r.kind == PairKind::Near ? near_copy(p) : p;
+      const Pair drawn = r.points > 0 ? subsample(base, r.points, rng) : base;
       input.push_back(r.kind == PairKind::Rigid ? rigid_copy(drawn) : drawn);
     }
     auto estimator = instantiate(registry, r.plugin, r.params);
     const Scores s = run_pairs(*estimator, input);
     json += std::string(first ? "" : ",") + "\n  {\"label\": \"" + r.label + "\", \"plugin\": \"" + r.plugin +
-            "\", \"pairs\": \"" + (r.kind == PairKind::Rigid ? "rigid" : "sweeps") + "\", \"params\": \"" + r.params + "\", \"points\": " + fmt("%.0f", s.points) + ", \"epe3d_m\": " +
+            "\", \"pairs\": \"" + to_string(r.kind) + "\", \"params\": \"" + r.params + "\", \"points\": " + fmt("%.0f", s.points) + ", \"epe3d_m\": " +
             fmt("%.4f", s.epe) + ", \"acc3d_strict\": " + fmt("%.4f", s.acc_strict) + ", \"acc3d_relaxed\": " +
             fmt("%.4f", s.acc_relaxed) + ", \"outliers\": " + fmt("%.4f", s.outliers) + ", \"seconds_per_pair\": " +
             fmt("%.4f", s.seconds) + ", \"iterations_per_pair\": " + fmt("%.1f", s.iterations) + ", \"rotation_error_deg\": " + fmt("%.4f", s.rotation_deg) +
@@ -207,7 +233,7 @@ int bench_flow(const BenchArgs& a) {
     std::cerr << "  " << r.label << ": EPE " << s.epe << " m, " << s.seconds << " s per pair\n";
   }
   json += "\n]";
-  if (std::find(wanted.begin(), wanted.end(), "nsfp") != wanted.end()) {
+  if (selected("nsfp_iteration")) {
     json += ", \"blas_kernel\": \"" + nn::gemm_kernel() + "\", \"nsfp_iteration\": [";
     for (const int n : {2048, 8192}) {
       Rng rng(seed);
