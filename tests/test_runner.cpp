@@ -110,3 +110,18 @@ TEST_CASE("the synthetic source and the same world written as nuScenes and read 
     CHECK(a[i].input.features.at("geometric") == b[i].input.features.at("geometric"));
   }
 }
+
+TEST_CASE("a flow estimator that fails skips its samples with the reason, counted, and the run goes on") {
+  const auto e = tiny_experiment("run: {cache: false}\n", {"flow.plugin=nsfp", "flow.params={lr: 1.0e30, filter_size: 8, layer_size: 1}"});
+  SyntheticOptions o;
+  o.train_scenes = 1, o.test_scenes = 1, o.seconds = 2;
+  const SyntheticDataset data(o);
+  const auto records = compute_records(e, data, test::temp_dir("cache-nsfp"), [](const std::string&) {});
+  REQUIRE(records.size() == 6);
+  long skipped = 0;
+  for (const auto& [reason, count] : count_skips(records)) {
+    CHECK_THAT(reason, Catch::StartsWith("flow failed: nsfp: the loss turned non-finite"));
+    skipped += count;
+  }
+  CHECK(skipped == 6);
+}

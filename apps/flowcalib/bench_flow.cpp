@@ -93,6 +93,7 @@ Pair subsample(const Pair& p, int n, Rng& rng) {
 struct Scores {
   double epe = 0, acc_strict = 0, acc_relaxed = 0, outliers = 0, seconds = 0, iterations = 0, points = 0;
   double rotation_deg = 0, translation_m = 0;  // of the motion fitted to the flow
+  double first_seconds = 0;                    // the first pair, started without a hint
 };
 
 // EPE3D; Acc3DS: error < 5 cm or < 5 %; Acc3DR: < 10 cm or < 10 %; outliers: > 30 cm or > 10 %.
@@ -119,6 +120,7 @@ Scores run_pairs(FlowEstimator& estimator, const std::vector<Pair>& pairs) {
   for (const auto& p : pairs) {
     const auto t0 = Clock::now();
     const PairFlow f = estimator.estimate(p.source, p.target, hint);
+    if (&p == &pairs.front()) s.first_seconds = since(t0);
     s.seconds += since(t0);
     s.iterations += f.iterations;
     score(f.flow, p.truth, s);
@@ -227,7 +229,8 @@ int bench_flow(const BenchArgs& a) {
             "\", \"pairs\": \"" + to_string(r.kind) + "\", \"params\": \"" + r.params + "\", \"points\": " + fmt("%.0f", s.points) + ", \"epe3d_m\": " +
             fmt("%.4f", s.epe) + ", \"acc3d_strict\": " + fmt("%.4f", s.acc_strict) + ", \"acc3d_relaxed\": " +
             fmt("%.4f", s.acc_relaxed) + ", \"outliers\": " + fmt("%.4f", s.outliers) + ", \"seconds_per_pair\": " +
-            fmt("%.4f", s.seconds) + ", \"iterations_per_pair\": " + fmt("%.1f", s.iterations) + ", \"rotation_error_deg\": " + fmt("%.4f", s.rotation_deg) +
+            fmt("%.4f", s.seconds) + ", \"seconds_first_pair\": " + fmt("%.4f", s.first_seconds) +
+            ", \"iterations_per_pair\": " + fmt("%.1f", s.iterations) + ", \"rotation_error_deg\": " + fmt("%.4f", s.rotation_deg) +
             ", \"translation_error_m\": " + fmt("%.4f", s.translation_m) + "}";
     first = false;
     std::cerr << "  " << r.label << ": EPE " << s.epe << " m, " << s.seconds << " s per pair\n";
@@ -238,12 +241,19 @@ int bench_flow(const BenchArgs& a) {
     for (const int n : {2048, 8192}) {
       Rng rng(seed);
       const Pair p = subsample(pairs[0], n, rng);
-      const int short_run = 10, long_run = 60;
-      const double ms = 1e3 * (nsfp_seconds(registry, p, n, long_run, threads) - nsfp_seconds(registry, p, n, short_run, threads)) /
-                        (long_run - short_run);
+      // The difference of a long and a short fit leaves out set-up and the final flow; the
+      // least of three repeats, as for the GEMM rate below, is the least disturbed.
+      const int short_run = 10, long_run = 70;
+      double ms = INFINITY;
+      for (int repeat = 0; repeat < 3; ++repeat)
+        ms = std::min(ms, 1e3 * (nsfp_seconds(registry, p, n, long_run, threads) - nsfp_seconds(registry, p, n, short_run, threads)) /
+                              (long_run - short_run));
       // The best of a large square product and the network's own layer shape.
-      const double square = gemm_gflops(2048, 2048, 2048, 1024, pool);
-      const double layer = gemm_gflops(128, 128, n, nn::Sequential::kBlockColumns, pool);
+      double square = 0, layer = 0;
+      for (int repeat = 0; repeat < 3; ++repeat) {
+        square = std::max(square, gemm_gflops(2048, 2048, 2048, 1024, pool));
+        layer = std::max(layer, gemm_gflops(128, 128, n, nn::Sequential::kBlockColumns, pool));
+      }
       const double rate = std::max(square, layer);
       const double flop = 2.0 * 3.0 * 2.0 * (3 * 128 + 7 * 128 * 128 + 128 * 3) * n;  // f and g, forward + backward
       json += std::string(n == 2048 ? "" : ",") + "\n  {\"points\": " + std::to_string(n) + ", \"ms_per_iteration\": " +

@@ -95,8 +95,9 @@ class Sequential {
 // in -> [Linear(width) + ReLU] x hidden_layers -> Linear(out): the MLP of NSFP (Li et al. 2021).
 Sequential make_mlp(int in, int width, int hidden_layers, int out, Rng& rng);
 
-// Copies of the parameter values (e.g. to keep the best state of an optimisation).
-std::vector<Tensor> snapshot(const std::vector<Parameter*>& params);
+// Copies of the parameter values (e.g. to keep the best state of an optimisation), into
+// `values`, whose storage is reused.
+void snapshot(const std::vector<Parameter*>& params, std::vector<Tensor>& values);
 void restore(const std::vector<Parameter*>& params, const std::vector<Tensor>& values);
 
 struct AdamOptions {

@@ -2,6 +2,7 @@
 // A fixed set of worker threads for data-parallel loops. Task i always runs on worker
 // i % threads, and a loop's tasks write disjoint outputs, so results depend on the thread
 // count but never on timing.
+#include <atomic>
 #include <condition_variable>
 #include <functional>
 #include <mutex>
@@ -28,12 +29,16 @@ class ThreadPool {
 
   int threads_;
   std::vector<std::thread> workers_;
+  // Workers spin briefly on `generation_` before sleeping, and the caller on `pending_`:
+  // an optimisation runs thousands of short loops, and a futex wake-up each costs as much
+  // as the loop's work.
   std::mutex mutex_;
   std::condition_variable wake_, done_;
   const std::function<void(int)>* job_ = nullptr;
-  int tasks_ = 0, pending_ = 0;
-  unsigned long generation_ = 0;
-  bool stop_ = false;
+  int tasks_ = 0;
+  std::atomic<int> pending_{0};
+  std::atomic<unsigned long> generation_{0};
+  std::atomic<bool> stop_{false};
   std::exception_ptr error_;
 };
 

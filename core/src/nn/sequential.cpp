@@ -85,11 +85,9 @@ Sequential make_mlp(int in, int width, int hidden_layers, int out, Rng& rng) {
   return net;
 }
 
-std::vector<Tensor> snapshot(const std::vector<Parameter*>& params) {
-  std::vector<Tensor> out;
-  out.reserve(params.size());
-  for (const auto* p : params) out.push_back(p->value);
-  return out;
+void snapshot(const std::vector<Parameter*>& params, std::vector<Tensor>& values) {
+  values.resize(params.size());
+  for (std::size_t i = 0; i < params.size(); ++i) values[i] = params[i]->value;  // reuses the storage
 }
 
 void restore(const std::vector<Parameter*>& params, const std::vector<Tensor>& values) {

@@ -1,9 +1,23 @@
 #include "flowcalib/thread_pool.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <utility>
 
 namespace flowcalib {
+namespace {
+
+// Spins for up to 50 microseconds until `ready()`; false if it never was.
+template <typename Ready>
+bool spin_until(Ready ready) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::microseconds(50);
+  for (int i = 0;; ++i) {
+    if (ready()) return true;
+    if ((i & 63) == 0 && std::chrono::steady_clock::now() > end) return false;
+  }
+}
+
+}  // namespace
 
 ThreadPool::ThreadPool(int threads)
     : threads_(threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()))) {
@@ -33,15 +47,18 @@ void ThreadPool::run_share(int worker) {
 void ThreadPool::work(int worker) {
   unsigned long seen = 0;
   for (;;) {
-    {
+    const auto woken = [&] { return stop_ || generation_ != seen; };
+    if (!spin_until(woken)) {
       std::unique_lock lock(mutex_);
-      wake_.wait(lock, [&] { return stop_ || generation_ != seen; });
-      if (stop_) return;
-      seen = generation_;
+      wake_.wait(lock, woken);
     }
+    if (stop_) return;
+    seen = generation_;
     run_share(worker);
-    const std::lock_guard lock(mutex_);
-    if (--pending_ == 0) done_.notify_one();
+    if (pending_.fetch_sub(1) == 1) {
+      const std::lock_guard lock(mutex_);  // the caller checks pending_ under this lock before sleeping
+      done_.notify_one();
+    }
   }
 }
 
@@ -61,8 +78,14 @@ void ThreadPool::run(int tasks, const std::function<void(int)>& fn) {
   }
   wake_.notify_all();
   run_share(0);
-  std::unique_lock lock(mutex_);
-  done_.wait(lock, [&] { return pending_ == 0; });
+  const auto finished = [&] { return pending_ == 0; };
+  std::unique_lock lock(mutex_, std::defer_lock);
+  if (!spin_until(finished)) {
+    lock.lock();
+    done_.wait(lock, finished);
+  } else {
+    lock.lock();  // orders this caller's reads after the workers' writes and error_
+  }
   if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
 }
 

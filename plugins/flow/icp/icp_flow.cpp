@@ -20,6 +20,7 @@ class IcpFlow final : public FlowEstimator {
     if (source.cols() < o_.min_points || target.cols() < o_.min_points)
       throw Error("icp: needs at least " + std::to_string(o_.min_points) + " points in each cloud, got " +
                   std::to_string(source.cols()) + " and " + std::to_string(target.cols()));
+    if (!source.allFinite() || !target.allFinite()) throw Error("icp: non-finite point coordinates");
     const auto align = o_.method == Method::PointToPlane ? align_point_to_plane : align_pcl_point_to_point;
     Eigen::Isometry3d guess = Eigen::Isometry3d::Identity();
     int iterations = 0;

@@ -43,7 +43,9 @@ class NsfpFlow final : public FlowEstimator {
     nn::Adam adam(params, {.lr = static_cast<float>(o_.lr), .weight_decay = static_cast<float>(o_.weight_decay)});
 
     double best_loss = INFINITY, stop_best = INFINITY;
-    std::vector<Tensor> best_f = nn::snapshot(f.parameters()), best_g = nn::snapshot(g.parameters());
+    std::vector<Tensor> best_f, best_g;
+    nn::snapshot(f.parameters(), best_f);
+    nn::snapshot(g.parameters(), best_g);
     int bad = 0, it = 0;
     Tensor d_warped, d_back, d_flow;
     for (; it < o_.max_iterations; ++it) {
@@ -62,8 +64,8 @@ class NsfpFlow final : public FlowEstimator {
       if (!std::isfinite(loss)) throw Error("nsfp: the loss turned non-finite at iteration " + std::to_string(it));
       if (loss <= best_loss) {  // the reference keeps the flow of the best loss before the step
         best_loss = loss;
-        best_f = nn::snapshot(f.parameters());
-        if (o_.cycle) best_g = nn::snapshot(g.parameters());
+        nn::snapshot(f.parameters(), best_f);
+        if (o_.cycle) nn::snapshot(g.parameters(), best_g);
       }
       // Early stopping as the reference's EarlyStopping(min_delta, patience).
       if (loss < stop_best - o_.min_delta) {
