@@ -28,7 +28,7 @@ struct Options {
   RobustLoss loss = RobustLoss::Cauchy;
   double loss_scale = 0.1;             // m, the robust loss's scale (narrowing to it from the radius without a hint)
   int normal_neighbours = 20;
-  double source_voxel = 0.1;           // m: the fine rounds use one source point per voxel (0: all)
+  double source_voxel = 0.15;          // m: the fine rounds use one source point per voxel (0: all)
   bool use_hint = true;
   int min_points = 20;
   int threads = 0;                     // <= 0: one per core
@@ -113,7 +113,7 @@ class CeresRigidFlow final : public FlowEstimator {
     solver.linear_solver_type = ceres::DENSE_QR;
     solver.max_num_iterations = o_.solver_iterations;
     solver.logging_type = ceres::SILENT;
-    solver.num_threads = pool_.threads();
+    solver.num_threads = 1;  // our pool finds the correspondences; Ceres' own threads only contend with it
     Eigen::Isometry3d T = guess;
     const int blocks = pool_.threads();
     std::vector<long> matched(static_cast<std::size_t>(blocks));
@@ -168,7 +168,7 @@ const ParamTable<Options>& table() {
         .add("source_voxel", [](auto& o) -> auto& { return o.source_voxel; },
              "the fine rounds use one source point per voxel of this size, m (0: every point)")
         .add("use_hint", [](auto& o) -> auto& { return o.use_hint; }, "start from the previous step's motion when there is one")
-        .add("threads", [](auto& o) -> auto& { return o.threads; }, "threads of normals and Ceres (<= 0: one per core)")
+        .add("threads", [](auto& o) -> auto& { return o.threads; }, "threads of the normals and correspondences (<= 0: one per core)")
         .add("min_points", [](auto& o) -> auto& { return o.min_points; }, "fewer points in either cloud is an error");
     return t;
   }();
