@@ -2,6 +2,7 @@
 // Chains a pairwise flow estimator over a sample's frames, anchored at the keyframe
 // (paper III-D): the keyframe's points are carried back frame by frame, so every step's
 // flow is indexed by the same keyframe points.
+#include <string>
 #include <vector>
 
 #include "flowcalib/plugin.hpp"
@@ -12,6 +13,10 @@ namespace flowcalib {
 // from the previous step's motion scaled to its duration. Throws an Error when the
 // estimator returns a flow of the wrong size or with non-finite values.
 FlowField chain_flow(FlowEstimator& estimator, const std::vector<Matrix3X>& frames, const std::vector<double>& times);
+
+// What every flow estimator checks first: at least `min_points` points in each cloud and
+// finite coordinates; an Error starting with `plugin` otherwise.
+void check_pair(const std::string& plugin, const Matrix3X& source, const Matrix3X& target, int min_points);
 
 // The motion T carried on at constant velocity for `factor` times as long.
 Eigen::Isometry3d scale_motion(const Eigen::Isometry3d& T, double factor);

@@ -5,6 +5,13 @@
 
 namespace flowcalib {
 
+void check_pair(const std::string& plugin, const Matrix3X& source, const Matrix3X& target, int min_points) {
+  if (source.cols() < min_points || target.cols() < min_points)
+    throw Error(plugin + ": needs at least " + std::to_string(min_points) + " points in each cloud, got " +
+                std::to_string(source.cols()) + " and " + std::to_string(target.cols()));
+  if (!source.allFinite() || !target.allFinite()) throw Error(plugin + ": non-finite point coordinates");
+}
+
 Eigen::Isometry3d scale_motion(const Eigen::Isometry3d& T, double factor) {
   const Eigen::AngleAxisd aa(T.linear());
   Eigen::Isometry3d out = Eigen::Isometry3d::Identity();

@@ -8,6 +8,7 @@
 #include <numeric>
 
 #include "flowcalib/error.hpp"
+#include "flowcalib/flow_chain.hpp"
 #include "flowcalib/kdtree.hpp"
 #include "flowcalib/plugin.hpp"
 #include "flowcalib/preprocess.hpp"
@@ -65,10 +66,7 @@ class CeresRigidFlow final : public FlowEstimator {
   explicit CeresRigidFlow(const Options& o) : o_(o), pool_(o.threads) {}
 
   PairFlow estimate(const Matrix3X& source, const Matrix3X& target, const FlowHint& hint) override {
-    if (source.cols() < o_.min_points || target.cols() < o_.min_points)
-      throw Error("ceres_rigid: needs at least " + std::to_string(o_.min_points) + " points in each cloud, got " +
-                  std::to_string(source.cols()) + " and " + std::to_string(target.cols()));
-    if (!source.allFinite() || !target.allFinite()) throw Error("ceres_rigid: non-finite point coordinates");
+    check_pair("ceres_rigid", source, target, o_.min_points);
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     int rounds = 0;
     const bool hinted = o_.use_hint && hint.initial_motion;
@@ -168,7 +166,7 @@ const ParamTable<Options>& table() {
         .add("source_voxel", [](auto& o) -> auto& { return o.source_voxel; },
              "the fine rounds use one source point per voxel of this size, m (0: every point)")
         .add("use_hint", [](auto& o) -> auto& { return o.use_hint; }, "start from the previous step's motion when there is one")
-        .add("threads", [](auto& o) -> auto& { return o.threads; }, "threads of the normals and correspondences (<= 0: one per core)")
+        .add("threads", [](auto& o) -> auto& { return o.threads; }, "threads of the normals and correspondences (<= 0: one per core; 1 when run.threads fills the cores)")
         .add("min_points", [](auto& o) -> auto& { return o.min_points; }, "fewer points in either cloud is an error");
     return t;
   }();

@@ -3,6 +3,7 @@
 // as much as the signal of a 0.5 degree pitch over a metre of travel. Without a hint it
 // first aligns voxel-thinned clouds with a wide correspondence radius.
 #include "flowcalib/error.hpp"
+#include "flowcalib/flow_chain.hpp"
 #include "flowcalib/plugin.hpp"
 #include "flowcalib/preprocess.hpp"
 #include "icp_options.hpp"
@@ -17,10 +18,7 @@ class IcpFlow final : public FlowEstimator {
   explicit IcpFlow(const Options& o) : o_(o), pool_(o.threads) {}
 
   PairFlow estimate(const Matrix3X& source, const Matrix3X& target, const FlowHint& hint) override {
-    if (source.cols() < o_.min_points || target.cols() < o_.min_points)
-      throw Error("icp: needs at least " + std::to_string(o_.min_points) + " points in each cloud, got " +
-                  std::to_string(source.cols()) + " and " + std::to_string(target.cols()));
-    if (!source.allFinite() || !target.allFinite()) throw Error("icp: non-finite point coordinates");
+    check_pair("icp", source, target, o_.min_points);
     const auto align = o_.method == Method::PointToPlane ? align_point_to_plane : align_pcl_point_to_point;
     Eigen::Isometry3d guess = Eigen::Isometry3d::Identity();
     int iterations = 0;

@@ -7,6 +7,7 @@
 
 #include "flowcalib/chamfer.hpp"
 #include "flowcalib/error.hpp"
+#include "flowcalib/flow_chain.hpp"
 #include "flowcalib/plugin.hpp"
 #include "nsfp_options.hpp"
 
@@ -27,10 +28,7 @@ class NsfpFlow final : public FlowEstimator {
   explicit NsfpFlow(const Options& o) : o_(o), pool_(o.threads) {}
 
   PairFlow estimate(const Matrix3X& source, const Matrix3X& target, const FlowHint& hint) override {
-    if (source.cols() < o_.min_points || target.cols() < o_.min_points)
-      throw Error("nsfp: needs at least " + std::to_string(o_.min_points) + " points in each cloud, got " +
-                  std::to_string(source.cols()) + " and " + std::to_string(target.cols()));
-    if (!source.allFinite() || !target.allFinite()) throw Error("nsfp: non-finite point coordinates");
+    check_pair("nsfp", source, target, o_.min_points);
     Rng rng(static_cast<std::uint64_t>(o_.seed));
     const Tensor x = draw_points(source, o_.points, rng).cast<float>();
     const auto to_target = fit_loss(draw_points(target, o_.points, rng));
@@ -134,7 +132,8 @@ const ParamTable<Options>& table() {
         .add("dt_cell", [](auto& o) -> auto& { return o.dt_cell; }, "distance-transform grid cell, m")
         .add("warm_start", [](auto& o) -> auto& { return o.warm_start; },
              "start from the previous pair's networks when the flow chain continues (changes results)")
-        .add("threads", [](auto& o) -> auto& { return o.threads; }, "threads of the fit (<= 0: one per core)")
+        .add("threads", [](auto& o) -> auto& { return o.threads; },
+             "threads of the fit (<= 0: one per core; 1 when run.threads already fills the cores)")
         .add("seed", [](auto& o) -> auto& { return o.seed; }, "seed of the initialisation and the point draw")
         .add("min_points", [](auto& o) -> auto& { return o.min_points; }, "fewer points in either cloud is an error");
     return t;
