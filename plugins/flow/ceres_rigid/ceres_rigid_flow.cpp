@@ -139,7 +139,7 @@ class CeresRigidFlow final : public FlowEstimator {
       ceres::Solve(solver, &problem, &summary);
       T = increment(delta) * T;
       const Eigen::Vector3d w(delta[0], delta[1], delta[2]), t(delta[3], delta[4], delta[5]);
-      if (scale <= o_.loss_scale && w.norm() < 2e-6 && t.norm() < 2e-5) break;  // 1e-4 deg, 0.02 mm
+      if (scale <= o_.loss_scale && w.norm() < 1e-5 && t.norm() < 1e-4) break;  // 6e-4 deg, 0.1 mm
     }
     return T;
   }

@@ -59,7 +59,7 @@ Alignment align_point_to_plane(const Matrix3X& source, const Matrix3X& target, c
     if (w.norm() > 0) step.linear() = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix();
     step.translation() = delta.tail<3>();
     a.transform = step * a.transform;
-    if (c <= o.robust_kernel && w.norm() < 2e-6 && delta.tail<3>().norm() < 2e-5) break;  // 1e-4 deg, 0.02 mm
+    if (c <= o.robust_kernel && w.norm() < 1e-5 && delta.tail<3>().norm() < 1e-4) break;  // 6e-4 deg, 0.1 mm
   }
   a.iterations = std::min(a.iterations, o.max_iterations);
   return a;
