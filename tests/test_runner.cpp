@@ -125,3 +125,20 @@ TEST_CASE("a flow estimator that fails skips its samples with the reason, counte
   }
   CHECK(skipped == 6);
 }
+
+TEST_CASE("every shipped flow plugin carries samples through the pipeline") {
+  SyntheticOptions o;
+  o.train_scenes = 1, o.test_scenes = 1, o.seconds = 2;
+  const SyntheticDataset data(o);
+  for (const std::string flow : {"flow.plugin=ceres_rigid", "flow.plugin=nsfp"}) {
+    const auto e = tiny_experiment("run: {cache: false}\n",
+                                   {flow, flow.ends_with("nsfp") ? "flow.params={points: 256, filter_size: 16, layer_size: 2, max_iterations: 30}"
+                                                                 : "flow.params={}"});
+    const auto records = compute_records(e, data, test::temp_dir("cache-" + flow), [](const std::string&) {});
+    REQUIRE(records.size() == 6);
+    INFO(flow);
+    CHECK(count_skips(records).empty());
+    CHECK(records[3].input.flow.steps.size() == 2);
+    CHECK(records[3].input.flow.steps[0].allFinite());
+  }
+}
