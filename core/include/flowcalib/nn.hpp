@@ -39,9 +39,11 @@ class Layer {
 };
 
 // y = W x + b, initialised as PyTorch's nn.Linear: W and b ~ U(-1/sqrt(in), 1/sqrt(in)).
+// With `relu`, y = max(0, W x + b): the same as Linear then ReLU, applied while the block
+// is still in cache.
 class Linear final : public Layer {
  public:
-  Linear(int in, int out, Rng& rng);
+  Linear(int in, int out, Rng& rng, bool relu = false);
   void set_blocks(int blocks, int workers) override;
   const Tensor& forward(ConstView x, int block) override;
   const Tensor& backward(ConstView dy, int block, int worker, bool need_dx) override;
@@ -55,9 +57,10 @@ class Linear final : public Layer {
     Tensor y;
   };
   struct Worker {
-    Tensor dx, dw, db;
+    Tensor dx, dw, db, dz;  // dz: the gradient before the ReLU
   };
   Parameter weight_, bias_;
+  bool relu_ = false;
   std::vector<Block> blocks_;
   std::vector<Worker> workers_;
 };
@@ -92,7 +95,8 @@ class Sequential {
   Tensor out_, dx_;
 };
 
-// in -> [Linear(width) + ReLU] x hidden_layers -> Linear(out): the MLP of NSFP (Li et al. 2021).
+// in -> [Linear(width) + ReLU] x hidden_layers -> Linear(out): the MLP of NSFP (Li et al.
+// 2021), each ReLU fused into its Linear.
 Sequential make_mlp(int in, int width, int hidden_layers, int out, Rng& rng);
 
 // Copies of the parameter values (e.g. to keep the best state of an optimisation), into

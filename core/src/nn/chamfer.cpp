@@ -1,5 +1,8 @@
 #include "flowcalib/chamfer.hpp"
 
+#include <cmath>
+#include <optional>
+
 #include "flowcalib/kdtree.hpp"
 
 namespace flowcalib::nn {
@@ -14,33 +17,41 @@ struct ChamferTarget::Impl {
 ChamferTarget::ChamferTarget(const Matrix3X& y, double truncate) : impl_(std::make_unique<Impl>(y, truncate)) {}
 ChamferTarget::~ChamferTarget() = default;
 
-
 double ChamferTarget::loss(const Tensor& x, Tensor& dx, ThreadPool& pool) const {
   const auto& y = impl_->y;
   const double truncate = impl_->truncate;
   const Matrix3X xd = x.cast<double>();
-  const KdTree x_tree(xd);
   const auto nx = static_cast<double>(xd.cols()), ny = static_cast<double>(y.cols());
   const int blocks = pool.threads();
-  std::vector<double> sum_x(static_cast<std::size_t>(blocks), 0.0), sum_y(sum_x);
+  // With two or more threads, one builds the tree on x while the others search y for x.
+  const int searchers = std::max(1, blocks - 1);
+  std::vector<double> sum_x(static_cast<std::size_t>(searchers), 0.0), sum_y(static_cast<std::size_t>(blocks), 0.0);
   std::vector<Eigen::Index> nearest_x(static_cast<std::size_t>(y.cols()));
   std::vector<double> d2_y(static_cast<std::size_t>(y.cols()));
+  std::optional<KdTree> x_tree;
   dx.resize(3, x.cols());
-  pool.run(blocks, [&](int block) {
-    const auto [b0, b1] = block_range(xd.cols(), blocks, block);
-    for (long i = b0; i < b1; ++i) {  // x -> y: each point's own gradient
-      const auto [j, d2] = impl_->tree.nearest(xd.col(i));
-      const bool kept = d2 < truncate;
-      sum_x[static_cast<std::size_t>(block)] += kept ? d2 : 0.0;
-      const Eigen::Vector3d grad = kept ? Eigen::Vector3d(2.0 / nx * (xd.col(i) - y.col(j))) : Eigen::Vector3d::Zero();
+  pool.run(blocks, [&](int task) {
+    if (blocks > 1 && task == 0) {
+      x_tree.emplace(xd);
+      return;
+    }
+    const int searcher = blocks > 1 ? task - 1 : 0;
+    const auto [b0, b1] = block_range(xd.cols(), searchers, searcher);
+    for (long i = b0; i < b1; ++i) {  // x -> y: each point's own gradient; truncated distances prune the search
+      const auto [j, d2] = impl_->tree.nearest(xd.col(i), truncate);
+      const Eigen::Vector3d grad = j >= 0 ? Eigen::Vector3d(2.0 / nx * (xd.col(i) - y.col(j))) : Eigen::Vector3d::Zero();
+      sum_x[static_cast<std::size_t>(searcher)] += j >= 0 ? d2 : 0.0;
       dx.col(i) = grad.cast<float>();
     }
+  });
+  if (!x_tree) x_tree.emplace(xd);
+  pool.run(blocks, [&](int block) {
     const auto [c0, c1] = block_range(y.cols(), blocks, block);
     for (long j = c0; j < c1; ++j) {  // y -> x: gradients gathered below, in order
-      const auto [i, d2] = x_tree.nearest(y.col(j));
+      const auto [i, d2] = x_tree->nearest(y.col(j), truncate);
       nearest_x[static_cast<std::size_t>(j)] = i;
-      d2_y[static_cast<std::size_t>(j)] = d2;
-      sum_y[static_cast<std::size_t>(block)] += d2 < truncate ? d2 : 0.0;
+      d2_y[static_cast<std::size_t>(j)] = i >= 0 ? d2 : INFINITY;
+      sum_y[static_cast<std::size_t>(block)] += i >= 0 ? d2 : 0.0;
     }
   });
   for (Eigen::Index j = 0; j < y.cols(); ++j) {
@@ -49,7 +60,8 @@ double ChamferTarget::loss(const Tensor& x, Tensor& dx, ThreadPool& pool) const 
     dx.col(i) += (2.0 / ny * (xd.col(i) - y.col(j))).cast<float>();
   }
   double lx = 0, ly = 0;
-  for (int b = 0; b < blocks; ++b) lx += sum_x[static_cast<std::size_t>(b)], ly += sum_y[static_cast<std::size_t>(b)];
+  for (const double v : sum_x) lx += v;
+  for (const double v : sum_y) ly += v;
   return lx / nx + ly / ny;
 }
 

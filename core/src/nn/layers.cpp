@@ -17,6 +17,10 @@ FLOWCALIB_SIMD_CLONES void relu(const float* __restrict x, float* __restrict y, 
   for (long i = 0; i < n; ++i) y[i] = x[i] > 0.0F ? x[i] : 0.0F;
 }
 
+FLOWCALIB_SIMD_CLONES void relu_in_place(float* __restrict y, long n) {
+  for (long i = 0; i < n; ++i) y[i] = y[i] > 0.0F ? y[i] : 0.0F;
+}
+
 FLOWCALIB_SIMD_CLONES void relu_gradient(const float* __restrict y, const float* __restrict dy, float* __restrict dx,
                                          long n) {
   for (long i = 0; i < n; ++i) dx[i] = y[i] > 0.0F ? dy[i] : 0.0F;
@@ -34,7 +38,7 @@ FLOWCALIB_SIMD_CLONES void add_row_sums(const float* __restrict dy, float* __res
 
 }  // namespace
 
-Linear::Linear(int in, int out, Rng& rng) {
+Linear::Linear(int in, int out, Rng& rng, bool relu) : relu_(relu) {
   const double bound = 1.0 / std::sqrt(static_cast<double>(in));
   const auto draw = [&](Tensor& t, Eigen::Index rows, Eigen::Index cols) {
     t.resize(rows, cols);
@@ -63,6 +67,7 @@ const Tensor& Linear::forward(ConstView x, int block) {
   b.y.resize(weight_.value.rows(), x.cols());
   fill_columns(bias_.value.data(), b.y.data(), b.y.rows(), b.y.cols());  // then y += W x: a pass fewer than adding b after
   gemm(false, false, 1.0F, ConstView(weight_.value.data(), weight_.value.rows(), weight_.value.cols()), x, 1.0F, b.y);
+  if (relu_) relu_in_place(b.y.data(), b.y.size());
   return b.y;
 }
 
@@ -70,6 +75,11 @@ const Tensor& Linear::backward(ConstView dy, int block, int worker, bool need_dx
   const auto& b = blocks_[static_cast<std::size_t>(block)];
   auto& w = workers_[static_cast<std::size_t>(worker)];
   const ConstView x(b.x, weight_.value.cols(), b.cols);
+  if (relu_) {
+    w.dz.resize(dy.rows(), dy.cols());
+    relu_gradient(b.y.data(), dy.data(), w.dz.data(), dy.size());
+    new (&dy) ConstView(w.dz.data(), w.dz.rows(), w.dz.cols());  // Eigen::Map rebinds by placement
+  }
   gemm(false, true, 1.0F, dy, x, 1.0F, w.dw);  // dW += dy x^T
   add_row_sums(dy.data(), w.db.data(), dy.rows(), dy.cols());
   if (need_dx) {

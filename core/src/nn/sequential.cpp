@@ -77,10 +77,7 @@ void Sequential::zero_grad() {
 
 Sequential make_mlp(int in, int width, int hidden_layers, int out, Rng& rng) {
   Sequential net;
-  for (int l = 0; l < hidden_layers; ++l) {
-    net.add(std::make_unique<Linear>(l == 0 ? in : width, width, rng));
-    net.add(std::make_unique<ReLU>());
-  }
+  for (int l = 0; l < hidden_layers; ++l) net.add(std::make_unique<Linear>(l == 0 ? in : width, width, rng, true));
   net.add(std::make_unique<Linear>(hidden_layers == 0 ? in : width, out, rng));
   return net;
 }
