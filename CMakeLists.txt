@@ -30,7 +30,7 @@ find_package(simdjson REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(OpenBLAS REQUIRED IMPORTED_TARGET openblas)
+pkg_check_modules(OpenBLAS REQUIRED openblas)  # cblas.h only: core opens the library at run time
 find_package(PCL 1.13 REQUIRED COMPONENTS common sample_consensus kdtree search registration filters)
 
 add_subdirectory(core)

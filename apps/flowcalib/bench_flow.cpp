@@ -55,14 +55,10 @@ Matrix3X vehicle_frame(const SyntheticDataset& data, std::size_t sweep) {
   PointCloud cloud = data.load_sweep(0, sweep);
   drop_invalid(cloud);
   const Matrix3X p = (scene.extrinsic.linear() * cloud.points).colwise() + scene.extrinsic.translation();
-  const auto ego = PreprocessOptions{}.ego_box;
+  const PreprocessOptions defaults;
   std::vector<Eigen::Index> keep;
-  for (Eigen::Index i = 0; i < p.cols(); ++i) {
-    const Eigen::Vector3d q = p.col(i);
-    const bool own = (q.array() >= Eigen::Array3d(ego[0], ego[1], ego[2])).all() &&
-                     (q.array() <= Eigen::Array3d(ego[3], ego[4], ego[5])).all();
-    if (!own) keep.push_back(i);  // the world has no moving objects: every other point is static
-  }
+  for (Eigen::Index i = 0; i < p.cols(); ++i)
+    if (!in_ego_box(p.col(i), defaults)) keep.push_back(i);  // no moving objects: every other point is static
   return p(Eigen::all, keep);
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 // A 3-D KD-tree over the columns of a point matrix (nanoflann underneath, kept out of this
 // header). Built once; queries are const and thread-safe.
+#include <cmath>
 #include <memory>
 #include <vector>
 
@@ -17,11 +18,10 @@ class KdTree {
   KdTree(const KdTree&) = delete;
   KdTree& operator=(const KdTree&) = delete;
 
-  // Index of the nearest point and its squared distance.
-  [[nodiscard]] std::pair<Eigen::Index, double> nearest(const Eigen::Vector3d& q) const;
-  // The nearest point closer than sqrt(max_squared_distance), or index -1: much faster when
-  // many queries have no neighbour that near.
-  [[nodiscard]] std::pair<Eigen::Index, double> nearest(const Eigen::Vector3d& q, double max_squared_distance) const;
+  // Index of the nearest point closer than sqrt(max_squared_distance) and its squared
+  // distance, or index -1: a bound makes queries with no neighbour that near much faster.
+  [[nodiscard]] std::pair<Eigen::Index, double> nearest(const Eigen::Vector3d& q,
+                                                        double max_squared_distance = INFINITY) const;
   // The k nearest (fewer if the tree is smaller), nearest first.
   void knn(const Eigen::Vector3d& q, std::size_t k, std::vector<Eigen::Index>& indices,
            std::vector<double>& squared_distances) const;

@@ -35,6 +35,8 @@ struct PreprocessedFrame {
   Plane ground;
 };
 
+// Whether a vehicle-frame point lies in options.ego_box (the car's own returns).
+bool in_ego_box(const Eigen::Vector3d& p, const PreprocessOptions& options);
 // Drops points with a non-finite coordinate; returns how many.
 long drop_invalid(PointCloud& cloud);
 // The RANSAC ground plane (PCL) of `points` and the mask of its inliers.

@@ -16,6 +16,7 @@ struct Field {
   int size = 4, count = 1;
   char type = 'F';
   std::size_t offset = 0;  // bytes into a binary point
+  std::size_t column = 0;  // values into an ascii line
 };
 
 double decode(const char* p, const Field& f) {
@@ -63,10 +64,12 @@ PointCloud read_pcd(const fs::path& file) {
   if (points < 0) throw fail("no POINTS line");
   std::size_t stride = 0;
   const Field *x = nullptr, *y = nullptr, *z = nullptr, *intensity = nullptr;
+  std::size_t columns = 0;
   for (auto& f : fields) {
     if (f.type != 'F' && f.type != 'U' && f.type != 'I') throw fail(std::string("unknown TYPE ") + f.type);
-    f.offset = stride;
+    f.offset = stride, f.column = columns;
     stride += static_cast<std::size_t>(f.size * f.count);
+    columns += static_cast<std::size_t>(f.count);
   }
   for (const auto& f : fields) {
     if (f.name == "x") x = &f;
@@ -92,17 +95,12 @@ PointCloud read_pcd(const fs::path& file) {
     std::istringstream words(line);
     values.clear();
     for (std::string w; words >> w;) values.push_back(std::strtod(w.c_str(), nullptr));  // strtod reads nan
-    const auto at = [&](const Field* f) {
-      std::size_t k = 0;
-      for (const auto& g : fields) {
-        if (&g == f) break;
-        k += static_cast<std::size_t>(g.count);
-      }
+    const auto at = [&](std::size_t k) {
       if (k >= values.size()) throw fail("line of point " + std::to_string(i) + " has too few values");
       return values[k];
     };
-    c.points.col(i) << at(x), at(y), at(z);
-    if (intensity) c.intensity[static_cast<std::size_t>(i)] = static_cast<float>(at(intensity));
+    c.points.col(i) << at(x->column), at(y->column), at(z->column);
+    if (intensity) c.intensity[static_cast<std::size_t>(i)] = static_cast<float>(at(intensity->column));
   }
   return c;
 }

@@ -31,13 +31,6 @@ struct KdTree::Index {
 KdTree::KdTree(const Matrix3X& points) : points_(points), index_(std::make_unique<Index>(points)) {}
 KdTree::~KdTree() = default;
 
-std::pair<Eigen::Index, double> KdTree::nearest(const Eigen::Vector3d& q) const {
-  std::size_t index = 0;
-  double d2 = INFINITY;
-  if (points_.cols() > 0) index_->tree.knnSearch(q.data(), 1, &index, &d2);
-  return {static_cast<Eigen::Index>(index), d2};
-}
-
 std::pair<Eigen::Index, double> KdTree::nearest(const Eigen::Vector3d& q, double max_squared_distance) const {
   std::size_t index = 0;
   double d2 = INFINITY;

@@ -78,13 +78,13 @@ const Tensor& Linear::backward(ConstView dy, int block, int worker, bool need_dx
   if (relu_) {
     w.dz.resize(dy.rows(), dy.cols());
     relu_gradient(b.y.data(), dy.data(), w.dz.data(), dy.size());
-    new (&dy) ConstView(w.dz.data(), w.dz.rows(), w.dz.cols());  // Eigen::Map rebinds by placement
   }
-  gemm(false, true, 1.0F, dy, x, 1.0F, w.dw);  // dW += dy x^T
-  add_row_sums(dy.data(), w.db.data(), dy.rows(), dy.cols());
+  const ConstView dz = relu_ ? ConstView(w.dz.data(), w.dz.rows(), w.dz.cols()) : dy;  // before the ReLU
+  gemm(false, true, 1.0F, dz, x, 1.0F, w.dw);  // dW += dz x^T
+  add_row_sums(dz.data(), w.db.data(), dz.rows(), dz.cols());
   if (need_dx) {
     w.dx.resize(x.rows(), x.cols());
-    gemm(true, false, 1.0F, ConstView(weight_.value.data(), weight_.value.rows(), weight_.value.cols()), dy, 0.0F,
+    gemm(true, false, 1.0F, ConstView(weight_.value.data(), weight_.value.rows(), weight_.value.cols()), dz, 0.0F,
          w.dx);
   }
   return w.dx;

@@ -2,6 +2,7 @@
 
 #include "flowcalib/error.hpp"
 #include "flowcalib/geometry.hpp"
+#include "flowcalib/preprocess.hpp"
 
 namespace flowcalib {
 
@@ -10,6 +11,22 @@ void check_pair(const std::string& plugin, const Matrix3X& source, const Matrix3
     throw Error(plugin + ": needs at least " + std::to_string(min_points) + " points in each cloud, got " +
                 std::to_string(source.cols()) + " and " + std::to_string(target.cols()));
   if (!source.allFinite() || !target.allFinite()) throw Error(plugin + ": non-finite point coordinates");
+}
+
+PairFlow register_rigid(const Matrix3X& source, const Matrix3X& target, const FlowHint& hint, const RigidStages& stages,
+                        const RigidStage& stage) {
+  PairFlow out;
+  const bool hinted = stages.use_hint && hint.initial_motion;
+  Eigen::Isometry3d T = hinted ? *hint.initial_motion : Eigen::Isometry3d::Identity();
+  if (!hinted)
+    T = stage(voxel_downsample(source, stages.coarse_voxel), voxel_downsample(target, stages.coarse_voxel), T,
+              stages.coarse_radius, true, out.iterations);
+  const Matrix3X fine_source =
+      stages.source_voxel > 0 ? voxel_downsample(source, stages.source_voxel, VoxelPoint::First) : source;
+  T = stage(fine_source, target, T, stages.fine_radius, !hinted, out.iterations);
+  out.transform = T;
+  out.flow = ((T.linear() * source).colwise() + T.translation()) - source;
+  return out;
 }
 
 Eigen::Isometry3d scale_motion(const Eigen::Isometry3d& T, double factor) {

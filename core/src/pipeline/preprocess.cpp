@@ -60,6 +60,11 @@ long drop_invalid(PointCloud& cloud) {
   return dropped;
 }
 
+bool in_ego_box(const Eigen::Vector3d& p, const PreprocessOptions& o) {
+  const auto& b = o.ego_box;
+  return p.x() >= b[0] && p.y() >= b[1] && p.z() >= b[2] && p.x() <= b[3] && p.y() <= b[4] && p.z() <= b[5];
+}
+
 Matrix3X voxel_downsample(const Matrix3X& points, double voxel, VoxelPoint keep) {
   if (voxel <= 0) return points;
   struct Cell {
@@ -100,8 +105,7 @@ PreprocessedFrame preprocess_sweep(PointCloud cloud, const Eigen::Isometry3d& ex
   keep.reserve(static_cast<std::size_t>(cloud.size()));
   for (Eigen::Index i = 0; i < cloud.size(); ++i) {
     const Eigen::Vector3d p = cloud.points.col(i);
-    if (p.x() >= o.ego_box[0] && p.y() >= o.ego_box[1] && p.z() >= o.ego_box[2] && p.x() <= o.ego_box[3] &&
-        p.y() <= o.ego_box[4] && p.z() <= o.ego_box[5]) {
+    if (in_ego_box(p, o)) {
       ++s.ego;
       continue;
     }

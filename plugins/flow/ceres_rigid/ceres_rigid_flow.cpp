@@ -11,7 +11,6 @@
 #include "flowcalib/flow_chain.hpp"
 #include "flowcalib/kdtree.hpp"
 #include "flowcalib/plugin.hpp"
-#include "flowcalib/preprocess.hpp"
 #include "flowcalib/thread_pool.hpp"
 
 namespace {
@@ -67,26 +66,14 @@ class CeresRigidFlow final : public FlowEstimator {
 
   PairFlow estimate(const Matrix3X& source, const Matrix3X& target, const FlowHint& hint) override {
     check_pair("ceres_rigid", source, target, o_.min_points);
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    int rounds = 0;
-    const bool hinted = o_.use_hint && hint.initial_motion;
-    if (hinted) {
-      T = *hint.initial_motion;
-    } else {
-      T = align(voxel_downsample(source, o_.coarse_voxel), voxel_downsample(target, o_.coarse_voxel), T,
-                o_.coarse_correspondence, true, rounds);
-    }
-    T = align(o_.source_voxel > 0 ? voxel_downsample(source, o_.source_voxel, VoxelPoint::First) : source, target, T,
-              o_.max_correspondence, !hinted, rounds);
-    PairFlow out;
-    out.transform = T;
-    out.flow = ((T.linear() * source).colwise() + T.translation()) - source;
-    out.iterations = rounds;
-    return out;
+    const RigidStages stages{o_.use_hint, o_.coarse_voxel, o_.coarse_correspondence, o_.max_correspondence, o_.source_voxel};
+    return register_rigid(source, target, hint, stages,
+                          [&](const Matrix3X& s, const Matrix3X& t, const Eigen::Isometry3d& guess, double radius,
+                              bool from_far, int& rounds) { return align(s, t, guess, radius, from_far, rounds); });
   }
 
  private:
-  // With `anneal`, the robust loss narrows from the radius to loss_scale over the rounds,
+  // With `anneal` (a start that may be far off), the robust loss narrows from the radius to loss_scale over the rounds,
   // so that a far start still converges.
   Eigen::Isometry3d align(const Matrix3X& source, const Matrix3X& target, const Eigen::Isometry3d& guess, double radius,
                           bool anneal, int& rounds) const {

@@ -5,7 +5,6 @@
 #include "flowcalib/error.hpp"
 #include "flowcalib/flow_chain.hpp"
 #include "flowcalib/plugin.hpp"
-#include "flowcalib/preprocess.hpp"
 #include "icp_options.hpp"
 
 namespace {
@@ -20,23 +19,14 @@ class IcpFlow final : public FlowEstimator {
   PairFlow estimate(const Matrix3X& source, const Matrix3X& target, const FlowHint& hint) override {
     check_pair("icp", source, target, o_.min_points);
     const auto align = o_.method == Method::PointToPlane ? align_point_to_plane : align_pcl_point_to_point;
-    Eigen::Isometry3d guess = Eigen::Isometry3d::Identity();
-    int iterations = 0;
-    if (o_.use_hint && hint.initial_motion) {
-      guess = *hint.initial_motion;
-    } else {
-      const auto coarse = align(voxel_downsample(source, o_.coarse_voxel), voxel_downsample(target, o_.coarse_voxel),
-                                guess, o_.coarse_correspondence, o_, pool_);
-      guess = coarse.transform;
-      iterations += coarse.iterations;
-    }
-    const auto fine = align(o_.source_voxel > 0 ? voxel_downsample(source, o_.source_voxel, VoxelPoint::First) : source,
-                            target, guess, o_.max_correspondence, o_, pool_);
-    PairFlow out;
-    out.transform = fine.transform;
-    out.flow = ((fine.transform.linear() * source).colwise() + fine.transform.translation()) - source;
-    out.iterations = iterations + fine.iterations;
-    return out;
+    const RigidStages stages{o_.use_hint, o_.coarse_voxel, o_.coarse_correspondence, o_.max_correspondence, o_.source_voxel};
+    return register_rigid(source, target, hint, stages,
+                          [&](const Matrix3X& s, const Matrix3X& t, const Eigen::Isometry3d& guess, double radius,
+                              bool /*from_far: the Tukey kernel always narrows from the radius*/, int& iterations) {
+                            const auto a = align(s, t, guess, radius, o_, pool_);
+                            iterations += a.iterations;
+                            return a.transform;
+                          });
   }
 
  private:
