@@ -33,6 +33,10 @@ add_library(flowcalib_core SHARED
   src/nn/gemm.cpp
   src/nn/layers.cpp
   src/nn/sequential.cpp
+  src/nn/batch_layers.cpp
+  src/nn/bce.cpp
+  src/nn/model_file.cpp
+  src/util/atomic_file.cpp
   src/util/thread_pool.cpp)
 add_library(flowcalib::core ALIAS flowcalib_core)
 target_include_directories(flowcalib_core PUBLIC

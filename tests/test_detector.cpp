@@ -48,9 +48,10 @@ std::unique_ptr<Detector> fitted_detector(bool turning, bool with_ground, Rng& r
     truths.push_back(draw_injection(o, rng));
     samples.push_back(perceived_sample(truths.back(), turning ? rng.uniform(1.0, 4.0) : 0.0, rng, with_ground));
   }
-  std::vector<const DetectorSample*> pointers;
-  for (const auto& s : samples) pointers.push_back(&s);
-  detector->fit(pointers, truths);
+  FitContext context;
+  for (const auto& s : samples) context.train.samples.push_back(&s);
+  context.train.truths = truths;
+  detector->fit(context);
   return detector;
 }
 

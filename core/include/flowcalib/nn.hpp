@@ -1,11 +1,15 @@
 #pragma once
 // The project's small neural-network toolkit: float32, Eigen, forward and backward by hand.
 // Tensors hold one column per point (or sample) and one row per feature, so a layer applied
-// to every point is one matrix product. Sequential cuts the columns into blocks small enough
-// that a block's activations stay in the core's cache while it passes through all layers,
-// and shares the blocks among its pool's threads (block b on worker b % threads, in order).
-// Gradients are summed per worker and then over workers in order, so the same seed and
-// thread count give the same numbers.
+// to every point is one matrix product: Linear over a (features x points) tensor is the
+// shared per-point layer, PointNet's 1x1 convolution. Sequential cuts the columns into
+// blocks small enough that a block's activations stay in the core's cache while it passes
+// through the column-local layers, and shares the blocks among its pool's threads (block b
+// on worker b % threads, in order). Layers that need every column at once (batch
+// statistics, pooling over a sample's points) run between those stretches on the whole
+// tensor. Gradients are summed per worker and then over workers in order, so the same seed
+// and thread count give the same numbers.
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
@@ -34,8 +38,13 @@ class Layer {
   // need_dx, in the worker's scratch (valid until its next backward).
   virtual const Tensor& backward(ConstView dy, int block, int worker, bool need_dx) = 0;
   virtual std::vector<Parameter*> parameters() { return {}; }
+  // State that is learned but not by gradient (BatchNorm's running statistics).
+  virtual std::vector<Tensor*> buffers() { return {}; }
   // Adds the per-worker partials, in worker order, to Parameter::grad and clears them.
   virtual void reduce_gradients() {}
+  // false: the layer sees every column at once, as block 0 on worker 0.
+  [[nodiscard]] virtual bool column_local() const { return true; }
+  virtual void set_training(bool /*training*/) {}
 };
 
 // y = W x + b, initialised as PyTorch's nn.Linear: W and b ~ U(-1/sqrt(in), 1/sqrt(in)).
@@ -75,24 +84,79 @@ class ReLU final : public Layer {
   std::vector<Tensor> y_, dx_;  // per block, per worker
 };
 
+// BatchNorm1d as PyTorch's: in training, each row is normalised by its mean and biased
+// variance over the columns, and the running statistics move by `momentum` (the variance
+// unbiased); in evaluation the running statistics normalise. Then y = gamma x^ + beta.
+class BatchNorm final : public Layer {
+ public:
+  explicit BatchNorm(int features, float momentum = 0.1F, float eps = 1e-5F);
+  void set_blocks(int /*blocks*/, int /*workers*/) override {}
+  const Tensor& forward(ConstView x, int block) override;
+  const Tensor& backward(ConstView dy, int block, int worker, bool need_dx) override;
+  std::vector<Parameter*> parameters() override { return {&gamma_, &beta_}; }
+  std::vector<Tensor*> buffers() override { return {&running_mean_, &running_var_}; }
+  [[nodiscard]] bool column_local() const override { return false; }
+  void set_training(bool training) override { training_ = training; }
+
+ private:
+  Parameter gamma_, beta_;
+  Tensor running_mean_, running_var_;
+  float momentum_, eps_;
+  bool training_ = true;
+  Tensor x_hat_, y_, dx_;
+  Eigen::VectorXf inv_std_;
+};
+
+// Max and mean over each sample's `points` consecutive columns: (C, samples * points) ->
+// (2C, samples), the maxima in the first C rows (PointNet's global feature, paper III-D).
+class MaxMeanPool final : public Layer {
+ public:
+  explicit MaxMeanPool(Eigen::Index points);
+  void set_blocks(int /*blocks*/, int /*workers*/) override {}
+  const Tensor& forward(ConstView x, int block) override;
+  const Tensor& backward(ConstView dy, int block, int worker, bool need_dx) override;
+  [[nodiscard]] bool column_local() const override { return false; }
+
+ private:
+  Eigen::Index points_;
+  Eigen::Index in_cols_ = 0;
+  Eigen::Matrix<Eigen::Index, Eigen::Dynamic, Eigen::Dynamic> argmax_;
+  Tensor y_, dx_;
+};
+
 class Sequential {
  public:
   static constexpr Eigen::Index kBlockColumns = 512;  // 256 KB per 128-wide activation
 
-  void add(std::unique_ptr<Layer> layer) { layers_.push_back(std::move(layer)); }
+  void add(std::unique_ptr<Layer> layer) {
+    layers_.push_back(std::move(layer));
+    stretches_.clear();
+  }
   // `x` must stay valid until backward.
   const Tensor& forward(const Tensor& x, ThreadPool& pool);
   // Adds to the parameters' gradients; returns d(loss)/dx when need_dx (else an empty tensor).
   const Tensor& backward(const Tensor& dy, ThreadPool& pool, bool need_dx);
   [[nodiscard]] std::vector<Parameter*> parameters() const;
+  [[nodiscard]] std::vector<Tensor*> buffers() const;
   void zero_grad();
+  void set_training(bool training);
 
  private:
-  void prepare(Eigen::Index cols, ThreadPool& pool);
+  // A run of column-local layers, cut into blocks, or one layer that sees every column.
+  struct Stretch {
+    std::size_t begin = 0, end = 0;
+    bool local = true;
+    int blocks = 0, workers = 0;
+    Eigen::Index cols = 0, in_rows = 0;
+    Tensor out, dx;  // of a local stretch, gathered from its blocks
+  };
+  void split_stretches();
+  const Tensor& forward_local(Stretch& s, const Tensor& x, ThreadPool& pool);
+  const Tensor& backward_local(Stretch& s, const Tensor& dy, ThreadPool& pool, bool need_dx);
   std::vector<std::unique_ptr<Layer>> layers_;
-  int blocks_ = 0, workers_ = 0;
-  Eigen::Index cols_ = 0, in_rows_ = 0;
-  Tensor out_, dx_;
+  std::vector<Stretch> stretches_;
+  const Tensor* output_ = nullptr;  // of the last forward
+  Tensor empty_;
 };
 
 // in -> [Linear(width) + ReLU] x hidden_layers -> Linear(out): the MLP of NSFP (Li et al.
@@ -103,6 +167,23 @@ Sequential make_mlp(int in, int width, int hidden_layers, int out, Rng& rng);
 // `values`, whose storage is reused.
 void snapshot(const std::vector<Parameter*>& params, std::vector<Tensor>& values);
 void restore(const std::vector<Parameter*>& params, const std::vector<Tensor>& values);
+
+// Binary cross entropy on logits, PyTorch's BCEWithLogitsLoss with pos_weight per row:
+// mean over all entries of -[w_r y log s(z) + (1 - y) log(1 - s(z))], computed stably.
+// Writes d(loss)/d(logits) into `grad` when it is given.
+double bce_with_logits(const Tensor& logits, const Tensor& targets, const Eigen::VectorXf& pos_weight, Tensor* grad);
+
+// A versioned model file: a kind and version a loader checks, a YAML header of what the
+// model was made for, and its tensors. Written atomically; a truncated file, another kind
+// or another version is an Error naming the file.
+struct ModelFile {
+  std::string kind;
+  int version = 0;
+  std::string header;  // YAML text
+  std::vector<Tensor> tensors;
+};
+void save_model(const std::filesystem::path& path, const ModelFile& model);
+ModelFile load_model(const std::filesystem::path& path, const std::string& kind, int version);
 
 struct AdamOptions {
   float lr = 1e-3F;

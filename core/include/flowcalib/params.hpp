@@ -112,7 +112,7 @@ class ParamTable {
     if constexpr (std::is_same_v<T, bool>) return v ? "true" : "false";
     else if constexpr (std::is_integral_v<T>) return std::to_string(v);
     else if constexpr (std::is_floating_point_v<T>) return param_text(static_cast<double>(v));
-    else if constexpr (std::is_same_v<T, std::string>) return v;
+    else if constexpr (std::is_same_v<T, std::string>) return v.empty() ? "\"\"" : v;  // YAML's empty string, not null
     else {
       std::string out = "[";
       for (std::size_t i = 0; i < v.size(); ++i) out += (i ? ", " : "") + text(v[i]);

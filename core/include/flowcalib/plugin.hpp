@@ -1,6 +1,7 @@
 #pragma once
 // The three plugin kinds (DESIGN.md section 4) and the descriptor a plugin library exports.
 #include <boost/dll/alias.hpp>
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -13,7 +14,7 @@
 namespace flowcalib {
 
 // Bump when any type below or in types.hpp changes layout.
-inline constexpr int kPluginAbiVersion = 1;
+inline constexpr int kPluginAbiVersion = 2;
 
 enum class PluginKind { Flow, Features, Detector };
 const char* to_string(PluginKind kind);
@@ -43,12 +44,27 @@ class FeatureExtractor {
   [[nodiscard]] virtual Eigen::MatrixXf extract(const FlowField& flow) const = 0;
 };
 
+// Samples with what was injected into each (truths parallel to samples).
+struct LabelledSamples {
+  std::vector<const DetectorSample*> samples;
+  std::vector<SampleTruth> truths;
+};
+
+struct FitContext {
+  LabelledSamples train, validation;    // the dataset's train and val splits (val may be empty)
+  std::filesystem::path output_dir;     // the variant's run folder: where to keep a trained model
+  int threads = 1;                      // run.threads, resolved
+  std::function<void(const std::string&)> log = [](const std::string&) {};
+};
+
 // Decides, per sample, whether the LiDAR is misaligned and on which axes.
 class Detector {
  public:
   virtual ~Detector() = default;
-  // Fits whatever the detector learns on the training split (truths parallel to samples).
-  virtual void fit(const std::vector<const DetectorSample*>& samples, const std::vector<SampleTruth>& truths) = 0;
+  // The feature plugins the detector reads (by name), checked before a run starts.
+  [[nodiscard]] virtual std::vector<std::string> required_features() const { return {}; }
+  // Fits whatever the detector learns.
+  virtual void fit(const FitContext& context) = 0;
   [[nodiscard]] virtual Prediction predict(const DetectorSample& sample) const = 0;
 };
 

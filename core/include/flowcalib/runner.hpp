@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "flowcalib/atomic_file.hpp"
 #include "flowcalib/dataset.hpp"
 #include "flowcalib/experiment.hpp"
 #include "flowcalib/metrics.hpp"
@@ -50,8 +51,5 @@ std::vector<SampleRecord> compute_records(const Experiment& e, const Dataset& da
                                           const std::function<void(const std::string&)>& log);
 // How many samples were skipped, by reason.
 std::map<std::string, long> count_skips(const std::vector<SampleRecord>& records);
-
-// Atomic: written to a temporary file beside `path`, then renamed over it.
-void write_file_atomic(const std::filesystem::path& path, const std::string& content);
 
 }  // namespace flowcalib

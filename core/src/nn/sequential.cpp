@@ -10,58 +10,92 @@ ConstView columns(const Tensor& t, std::pair<long, long> range) {
 
 }  // namespace
 
-void Sequential::prepare(Eigen::Index cols, ThreadPool& pool) {
-  if (layers_.empty()) throw Error("nn::Sequential: no layers");
-  if (cols == 0) throw Error("nn::Sequential: empty input");
-  const int blocks = static_cast<int>((cols + kBlockColumns - 1) / kBlockColumns);
-  const int workers = std::min(pool.threads(), blocks);
-  if (blocks != blocks_ || workers != workers_) {
-    blocks_ = blocks, workers_ = workers;
-    for (auto& l : layers_) l->set_blocks(blocks, workers);
+void Sequential::split_stretches() {
+  stretches_.clear();
+  for (std::size_t i = 0; i < layers_.size(); ++i) {
+    const bool local = layers_[i]->column_local();
+    if (local && !stretches_.empty() && stretches_.back().local) {
+      stretches_.back().end = i + 1;
+      continue;
+    }
+    Stretch s;
+    s.begin = i, s.end = i + 1, s.local = local;
+    stretches_.push_back(std::move(s));
   }
 }
 
-const Tensor& Sequential::forward(const Tensor& x, ThreadPool& pool) {
-  prepare(x.cols(), pool);
-  cols_ = x.cols(), in_rows_ = x.rows();
-  std::vector<const Tensor*> last(static_cast<std::size_t>(blocks_));
-  pool.run(blocks_, [&](int block) {
-    ConstView h = columns(x, block_range(x.cols(), blocks_, block));
+const Tensor& Sequential::forward_local(Stretch& s, const Tensor& x, ThreadPool& pool) {
+  const int blocks = static_cast<int>((x.cols() + kBlockColumns - 1) / kBlockColumns);
+  const int workers = std::min(pool.threads(), blocks);
+  if (blocks != s.blocks || workers != s.workers) {
+    s.blocks = blocks, s.workers = workers;
+    for (std::size_t i = s.begin; i < s.end; ++i) layers_[i]->set_blocks(blocks, workers);
+  }
+  std::vector<const Tensor*> last(static_cast<std::size_t>(blocks));
+  pool.run(blocks, [&](int block) {
+    ConstView h = columns(x, block_range(x.cols(), blocks, block));
     const Tensor* y = nullptr;
-    for (auto& l : layers_) {
-      y = &l->forward(h, block);
+    for (std::size_t i = s.begin; i < s.end; ++i) {
+      y = &layers_[i]->forward(h, block);
       new (&h) ConstView(y->data(), y->rows(), y->cols());  // Eigen::Map rebinds by placement
     }
     last[static_cast<std::size_t>(block)] = y;
   });
-  out_.resize(last[0]->rows(), x.cols());
-  for (int block = 0; block < blocks_; ++block) {
-    const auto [begin, end] = block_range(x.cols(), blocks_, block);
-    out_.middleCols(begin, end - begin) = *last[static_cast<std::size_t>(block)];
+  s.out.resize(last[0]->rows(), x.cols());
+  for (int block = 0; block < blocks; ++block) {
+    const auto [begin, end] = block_range(x.cols(), blocks, block);
+    s.out.middleCols(begin, end - begin) = *last[static_cast<std::size_t>(block)];
   }
-  return out_;
+  return s.out;
 }
 
-const Tensor& Sequential::backward(const Tensor& dy, ThreadPool& pool, bool need_dx) {
-  if (dy.cols() != cols_ || dy.rows() != out_.rows()) throw Error("nn::Sequential: gradient shape differs from the output");
-  dx_.resize(need_dx ? in_rows_ : 0, need_dx ? cols_ : 0);
+const Tensor& Sequential::forward(const Tensor& x, ThreadPool& pool) {
+  if (layers_.empty()) throw Error("nn::Sequential: no layers");
+  if (x.cols() == 0) throw Error("nn::Sequential: empty input");
+  if (stretches_.empty()) split_stretches();
+  const Tensor* h = &x;
+  for (auto& s : stretches_) {
+    s.cols = h->cols(), s.in_rows = h->rows();
+    h = s.local ? &forward_local(s, *h, pool)
+                : &layers_[s.begin]->forward(ConstView(h->data(), h->rows(), h->cols()), 0);
+  }
+  output_ = h;
+  return *h;
+}
+
+const Tensor& Sequential::backward_local(Stretch& s, const Tensor& dy, ThreadPool& pool, bool need_dx) {
+  s.dx.resize(need_dx ? s.in_rows : 0, need_dx ? s.cols : 0);
   // Task b runs on worker b % threads (ThreadPool's contract): the worker owns its partials.
-  pool.run(blocks_, [&](int block) {
+  pool.run(s.blocks, [&](int block) {
     const int worker = block % pool.threads();
-    const auto range = block_range(cols_, blocks_, block);
+    const auto range = block_range(s.cols, s.blocks, block);
     ConstView g = columns(dy, range);
-    for (auto l = layers_.rbegin(); l != layers_.rend(); ++l) {
-      const bool first = std::next(l) == layers_.rend();
-      const Tensor& dx = (*l)->backward(g, block, worker, need_dx || !first);
+    for (std::size_t i = s.end; i-- > s.begin;) {
+      const bool first = i == s.begin;
+      const Tensor& dx = layers_[i]->backward(g, block, worker, need_dx || !first);
       if (first) {
-        if (need_dx) dx_.middleCols(range.first, range.second - range.first) = dx;
+        if (need_dx) s.dx.middleCols(range.first, range.second - range.first) = dx;
       } else {
         new (&g) ConstView(dx.data(), dx.rows(), dx.cols());
       }
     }
   });
+  return s.dx;
+}
+
+const Tensor& Sequential::backward(const Tensor& dy, ThreadPool& pool, bool need_dx) {
+  if (output_ == nullptr) throw Error("nn::Sequential: backward before forward");
+  if (dy.cols() != output_->cols() || dy.rows() != output_->rows())
+    throw Error("nn::Sequential: gradient shape differs from the output");
+  const Tensor* g = &dy;
+  for (std::size_t k = stretches_.size(); k-- > 0;) {
+    auto& s = stretches_[k];
+    const bool dx = need_dx || k > 0;
+    g = s.local ? &backward_local(s, *g, pool, dx)
+                : &layers_[s.begin]->backward(ConstView(g->data(), g->rows(), g->cols()), 0, 0, dx);
+  }
   for (auto& l : layers_) l->reduce_gradients();
-  return dx_;
+  return need_dx ? *g : empty_;
 }
 
 std::vector<Parameter*> Sequential::parameters() const {
@@ -69,6 +103,17 @@ std::vector<Parameter*> Sequential::parameters() const {
   for (const auto& l : layers_)
     for (auto* p : l->parameters()) out.push_back(p);
   return out;
+}
+
+std::vector<Tensor*> Sequential::buffers() const {
+  std::vector<Tensor*> out;
+  for (const auto& l : layers_)
+    for (auto* b : l->buffers()) out.push_back(b);
+  return out;
+}
+
+void Sequential::set_training(bool training) {
+  for (auto& l : layers_) l->set_training(training);
 }
 
 void Sequential::zero_grad() {

@@ -2,6 +2,7 @@
 
 #include <boost/dll/runtime_symbol_info.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -72,6 +73,11 @@ std::string hex(std::uint64_t v) {
   return buf;
 }
 
+int resolved_threads(const Experiment& e) {
+  const int threads = e.run.get_int("threads");
+  return threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
 struct Workers {
   std::vector<std::unique_ptr<FlowEstimator>> flow;
   std::vector<std::vector<std::unique_ptr<FeatureExtractor>>> features;
@@ -129,8 +135,7 @@ std::vector<SampleRecord> compute_records(const Experiment& e, const Dataset& da
   const auto specs = build_samples(data, e.sample.get_int("frames"), e.sample.get_int("keyframe_stride"));
   const auto pre = preprocess_options(e.preprocessing);
   const auto inj = injection_options(e.injection);
-  int threads = e.run.get_int("threads");
-  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = resolved_threads(e);
   Workers workers;
   for (int t = 0; t < threads; ++t) {
     workers.flow.push_back(make_flow(*e.flow.descriptor, e.flow.params));
@@ -189,8 +194,10 @@ namespace {
 VariantResult run_variant(const Experiment& e, const std::vector<SampleRecord>& records, const fs::path& dir, Log& log) {
   VariantResult result;
   result.name = e.variant;
-  std::vector<const DetectorSample*> train;
-  std::vector<SampleTruth> train_truth;
+  FitContext context;
+  context.output_dir = dir;
+  context.threads = resolved_threads(e);
+  context.log = [&log](const std::string& line) { log(line); };
   std::vector<const SampleRecord*> test;
   const auto skips = count_skips(records);
   double seconds = 0;
@@ -198,18 +205,20 @@ VariantResult run_variant(const Experiment& e, const std::vector<SampleRecord>& 
   for (const auto& r : records) {
     stats.add(r.stats);
     if (!r.skip_reason.empty()) continue;
-    if (r.split == "train") train.push_back(&r.input), train_truth.push_back(r.truth);
+    auto& set = r.split == "train" ? context.train : context.validation;
+    if (r.split == "train" || r.split == "val") set.samples.push_back(&r.input), set.truths.push_back(r.truth);
     if (r.split == "test") test.push_back(&r), seconds += r.seconds;
   }
-  result.train = static_cast<long>(train.size());
+  result.train = static_cast<long>(context.train.samples.size());
   result.test = static_cast<long>(test.size());
   for (const auto& [reason, n] : skips) result.skipped += n;
   if (test.empty()) throw Error("variant '" + e.variant + "': no test sample left (" + std::to_string(result.skipped) + " skipped)");
 
   auto detector = make_detector(*e.detector.descriptor, e.detector.params);
   const auto t_fit = Clock::now();
+  fs::create_directories(dir);
   try {
-    detector->fit(train, train_truth);
+    detector->fit(context);
   } catch (const std::exception& ex) {
     throw Error("detector '" + e.detector.descriptor->name + "' failed to fit: " + ex.what());
   }
@@ -238,7 +247,6 @@ VariantResult run_variant(const Experiment& e, const std::vector<SampleRecord>& 
   result.metrics = evaluate(evals, e.evaluation.get_int("calibration_bins"));
   result.seconds_per_sample = (seconds + predict_seconds) / static_cast<double>(test.size());
 
-  fs::create_directories(dir);
   write_file_atomic(dir / "predictions.csv", csv);
   write_file_atomic(dir / "tables.md", "# " + e.name + " / " + e.variant + "\n\n" + tables_markdown(result.metrics));
   write_file_atomic(dir / "tables.csv", tables_csv(result.metrics));
@@ -279,17 +287,6 @@ std::string comparison_markdown(const std::vector<VariantResult>& results) {
 
 }  // namespace
 
-void write_file_atomic(const fs::path& path, const std::string& content) {
-  const fs::path tmp = path.string() + ".tmp" + std::to_string(std::hash<std::thread::id>()(std::this_thread::get_id()));
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw Error(tmp.string() + ": cannot write");
-    out << content;
-    if (!out.flush()) throw Error(tmp.string() + ": write failed");
-  }
-  fs::rename(tmp, path);
-}
-
 std::vector<Experiment> load_experiment(const RunRequest& request) {
   if (!fs::exists(request.file)) throw Error(request.file.string() + ": no such experiment file");
   ConfigNode root = load_config_file(request.file);
@@ -308,7 +305,14 @@ std::vector<Experiment> load_experiment(const RunRequest& request) {
     const auto& e = out.back();  // plugins check their own constraints when made
     (void)make_flow(*e.flow.descriptor, e.flow.params);
     for (const auto& f : e.features) (void)make_features(*f.descriptor, f.params);
-    (void)make_detector(*e.detector.descriptor, e.detector.params);
+    const auto detector = make_detector(*e.detector.descriptor, e.detector.params);
+    for (const auto& needed : detector->required_features()) {
+      std::vector<std::string> listed;
+      for (const auto& f : e.features) listed.push_back(f.descriptor->name);
+      if (std::find(listed.begin(), listed.end(), needed) == listed.end())
+        throw Error("variant '" + name + "': detector '" + e.detector.descriptor->name + "' needs the feature plugin '" +
+                    needed + "', which `features` does not list (it lists: " + (listed.empty() ? "none" : join(listed)) + ")");
+    }
     (void)make_dataset(e.dataset);
   }
   if (!found) throw Error("--variant '" + *request.variant + "': no such variant; the file has: " + join(names));

@@ -29,7 +29,8 @@ class MotionGeometry final : public Detector {
  public:
   explicit MotionGeometry(const Options& o) : o_(o) {}
 
-  void fit(const std::vector<const DetectorSample*>& samples, const std::vector<SampleTruth>& truths) override {
+  void fit(const FitContext& context) override {
+    const auto& [samples, truths] = context.train;
     if (samples.empty()) throw Error("motion_geometry: no training samples");
     std::vector<std::array<CueReading, 3>> readings;
     for (const auto* s : samples) readings.push_back(read_cues(*s, o_.cues));

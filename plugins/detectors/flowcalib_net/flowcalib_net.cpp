@@ -1,0 +1,278 @@
+// Detector plugin `flowcalib_net`: the paper's dual-branch network (network.hpp), trained
+// on the train split (training.hpp) and kept in the run folder as model.fcm; with `model`
+// set, that file is loaded and nothing is trained.
+#include <algorithm>
+#include <mutex>
+
+#include "flowcalib/atomic_file.hpp"
+#include "flowcalib/config.hpp"
+#include "flowcalib/error.hpp"
+#include "flowcalib/plugin.hpp"
+#include "training.hpp"
+
+namespace {
+
+using namespace flowcalib;
+using namespace flowcalib::flowcalib_net;
+using nn::Tensor;
+
+constexpr const char* kModelKind = "flowcalib_net";
+constexpr int kModelVersion = 1;
+
+struct Options {
+  std::vector<std::string> branches = {"geometric", "learned"};
+  FeatureNames features;
+  int head_width = 128;
+  TrainOptions train;
+  double validation_fraction = 0.2;  // of the train scenes, when the dataset has no val split
+  double threshold = 0.5;            // on each sigmoid output
+  int threads = 0;                   // 0: run.threads
+  std::string model;                 // a trained model.fcm to load instead of training
+};
+
+bool has(const std::vector<std::string>& v, const std::string& s) { return std::find(v.begin(), v.end(), s) != v.end(); }
+double sigmoid(double z) { return 1 / (1 + std::exp(-z)); }
+std::string scene_of(const std::string& id) { return id.substr(0, id.rfind('/')); }
+
+// Train scenes set aside for validation (by a hash of the scene's name) when there is no
+// val split: a sample's neighbours in time never land on both sides.
+void split_validation(FitContext& c, double fraction) {
+  LabelledSamples train, val;
+  for (std::size_t i = 0; i < c.train.samples.size(); ++i) {
+    const bool held = static_cast<double>(mix(hash_string(scene_of(c.train.samples[i]->id))) >> 11) * 0x1.0p-53 < fraction;
+    auto& set = held ? val : train;
+    set.samples.push_back(c.train.samples[i]);
+    set.truths.push_back(c.train.truths[i]);
+  }
+  c.train = std::move(train);
+  c.validation = std::move(val);
+}
+
+class FlowCalibNet final : public Detector {
+ public:
+  explicit FlowCalibNet(Options o) : o_(std::move(o)) {}
+
+  [[nodiscard]] std::vector<std::string> required_features() const override {
+    std::vector<std::string> out;
+    if (has(o_.branches, "geometric")) out.push_back(o_.features.geometric);
+    if (has(o_.branches, "learned")) out.push_back(o_.features.learned);
+    return out;
+  }
+
+  void fit(const FitContext& context) override {
+    pool_ = std::make_unique<ThreadPool>(o_.threads > 0 ? o_.threads : context.threads);
+    if (!o_.model.empty()) {
+      load(o_.model, context);
+      context.log("  flowcalib_net: loaded " + o_.model + "; nothing trained");
+    } else {
+      train_model(context);
+    }
+    save(context.output_dir / "model.fcm");
+  }
+
+  [[nodiscard]] Prediction predict(const DetectorSample& sample) const override {
+    Batch batch;
+    const Shape& shape = net_->shape();
+    if (shape.geometric) batch.geometric = scaling_.geometric.apply(geometric_input(sample, o_.features, shape));
+    if (shape.learned) batch.learned = scaling_.learned.apply(learned_input(sample, o_.features, shape));
+    std::lock_guard lock(mutex_);  // the network keeps its activations
+    const Tensor& z = net_->forward(batch, *pool_);
+    Prediction p;
+    p.p_global = sigmoid(z(0, 0));
+    p.misaligned = p.p_global >= o_.threshold;
+    for (std::size_t a = 0; a < 3; ++a) {
+      p.p_axis[a] = sigmoid(z(static_cast<Eigen::Index>(a) + 1, 0));
+      p.axis_misaligned[a] = p.p_axis[a] >= o_.threshold;
+      p.angle_deg[a] = std::nan(""), p.sigma_deg[a] = std::nan("");  // it says which axes, not how much
+    }
+    return p;
+  }
+
+ private:
+  [[nodiscard]] Shape shape_of(const DetectorSample& s) const {
+    Shape shape;
+    shape.geometric = has(o_.branches, "geometric");
+    shape.learned = has(o_.branches, "learned");
+    shape.head_width = o_.head_width;
+    const auto size = [&](const std::string& name) -> const Eigen::MatrixXf& {
+      const auto it = s.features.find(name);
+      if (it == s.features.end()) throw Error("flowcalib_net: sample " + s.id + " has no '" + name + "' features");
+      return it->second;
+    };
+    if (shape.geometric) shape.geometric_size = static_cast<int>(size(o_.features.geometric).cols());
+    if (shape.learned) {
+      shape.points = static_cast<int>(size(o_.features.learned).rows());
+      shape.channels = static_cast<int>(size(o_.features.learned).cols());
+    }
+    return shape;
+  }
+
+  void train_model(FitContext context) {
+    if (context.train.samples.empty()) throw Error("flowcalib_net: no training samples");
+    if (context.validation.samples.empty()) split_validation(context, o_.validation_fraction);
+    if (context.validation.samples.empty() || context.train.samples.empty())
+      throw Error("flowcalib_net: too few train scenes to hold out " + std::to_string(o_.validation_fraction) +
+                  " for validation; add dataset val scenes or change validation_fraction");
+    long misaligned = 0;
+    for (const auto& t : context.train.truths) misaligned += t.misaligned();
+    const auto n = static_cast<long>(context.train.truths.size());
+    if (misaligned == 0 || misaligned == n)
+      throw Error("flowcalib_net: the training split has only " + std::string(misaligned ? "misaligned" : "aligned") + " samples (" +
+                  std::to_string(n) + "); it needs both classes");
+    const Shape shape = shape_of(*context.train.samples.front());
+    Rng rng(mix(static_cast<std::uint64_t>(o_.train.seed)));
+    net_ = std::make_unique<Network>(shape, rng);
+    std::vector<Tensor> geometric, learned;
+    for (const auto* s : context.train.samples) {
+      if (shape.geometric) geometric.push_back(geometric_input(*s, o_.features, shape));
+      if (shape.learned) learned.push_back(learned_input(*s, o_.features, shape));
+    }
+    const auto pointers = [](const std::vector<Tensor>& v) {
+      std::vector<const Tensor*> out;
+      for (const auto& t : v) out.push_back(&t);
+      return out;
+    };
+    if (shape.geometric) scaling_.geometric.fit(pointers(geometric));
+    if (shape.learned) scaling_.learned.fit(pointers(learned));
+    const Inputs train_set = make_inputs(context.train, o_.features, shape, scaling_);
+    const Inputs validation = make_inputs(context.validation, o_.features, shape, scaling_);
+    context.log("  flowcalib_net: training on " + std::to_string(train_set.size()) + " samples, validating on " +
+                std::to_string(validation.size()) + " (branches: " + join(o_.branches) + ")");
+    report_ = train(*net_, train_set, validation, o_.train, *pool_, context.log);
+    net_->set_training(false);
+    write_file_atomic(context.output_dir / "training.csv", report_.curve_csv);
+    context.log("  flowcalib_net: " + std::to_string(report_.epochs) + " epochs, best validation loss " +
+                std::to_string(report_.best_validation_loss) + " at epoch " + std::to_string(report_.best_epoch));
+  }
+
+  [[nodiscard]] std::string header() const {
+    const Shape& s = net_->shape();
+    ConfigNode h = ConfigNode::map();
+    const auto set = [&](const char* key, const std::string& v) { h.child(key) = ConfigNode::scalar(v); };
+    set("geometric_branch", s.geometric ? "true" : "false");
+    set("learned_branch", s.learned ? "true" : "false");
+    set("geometric_features", o_.features.geometric);
+    set("geometric_size", std::to_string(s.geometric_size));
+    set("learned_features", o_.features.learned);
+    set("points", std::to_string(s.points));
+    set("channels", std::to_string(s.channels));
+    set("head_width", std::to_string(s.head_width));
+    set("epochs", std::to_string(report_.epochs));
+    set("best_epoch", std::to_string(report_.best_epoch));
+    return h.to_yaml();
+  }
+
+  void save(const std::filesystem::path& path) {
+    nn::ModelFile m{kModelKind, kModelVersion, header(), net_->state_values()};
+    for (const auto* st : {&scaling_.geometric, &scaling_.learned}) {
+      m.tensors.emplace_back(st->mean);
+      m.tensors.emplace_back(st->inv_std);
+    }
+    save_model(path, m);
+  }
+
+  // The model must have been made for what this experiment gives it: the same branches and
+  // feature sizes as the samples in hand.
+  void load(const std::filesystem::path& path, const FitContext& context) {
+    auto m = nn::load_model(path, kModelKind, kModelVersion);
+    const ConfigNode h = parse_yaml(m.header, path.string());
+    const auto get = [&](const char* key) {
+      const auto* n = h.find(key);
+      if (!n) throw Error(path.string() + ": the model's header has no '" + key + "'");
+      return n->value;
+    };
+    if (context.train.samples.empty() && context.validation.samples.empty())
+      throw Error("flowcalib_net: no sample to check the model " + path.string() + " against");
+    const auto* probe = context.train.samples.empty() ? context.validation.samples.front() : context.train.samples.front();
+    const Shape want = shape_of(*probe);
+    Shape got;
+    got.geometric = get("geometric_branch") == "true";
+    got.learned = get("learned_branch") == "true";
+    got.geometric_size = std::stoi(get("geometric_size"));
+    got.points = std::stoi(get("points"));
+    got.channels = std::stoi(get("channels"));
+    got.head_width = std::stoi(get("head_width"));
+    const auto mismatch = [&](const std::string& what, const std::string& model, const std::string& here) {
+      throw Error(path.string() + ": the model was made for " + what + " " + model + ", this experiment has " + here);
+    };
+    if (got.geometric != want.geometric || got.learned != want.learned)
+      mismatch("branches", std::string(got.geometric ? "geometric " : "") + (got.learned ? "learned" : ""), join(o_.branches));
+    if (got.geometric && got.geometric_size != want.geometric_size)
+      mismatch("geometric features of", std::to_string(got.geometric_size) + " values", std::to_string(want.geometric_size));
+    if (got.learned && (got.points != want.points || got.channels != want.channels))
+      mismatch("learned features of", std::to_string(got.points) + " x " + std::to_string(got.channels),
+               std::to_string(want.points) + " x " + std::to_string(want.channels));
+    Rng rng(0);
+    net_ = std::make_unique<Network>(got, rng);
+    if (m.tensors.size() < 4) throw Error(path.string() + ": too few tensors for a flowcalib_net model");
+    const auto scale = m.tensors.end() - 4;
+    scaling_.geometric = {scale[0], scale[1]};
+    scaling_.learned = {scale[2], scale[3]};
+    m.tensors.erase(scale, m.tensors.end());
+    try {
+      net_->set_state(m.tensors);
+    } catch (const Error& e) {
+      throw Error(path.string() + ": " + e.what());
+    }
+    net_->set_training(false);
+  }
+
+  Options o_;
+  std::unique_ptr<ThreadPool> pool_;
+  std::unique_ptr<Network> net_;
+  Scaling scaling_;
+  TrainReport report_;
+  mutable std::mutex mutex_;
+};
+
+const ParamTable<Options>& table() {
+  static const auto t =
+      ParamTable<Options>()
+          .add("branches", [](auto& o) -> auto& { return o.branches; }, "geometric, learned, or both (the ablations)")
+          .add("geometric_features", [](auto& o) -> auto& { return o.features.geometric; }, "feature plugin of the geometric branch")
+          .add("learned_features", [](auto& o) -> auto& { return o.features.learned; }, "feature plugin of the learned branch")
+          .add("head_width", [](auto& o) -> auto& { return o.head_width; }, "hidden width of both heads")
+          .add("batch_size", [](auto& o) -> auto& { return o.train.batch_size; }, "samples per step")
+          .add("max_epochs", [](auto& o) -> auto& { return o.train.max_epochs; }, "epochs at most")
+          .add("patience", [](auto& o) -> auto& { return o.train.patience; }, "epochs without a better validation loss before stopping")
+          .add("min_delta", [](auto& o) -> auto& { return o.train.min_delta; }, "the drop that counts as better")
+          .add("lr", [](auto& o) -> auto& { return o.train.lr; }, "AdamW learning rate (paper: 8e-3)")
+          .add("weight_decay", [](auto& o) -> auto& { return o.train.weight_decay; }, "AdamW weight decay (paper: 1e-4)")
+          .add("balance_classes", [](auto& o) -> auto& { return o.train.balance_classes; },
+               "BCE pos_weight = negatives / positives of each output on the train split")
+          .add("seed", [](auto& o) -> auto& { return o.train.seed; }, "seed of the initialisation and the shuffles")
+          .add("validation_fraction", [](auto& o) -> auto& { return o.validation_fraction; },
+               "share of train scenes held out for early stopping when the dataset has no val split")
+          .add("threshold", [](auto& o) -> auto& { return o.threshold; }, "decision threshold on each probability")
+          .add("threads", [](auto& o) -> auto& { return o.threads; }, "training threads (0: run.threads)")
+          .add("model", [](auto& o) -> auto& { return o.model; }, "a trained model.fcm to use instead of training");
+  return t;
+}
+
+PluginDescriptor describe() {
+  PluginDescriptor p;
+  p.kind = PluginKind::Detector;
+  p.name = "flowcalib_net";
+  p.description = "the paper's dual-branch network: PointNet over flow vectors and an MLP over geometric features";
+  p.params = table().specs();
+  p.make_detector = [](const Params& params) -> std::unique_ptr<Detector> {
+    auto o = table().read(params);
+    const auto& ctx = params.context();
+    if (o.branches.empty()) throw Error(ctx + ".branches: choose geometric, learned or both");
+    for (const auto& b : o.branches)
+      if (b != "geometric" && b != "learned") throw Error(ctx + ".branches: '" + b + "' is not geometric or learned");
+    if (o.train.batch_size < 2) throw Error(ctx + ".batch_size: " + std::to_string(o.train.batch_size) + " is below 2 (BatchNorm)");
+    if (o.train.max_epochs < 1) throw Error(ctx + ".max_epochs: must be >= 1");
+    if (o.train.patience < 1) throw Error(ctx + ".patience: must be >= 1");
+    if (o.head_width < 1) throw Error(ctx + ".head_width: must be >= 1");
+    if (!(o.validation_fraction > 0 && o.validation_fraction < 1)) throw Error(ctx + ".validation_fraction: must be in (0, 1)");
+    if (!(o.threshold > 0 && o.threshold < 1)) throw Error(ctx + ".threshold: must be in (0, 1)");
+    nn::AdamOptions{.lr = o.train.lr, .weight_decay = o.train.weight_decay, .decoupled = true}.validate();
+    return std::make_unique<FlowCalibNet>(std::move(o));
+  };
+  return p;
+}
+
+}  // namespace
+
+FLOWCALIB_PLUGIN(describe)

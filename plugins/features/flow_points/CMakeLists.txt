@@ -1,0 +1,1 @@
+flowcalib_add_plugin(flow_points SOURCES flow_points.cpp)
