@@ -23,10 +23,12 @@ add_library(flowcalib_core SHARED
   src/pipeline/injection.cpp
   src/pipeline/samples.cpp
   src/pipeline/flow_chain.cpp
+  src/pipeline/perceived_sample.cpp
   src/pipeline/record_cache.cpp
   src/pipeline/runner.cpp
   src/eval/metrics.cpp
   src/eval/tables.cpp
+  src/eval/compare.cpp
   src/nn/adam.cpp
   src/nn/chamfer.cpp
   src/nn/distance_transform.cpp

@@ -27,6 +27,7 @@ add_executable(flowcalib_tests
   test_cli.cpp
   test_nn.cpp
   test_nn_batch.cpp
+  test_flowcalib_net.cpp
   test_nsfp.cpp)
 target_link_libraries(flowcalib_tests PRIVATE flowcalib_core Catch2::Catch2)
 target_compile_definitions(flowcalib_tests PRIVATE

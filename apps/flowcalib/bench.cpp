@@ -3,6 +3,7 @@
 //   bench nuscenes  index time and peak memory of the nuScenes reader on tables of
 //                   v1.0-trainval size (written once into --dir, in a child process)
 //   bench flow      accuracy and speed of the flow plugins on synthetic pairs (bench_flow.cpp)
+//   bench train     flowcalib_net's training time on N samples (bench_train.cpp)
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -185,12 +186,13 @@ int bench_nuscenes(const BenchArgs& a) {
 }  // namespace
 
 int bench(const Args& args) {
-  if (args.empty()) throw Error("usage: flowcalib bench synth|nuscenes|flow [options]");
+  if (args.empty()) throw Error("usage: flowcalib bench synth|nuscenes|flow|train [options]");
   if (args[0] == "synth") return bench_synth(parse(args, 1, {"--sweeps", "--threads", "--out"}));
   if (args[0] == "nuscenes") return bench_nuscenes(parse(args, 1, {"--dir", "--scenes", "--out"}));
   if (args[0] == "flow")
     return bench_flow(parse(args, 1, {"--plugins", "--pairs", "--threads", "--seed", "--nsfp", "--out"}));
-  throw Error("bench: unknown benchmark '" + args[0] + "' (synth, nuscenes, flow)");
+  if (args[0] == "train") return bench_train(parse(args, 1, {"--samples", "--threads", "--seed", "--params", "--out"}));
+  throw Error("bench: unknown benchmark '" + args[0] + "' (synth, nuscenes, flow, train)");
 }
 
 }  // namespace flowcalib::cli

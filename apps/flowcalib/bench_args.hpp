@@ -45,5 +45,6 @@ inline void emit(const std::string& json, const std::string& out) {
 }
 
 int bench_flow(const BenchArgs& args);
+int bench_train(const BenchArgs& args);
 
 }  // namespace flowcalib::cli

@@ -91,6 +91,32 @@ int synth(const Args& args) {
   return 0;
 }
 
+int compare(const Args& args) {
+  std::vector<std::filesystem::path> runs;
+  std::filesystem::path out;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--out") {
+      if (i + 1 >= args.size()) throw Error("--out: expects a folder");
+      out = args[++i];
+    } else if (args[i].starts_with("-")) {
+      throw Error("compare: unknown option '" + args[i] + "' (compare RUN_DIR... [--out DIR])");
+    } else {
+      runs.emplace_back(args[i]);
+    }
+  }
+  if (runs.empty()) throw Error("compare: give at least one run folder (compare RUN_DIR... [--out DIR])");
+  const std::vector<Table> table = {comparison_table(collect_runs(runs))};
+  std::cout << to_markdown(table);
+  if (!out.empty()) {
+    std::filesystem::create_directories(out);
+    write_file_atomic(out / "comparison.md", to_markdown(table));
+    write_file_atomic(out / "comparison.csv", to_csv(table));
+    write_file_atomic(out / "comparison.tex", to_latex(table));
+    std::cerr << "compare: " << table.front().header.size() - 1 << " columns written to " << (out / "comparison.{md,csv,tex}").string() << "\n";
+  }
+  return 0;
+}
+
 int sections(const Args& args) {
   if (!args.empty()) throw Error("usage: flowcalib sections");
   for (const auto& [name, specs] : core_sections()) {

@@ -15,5 +15,6 @@ int synth(const Args& args);
 int picture(const Args& args);
 int bench(const Args& args);
 int flow(const Args& args);
+int compare(const Args& args);
 
 }  // namespace flowcalib::cli

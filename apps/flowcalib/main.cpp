@@ -16,12 +16,17 @@ constexpr const char* kUsage = R"(usage: flowcalib COMMAND ...
   flow SRC DST --plugin NAME [--set key=value ...] --out FLOW
                              scene flow between two point files (.bin, .pcd.bin, .pcd),
                              written as float32 x3 per source point
+  compare RUN_DIR... [--out DIR]
+                             runs or variants side by side (Markdown; with --out also CSV
+                             and LaTeX): accuracy by severity and axes, precision, recall, AUC
   synth --out DIR [--scenes N] [--seconds S] [--seed K] [--set key=value ...]
                              write a synthetic dataset in the nuScenes layout (v1.0-synthetic)
   picture --out FILE.png [--seed K] [--sweep I]
                              draw one synthetic sweep from above and from the side
   bench synth [--sweeps N] [--threads T] [--out FILE.json]
   bench nuscenes [--dir DIR] [--scenes N] [--out FILE.json]
+  bench flow [--plugins P,...] [--pairs N] [--threads T] [--nsfp "k: v"] [--out FILE.json]
+  bench train [--samples N] [--threads T] [--params "{k: v}"] [--out FILE.json]
                              the speed figures of docs/BENCHMARKS.md
   sections                   the keys of core's experiment sections, with defaults
   plugins                    list the plugins found on the search path
@@ -48,10 +53,11 @@ int main(int argc, char** argv) {
     if (args[0] == "plugins") return flowcalib::cli::plugins(rest);
     if (args[0] == "sections") return flowcalib::cli::sections(rest);
     if (args[0] == "flow") return flowcalib::cli::flow(rest);
+    if (args[0] == "compare") return flowcalib::cli::compare(rest);
     if (args[0] == "synth") return flowcalib::cli::synth(rest);
     if (args[0] == "picture") return flowcalib::cli::picture(rest);
     if (args[0] == "bench") return flowcalib::cli::bench(rest);
-    std::cerr << "flowcalib: unknown command '" << args[0] << "' (run, validate, flow, synth, picture, bench, sections, plugins)\n";
+    std::cerr << "flowcalib: unknown command '" << args[0] << "' (run, validate, flow, compare, synth, picture, bench, sections, plugins)\n";
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "flowcalib: error: " << e.what() << "\n";

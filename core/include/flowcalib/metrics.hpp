@@ -39,6 +39,18 @@ Metrics evaluate(const std::vector<EvalRecord>& records, int calibration_bins = 
 // Area under the ROC curve of `scores` for binary `labels` (ties count half); NaN if one class.
 double roc_auc(const std::vector<double>& scores, const std::vector<bool>& labels);
 
+// A table as the writers take it; Markdown, CSV and LaTeX come from the same rows.
+struct Table {
+  std::string title;
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+};
+std::vector<Table> metric_tables(const Metrics& m);  // the paper's tables 1-3 and a summary
+std::string to_markdown(const std::vector<Table>& tables);
+std::string to_csv(const std::vector<Table>& tables);
+std::string to_latex(const std::vector<Table>& tables);
+std::string format_number(double v, int digits = 2);  // "n/a" when not finite
+
 std::string tables_markdown(const Metrics& m);
 std::string tables_csv(const Metrics& m);
 std::string tables_latex(const Metrics& m);

@@ -42,8 +42,10 @@ class Layer {
   virtual std::vector<Tensor*> buffers() { return {}; }
   // Adds the per-worker partials, in worker order, to Parameter::grad and clears them.
   virtual void reduce_gradients() {}
-  // false: the layer sees every column at once, as block 0 on worker 0.
+  // false: the layer sees every column at once, as block 0 on worker 0, and may share its
+  // work among `pool`'s threads (set before each call).
   [[nodiscard]] virtual bool column_local() const { return true; }
+  virtual void set_pool(ThreadPool& /*pool*/) {}
   virtual void set_training(bool /*training*/) {}
 };
 
@@ -86,25 +88,33 @@ class ReLU final : public Layer {
 
 // BatchNorm1d as PyTorch's: in training, each row is normalised by its mean and biased
 // variance over the columns, and the running statistics move by `momentum` (the variance
-// unbiased); in evaluation the running statistics normalise. Then y = gamma x^ + beta.
+// unbiased); in evaluation the running statistics normalise. Then y = gamma x^ + beta, and
+// with `relu` max(0, y): BatchNorm then ReLU in one pass over the batch.
 class BatchNorm final : public Layer {
  public:
-  explicit BatchNorm(int features, float momentum = 0.1F, float eps = 1e-5F);
+  explicit BatchNorm(int features, bool relu = false, float momentum = 0.1F, float eps = 1e-5F);
   void set_blocks(int /*blocks*/, int /*workers*/) override {}
   const Tensor& forward(ConstView x, int block) override;
   const Tensor& backward(ConstView dy, int block, int worker, bool need_dx) override;
   std::vector<Parameter*> parameters() override { return {&gamma_, &beta_}; }
   std::vector<Tensor*> buffers() override { return {&running_mean_, &running_var_}; }
   [[nodiscard]] bool column_local() const override { return false; }
+  void set_pool(ThreadPool& pool) override { pool_ = &pool; }
   void set_training(bool training) override { training_ = training; }
 
  private:
+  // Row sums of f(column) over all columns, a partial per thread added in thread order.
+  template <class F>
+  Eigen::VectorXd row_sums(Eigen::Index cols, const F& f);
   Parameter gamma_, beta_;
   Tensor running_mean_, running_var_;
+  bool relu_;
   float momentum_, eps_;
   bool training_ = true;
-  Tensor x_hat_, y_, dx_;
-  Eigen::VectorXf inv_std_;
+  ThreadPool* pool_ = nullptr;
+  const float* x_ = nullptr;
+  Tensor y_, dz_, dx_;
+  Eigen::VectorXf mean_, inv_std_;
 };
 
 // Max and mean over each sample's `points` consecutive columns: (C, samples * points) ->
@@ -116,8 +126,10 @@ class MaxMeanPool final : public Layer {
   const Tensor& forward(ConstView x, int block) override;
   const Tensor& backward(ConstView dy, int block, int worker, bool need_dx) override;
   [[nodiscard]] bool column_local() const override { return false; }
+  void set_pool(ThreadPool& pool) override { pool_ = &pool; }
 
  private:
+  ThreadPool* pool_ = nullptr;
   Eigen::Index points_;
   Eigen::Index in_cols_ = 0;
   Eigen::Matrix<Eigen::Index, Eigen::Dynamic, Eigen::Dynamic> argmax_;

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "flowcalib/atomic_file.hpp"
+#include "flowcalib/compare.hpp"
 #include "flowcalib/dataset.hpp"
 #include "flowcalib/experiment.hpp"
 #include "flowcalib/metrics.hpp"
@@ -33,17 +34,11 @@ struct SampleRecord {
   double seconds = 0;  // preprocessing, flow and features
 };
 
-struct VariantResult {
-  std::string name;
-  Metrics metrics;
-  long train = 0, test = 0, skipped = 0;
-  double seconds_per_sample = 0;
-};
 
 // Loads, overrides, expands variants and checks everything (plugins included) without
 // running; the resolved experiments in variant order.
 std::vector<Experiment> load_experiment(const RunRequest& request);
-std::vector<VariantResult> run_experiment(const RunRequest& request);
+std::vector<RunSummary> run_experiment(const RunRequest& request);
 
 // Preprocessing, injection, flow and features of every sample of `data`, in sample order,
 // on run.threads workers; with run.cache, each record is kept in `cache_dir` and reused.

@@ -15,13 +15,11 @@ std::string fmt(double v, int digits = 2) {
   return buf;
 }
 
-struct Table {
-  std::string title;
-  std::vector<std::string> header;
-  std::vector<std::vector<std::string>> rows;
-};
+}  // namespace
 
-std::vector<Table> build_tables(const Metrics& m) {
+std::string format_number(double v, int digits) { return fmt(v, digits); }
+
+std::vector<Table> metric_tables(const Metrics& m) {
   Table severity{"Table 1: global detection by severity", {"Category", "Rot. error (deg)", "Correct", "Incorrect", "Correct %"}, {}};
   for (const auto& r : m.severity)
     severity.rows.push_back({r.category, r.range, std::to_string(r.correct), std::to_string(r.incorrect), fmt(r.percent())});
@@ -36,6 +34,8 @@ std::vector<Table> build_tables(const Metrics& m) {
   return {severity, comb, axes, summary};
 }
 
+namespace {
+
 std::string join(const std::vector<std::string>& cells, const std::string& sep) {
   std::string out;
   for (std::size_t i = 0; i < cells.size(); ++i) out += (i ? sep : "") + cells[i];
@@ -44,9 +44,9 @@ std::string join(const std::vector<std::string>& cells, const std::string& sep) 
 
 }  // namespace
 
-std::string tables_markdown(const Metrics& m) {
+std::string to_markdown(const std::vector<Table>& tables) {
   std::ostringstream out;
-  for (const auto& t : build_tables(m)) {
+  for (const auto& t : tables) {
     out << "### " << t.title << "\n\n| " << join(t.header, " | ") << " |\n|";
     for (std::size_t i = 0; i < t.header.size(); ++i) out << (i ? " ---: |" : " --- |");
     out << "\n";
@@ -56,25 +56,38 @@ std::string tables_markdown(const Metrics& m) {
   return out.str();
 }
 
-std::string tables_csv(const Metrics& m) {
+std::string to_csv(const std::vector<Table>& tables) {
   std::ostringstream out;
-  for (const auto& t : build_tables(m)) {
+  for (const auto& t : tables) {
     out << "table," << join(t.header, ",") << "\n";
     for (const auto& row : t.rows) out << '"' << t.title << "\"," << join(row, ",") << "\n";
   }
   return out.str();
 }
 
-std::string tables_latex(const Metrics& m) {
+std::string to_latex(const std::vector<Table>& tables) {
+  const auto escaped = [](const std::vector<std::string>& cells) {
+    std::vector<std::string> out;
+    for (const auto& c : cells) {
+      std::string e;
+      for (const char ch : c) e += (ch == '_' || ch == '%' || ch == '&' || ch == '#') ? std::string("\\") + ch : std::string(1, ch);
+      out.push_back(e);
+    }
+    return out;
+  };
   std::ostringstream out;
-  for (const auto& t : build_tables(m)) {
+  for (const auto& t : tables) {
     out << "% " << t.title << "\n\\begin{tabular}{l" << std::string(t.header.size() - 1, 'r') << "}\n\\toprule\n"
-        << join(t.header, " & ") << " \\\\\n\\midrule\n";
-    for (const auto& row : t.rows) out << join(row, " & ") << " \\\\\n";
+        << join(escaped(t.header), " & ") << " \\\\\n\\midrule\n";
+    for (const auto& row : t.rows) out << join(escaped(row), " & ") << " \\\\\n";
     out << "\\bottomrule\n\\end{tabular}\n\n";
   }
   return out.str();
 }
+
+std::string tables_markdown(const Metrics& m) { return to_markdown(metric_tables(m)); }
+std::string tables_csv(const Metrics& m) { return to_csv(metric_tables(m)); }
+std::string tables_latex(const Metrics& m) { return to_latex(metric_tables(m)); }
 
 std::string metrics_json(const Metrics& m) {
   const auto num = [](double v) { return std::isfinite(v) ? fmt(v, 6) : std::string("null"); };

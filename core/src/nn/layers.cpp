@@ -1,17 +1,10 @@
 #include <cmath>
 
 #include "flowcalib/nn.hpp"
+#include "simd.hpp"
 
 namespace flowcalib::nn {
 namespace {
-
-// The element-wise loops, compiled for AVX-512 and AVX2 beside the baseline and picked at
-// run time (GCC function multi-versioning): the build stays portable.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define FLOWCALIB_SIMD_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#else
-#define FLOWCALIB_SIMD_CLONES
-#endif
 
 FLOWCALIB_SIMD_CLONES void relu(const float* __restrict x, float* __restrict y, long n) {
   for (long i = 0; i < n; ++i) y[i] = x[i] > 0.0F ? x[i] : 0.0F;

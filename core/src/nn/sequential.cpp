@@ -56,6 +56,7 @@ const Tensor& Sequential::forward(const Tensor& x, ThreadPool& pool) {
   const Tensor* h = &x;
   for (auto& s : stretches_) {
     s.cols = h->cols(), s.in_rows = h->rows();
+    if (!s.local) layers_[s.begin]->set_pool(pool);
     h = s.local ? &forward_local(s, *h, pool)
                 : &layers_[s.begin]->forward(ConstView(h->data(), h->rows(), h->cols()), 0);
   }
@@ -91,6 +92,7 @@ const Tensor& Sequential::backward(const Tensor& dy, ThreadPool& pool, bool need
   for (std::size_t k = stretches_.size(); k-- > 0;) {
     auto& s = stretches_[k];
     const bool dx = need_dx || k > 0;
+    if (!s.local) layers_[s.begin]->set_pool(pool);
     g = s.local ? &backward_local(s, *g, pool, dx)
                 : &layers_[s.begin]->backward(ConstView(g->data(), g->rows(), g->cols()), 0, 0, dx);
   }

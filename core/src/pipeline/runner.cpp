@@ -191,9 +191,9 @@ std::map<std::string, long> count_skips(const std::vector<SampleRecord>& records
 
 namespace {
 
-VariantResult run_variant(const Experiment& e, const std::vector<SampleRecord>& records, const fs::path& dir, Log& log) {
-  VariantResult result;
-  result.name = e.variant;
+RunSummary run_variant(const Experiment& e, const std::vector<SampleRecord>& records, const fs::path& dir, Log& log) {
+  RunSummary result;
+  result.label = e.variant;
   FitContext context;
   context.output_dir = dir;
   context.threads = resolved_threads(e);
@@ -209,8 +209,8 @@ VariantResult run_variant(const Experiment& e, const std::vector<SampleRecord>& 
     if (r.split == "train" || r.split == "val") set.samples.push_back(&r.input), set.truths.push_back(r.truth);
     if (r.split == "test") test.push_back(&r), seconds += r.seconds;
   }
-  result.train = static_cast<long>(context.train.samples.size());
-  result.test = static_cast<long>(test.size());
+  result.train_samples = static_cast<long>(context.train.samples.size());
+  result.test_samples = static_cast<long>(test.size());
   for (const auto& [reason, n] : skips) result.skipped += n;
   if (test.empty()) throw Error("variant '" + e.variant + "': no test sample left (" + std::to_string(result.skipped) + " skipped)");
 
@@ -222,7 +222,7 @@ VariantResult run_variant(const Experiment& e, const std::vector<SampleRecord>& 
   } catch (const std::exception& ex) {
     throw Error("detector '" + e.detector.descriptor->name + "' failed to fit: " + ex.what());
   }
-  const double fit_seconds = seconds_since(t_fit);
+  result.fit_seconds = seconds_since(t_fit);
   std::vector<EvalRecord> evals;
   std::string csv =
       "id,combination,severity,roll_true,pitch_true,yaw_true,misaligned_true,p_global,misaligned_pred,"
@@ -251,38 +251,21 @@ VariantResult run_variant(const Experiment& e, const std::vector<SampleRecord>& 
   write_file_atomic(dir / "tables.md", "# " + e.name + " / " + e.variant + "\n\n" + tables_markdown(result.metrics));
   write_file_atomic(dir / "tables.csv", tables_csv(result.metrics));
   write_file_atomic(dir / "tables.tex", tables_latex(result.metrics));
-  std::string summary = "{\n  \"variant\": \"" + e.variant + "\",\n  \"train_samples\": " + std::to_string(result.train) +
-                        ",\n  \"test_samples\": " + std::to_string(result.test) + ",\n  \"skipped\": {";
+  std::string summary = "{\n  \"variant\": \"" + e.variant + "\",\n  \"train_samples\": " + std::to_string(result.train_samples) +
+                        ",\n  \"test_samples\": " + std::to_string(result.test_samples) + ",\n  \"skipped\": {";
   bool first = true;
   for (const auto& [reason, n] : skips) summary += (first ? "" : ", ") + std::string("\"") + reason + "\": " + std::to_string(n), first = false;
   summary += "},\n  \"points\": {\"input\": " + std::to_string(stats.input) + ", \"invalid_dropped\": " +
              std::to_string(stats.invalid) + ", \"ego\": " + std::to_string(stats.ego) + ", \"range\": " +
              std::to_string(stats.range) + ", \"in_boxes\": " + std::to_string(stats.boxes) + ", \"ground\": " +
              std::to_string(stats.ground) + ", \"kept\": " + std::to_string(stats.output) + "},\n  \"fit_seconds\": " +
-             std::to_string(fit_seconds) + ",\n  \"seconds_per_test_sample\": " +
+             std::to_string(result.fit_seconds) + ",\n  \"seconds_per_test_sample\": " +
              std::to_string(result.seconds_per_sample) + ",\n  \"metrics\": " + metrics_json(result.metrics) + "}\n";
   write_file_atomic(dir / "metrics.json", summary);
-  log("variant " + e.variant + ": " + std::to_string(result.train) + " train, " + std::to_string(result.test) +
+  log("variant " + e.variant + ": " + std::to_string(result.train_samples) + " train, " + std::to_string(result.test_samples) +
       " test samples, " + std::to_string(result.skipped) + " skipped" +
       (stats.invalid ? ", " + std::to_string(stats.invalid) + " invalid points dropped" : ""));
   return result;
-}
-
-std::string comparison_markdown(const std::vector<VariantResult>& results) {
-  std::string out = "### Variants\n\n| Variant | Test samples | Skipped | Accuracy % | ROC AUC | Roll acc. | Pitch acc. | Yaw acc. | Pitch-only detected % | s / sample |\n|";
-  for (int i = 0; i < 10; ++i) out += i ? " ---: |" : " --- |";
-  out += "\n";
-  for (const auto& r : results) {
-    char line[512];
-    double pitch_only = std::nan("");
-    for (const auto& row : r.metrics.combination)
-      if (row.category == "pitch") pitch_only = row.percent();
-    std::snprintf(line, sizeof line, "| %s | %ld | %ld | %.2f | %.3f | %.2f | %.2f | %.2f | %.2f | %.3f |\n", r.name.c_str(),
-                  r.test, r.skipped, r.metrics.accuracy, r.metrics.auc, r.metrics.axes[0].accuracy,
-                  r.metrics.axes[1].accuracy, r.metrics.axes[2].accuracy, pitch_only, r.seconds_per_sample);
-    out += line;
-  }
-  return out + "\n";
 }
 
 }  // namespace
@@ -319,7 +302,7 @@ std::vector<Experiment> load_experiment(const RunRequest& request) {
   return out;
 }
 
-std::vector<VariantResult> run_experiment(const RunRequest& request) {
+std::vector<RunSummary> run_experiment(const RunRequest& request) {
   const auto t0 = Clock::now();
   const auto experiments = load_experiment(request);
   const fs::path out = request.out_dir.empty() ? fs::path("runs") / experiments.front().name : request.out_dir;
@@ -331,7 +314,7 @@ std::vector<VariantResult> run_experiment(const RunRequest& request) {
   write_file_atomic(out / "config.resolved.yaml", resolved);
 
   std::map<std::string, std::vector<SampleRecord>> computed;  // by upstream hash
-  std::vector<VariantResult> results;
+  std::vector<RunSummary> results;
   std::string tables;
   std::set<std::string> noted;
   for (const auto& e : experiments) {
@@ -344,7 +327,7 @@ std::vector<VariantResult> run_experiment(const RunRequest& request) {
     results.push_back(run_variant(e, computed[key], out / e.variant, log));
     tables += "## Variant " + e.variant + "\n\n" + tables_markdown(results.back().metrics);
   }
-  if (results.size() > 1) tables += comparison_markdown(results);
+  if (results.size() > 1) tables += "## Variants side by side\n\n" + to_markdown({comparison_table(results)});
   write_file_atomic(out / "tables.md", "# " + experiments.front().name + "\n\n" + tables);
   log("done in " + std::to_string(static_cast<int>(seconds_since(t0))) + " s; tables in " + (out / "tables.md").string());
   if (request.print_tables) std::cout << tables << std::flush;

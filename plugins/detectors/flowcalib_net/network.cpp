@@ -6,16 +6,15 @@ namespace flowcalib::flowcalib_net {
 
 using nn::BatchNorm;
 using nn::Linear;
-using nn::ReLU;
 using nn::Sequential;
 using nn::Tensor;
 
 namespace {
 
+// Linear, BatchNorm, ReLU (the last two as one layer).
 void add_block(Sequential& net, int in, int out, Rng& rng) {
   net.add(std::make_unique<Linear>(in, out, rng));
-  net.add(std::make_unique<BatchNorm>(out));
-  net.add(std::make_unique<ReLU>());
+  net.add(std::make_unique<BatchNorm>(out, true));
 }
 
 Sequential head(int in, int width, int out, Rng& rng) {

@@ -1,0 +1,26 @@
+#pragma once
+// Runs side by side (`flowcalib compare`, and the variants table of a run): one column per
+// run or variant, one row per figure of the paper's tables and ours.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "flowcalib/metrics.hpp"
+
+namespace flowcalib {
+
+struct RunSummary {
+  std::string label;
+  long train_samples = 0, test_samples = 0, skipped = 0;
+  double fit_seconds = 0, seconds_per_sample = 0;
+  Metrics metrics;
+};
+
+// A variant's metrics.json, as the runner writes it; an Error names the file and the field.
+RunSummary read_run_summary(const std::filesystem::path& metrics_json, std::string label);
+// Each path is a variant folder (it has metrics.json) or a run folder, whose variants are
+// taken in the order of its config.resolved.yaml (else by name), labelled run/variant.
+std::vector<RunSummary> collect_runs(const std::vector<std::filesystem::path>& paths);
+Table comparison_table(const std::vector<RunSummary>& runs);
+
+}  // namespace flowcalib

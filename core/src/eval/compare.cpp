@@ -1,0 +1,132 @@
+#include "flowcalib/compare.hpp"
+
+#include <simdjson.h>
+
+#include <algorithm>
+#include <fstream>
+
+#include "flowcalib/error.hpp"
+
+namespace flowcalib {
+namespace fs = std::filesystem;
+namespace {
+
+namespace dom = simdjson::dom;
+
+double number(dom::element e) {
+  if (e.is_null()) return std::nan("");
+  double v = 0;
+  if (e.get_double().get(v) == simdjson::SUCCESS) return v;
+  return static_cast<double>(e.get_int64().value());
+}
+
+std::vector<CountRow> count_rows(dom::array rows) {
+  std::vector<CountRow> out;
+  for (dom::element r : rows)
+    out.push_back({std::string(std::string_view(r["category"])), "", r["correct"].get_int64().value(), r["incorrect"].get_int64().value()});
+  return out;
+}
+
+// The variant names of a run folder in run order: the `variant: NAME` lines of its resolved config.
+std::vector<std::string> variant_order(const fs::path& run) {
+  std::vector<std::string> names;
+  std::ifstream in(run / "config.resolved.yaml");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("variant: ", 0) == 0) names.push_back(line.substr(9));
+  return names;
+}
+
+}  // namespace
+
+RunSummary read_run_summary(const fs::path& metrics_json, std::string label) {
+  dom::parser parser;
+  dom::element doc;
+  if (const auto err = parser.load(metrics_json.string()).get(doc))
+    throw Error(metrics_json.string() + ": not readable JSON (" + simdjson::error_message(err) + ")");
+  RunSummary s;
+  s.label = std::move(label);
+  try {
+    s.train_samples = doc["train_samples"].get_int64().value();
+    s.test_samples = doc["test_samples"].get_int64().value();
+    for (const auto field : dom::object(doc["skipped"])) s.skipped += field.value.get_int64().value();
+    s.fit_seconds = number(doc["fit_seconds"]);
+    s.seconds_per_sample = number(doc["seconds_per_test_sample"]);
+    const dom::element m = doc["metrics"];
+    s.metrics.samples = m["samples"].get_int64().value();
+    s.metrics.accuracy = number(m["accuracy"]);
+    s.metrics.auc = number(m["roc_auc"]);
+    s.metrics.ece = number(m["ece"]);
+    s.metrics.severity = count_rows(m["severity"]);
+    s.metrics.combination = count_rows(m["combination"]);
+    for (dom::element a : dom::array(m["axes"]))
+      s.metrics.axes.push_back({std::string(std::string_view(a["axis"])), number(a["accuracy"]), number(a["precision"]),
+                                number(a["recall"]), number(a["roc_auc"]), number(a["angle_mae_deg"])});
+  } catch (const simdjson::simdjson_error& e) {
+    throw Error(metrics_json.string() + ": not a run's metrics.json (" + e.what() + ")");
+  }
+  return s;
+}
+
+std::vector<RunSummary> collect_runs(const std::vector<fs::path>& paths) {
+  std::vector<RunSummary> out;
+  for (const auto& p : paths) {
+    if (fs::exists(p / "metrics.json")) {
+      out.push_back(read_run_summary(p / "metrics.json", p.filename().string()));
+      continue;
+    }
+    if (!fs::is_directory(p)) throw Error(p.string() + ": no such run folder");
+    std::vector<std::string> variants = variant_order(p);
+    if (variants.empty()) {
+      for (const auto& entry : fs::directory_iterator(p))
+        if (fs::exists(entry.path() / "metrics.json")) variants.push_back(entry.path().filename().string());
+      std::sort(variants.begin(), variants.end());
+    }
+    const auto before = out.size();
+    for (const auto& v : variants)
+      if (fs::exists(p / v / "metrics.json")) out.push_back(read_run_summary(p / v / "metrics.json", p.filename().string() + "/" + v));
+    if (out.size() == before) throw Error(p.string() + ": neither a variant's metrics.json nor variant folders with one");
+  }
+  return out;
+}
+
+Table comparison_table(const std::vector<RunSummary>& runs) {
+  Table t{"Comparison", {"Metric"}, {}};
+  for (const auto& r : runs) t.header.push_back(r.label);
+  const auto row = [&](const std::string& name, auto&& cell) {
+    std::vector<std::string> cells = {name};
+    for (const auto& r : runs) cells.push_back(cell(r));
+    t.rows.push_back(std::move(cells));
+  };
+  const auto count = [](long v) { return std::to_string(v); };
+  row("train samples", [&](const RunSummary& r) { return count(r.train_samples); });
+  row("test samples", [&](const RunSummary& r) { return count(r.test_samples); });
+  row("skipped samples", [&](const RunSummary& r) { return count(r.skipped); });
+  row("accuracy %", [](const RunSummary& r) { return format_number(r.metrics.accuracy); });
+  row("ROC AUC", [](const RunSummary& r) { return format_number(r.metrics.auc, 3); });
+  row("calibration error (ECE)", [](const RunSummary& r) { return format_number(r.metrics.ece, 3); });
+  const auto percent_of = [](const std::vector<CountRow>& rows, const std::string& category) {
+    for (const auto& c : rows)
+      if (c.category == category) return format_number(c.percent());
+    return format_number(std::nan(""));
+  };
+  for (const char* sev : {"aligned", "hard", "medium", "easy"})
+    row(std::string("correct %, ") + sev, [&](const RunSummary& r) { return percent_of(r.metrics.severity, sev); });
+  if (!runs.empty())
+    for (const auto& c : runs.front().metrics.combination)
+      row("detected %, " + c.category + " perturbed", [&](const RunSummary& r) { return percent_of(r.metrics.combination, c.category); });
+  for (std::size_t a = 0; a < 3; ++a) {
+    const std::string axis = kAxisNames[a];
+    const auto axis_cell = [&](auto field, int digits) {
+      return [=](const RunSummary& r) { return a < r.metrics.axes.size() ? format_number(r.metrics.axes[a].*field, digits) : "n/a"; };
+    };
+    row(axis + " accuracy %", axis_cell(&AxisRow::accuracy, 2));
+    row(axis + " precision %", axis_cell(&AxisRow::precision, 2));
+    row(axis + " recall %", axis_cell(&AxisRow::recall, 2));
+    row(axis + " ROC AUC", axis_cell(&AxisRow::auc, 3));
+  }
+  row("s / test sample", [](const RunSummary& r) { return format_number(r.seconds_per_sample, 3); });
+  row("fit s", [](const RunSummary& r) { return format_number(r.fit_seconds, 1); });
+  return t;
+}
+
+}  // namespace flowcalib

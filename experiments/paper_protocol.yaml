@@ -1,0 +1,26 @@
+# The paper's protocol (DESIGN.md section 6) on synthetic data: test scenes giving about
+# 1667 samples drawn with the paper's mix (714 aligned : 953 misaligned, per axis
+# combination as its Table 2), and about 5000 training samples from other scenes, with a
+# validation split for early stopping. The paper's network (both branches) beside the
+# analytic motion_geometry, on the same icp flows. docs/RESULTS.md sets its tables beside
+# the paper's. About 30 minutes on 2 cores: `flowcalib run experiments/paper_protocol.yaml`.
+_base_: _base/synthetic.yaml
+name: paper_protocol
+description: the paper's evaluation mix on synthetic nuScenes-like scenes, flowcalib_net and motion_geometry on icp flow
+dataset:
+  train_scenes: 263   # 19 samples per 10 s scene: 4997
+  val_scenes: 52      # 988
+  test_scenes: 88     # 1672
+  seconds: 10
+flow:
+  plugin: icp
+  params: {threads: 1}   # run.threads already puts a sample on every core
+features:
+  - plugin: geometric
+  - plugin: flow_points
+detector:
+  plugin: flowcalib_net
+variants:
+  flowcalib_net: {}
+  motion_geometry:
+    detector: {plugin: motion_geometry, params: {}}
