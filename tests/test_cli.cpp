@@ -175,6 +175,10 @@ TEST_CASE("the benchmarks run and write their JSON") {
   CHECK(flow.status == 0);
   CHECK_THAT(flow.output, Catch::Contains("\"label\": \"icp_rigid\"") && Catch::Contains("\"epe3d_m\": "));
   CHECK(fs::exists(dir / "f.json"));
+  const auto train = test::run_flowcalib("bench train --samples 40 --params \"{max_epochs: 2, patience: 5}\"");
+  INFO(train.output);
+  CHECK(train.status == 0);
+  CHECK_THAT(train.output, Catch::Contains("\"train_samples\": 40") && Catch::Contains("\"epochs\": 2"));
   CHECK(test::run_flowcalib("bench nope").status != 0);
 }
 
@@ -226,9 +230,65 @@ TEST_CASE("flowcalib flow writes float32 x3 per source point, and bad input is n
 }
 
 TEST_CASE("the shipped experiment files validate") {
-  for (const auto* f : {"experiments/quickstart.yaml"}) {
+  for (const auto* f : {"experiments/quickstart.yaml", "experiments/ablation_branches.yaml", "experiments/paper_protocol.yaml"}) {
     const auto r = test::run_flowcalib(std::string("validate ") + FLOWCALIB_SOURCE_DIR + "/" + f);
     INFO(r.output);
     CHECK(r.status == 0);
   }
+}
+
+TEST_CASE("flowcalib_net runs as variants on shared flows, its model is reused, and compare sets runs side by side") {
+  const auto file = experiment(R"(name: net
+run: {threads: 2}
+dataset: {source: synthetic, train_scenes: 3, val_scenes: 1, test_scenes: 1, seconds: 2.5}
+sample: {frames: 3}
+flow: {plugin: icp}
+features: [{plugin: geometric}, {plugin: flow_points, params: {points: 32}}]
+detector: {plugin: motion_geometry}
+variants:
+  both: {detector: {plugin: flowcalib_net, params: {max_epochs: 3, head_width: 16}}}
+  geometric_only: {detector: {plugin: flowcalib_net, params: {max_epochs: 3, head_width: 16, branches: [geometric]}}}
+  motion_geometry: {}
+)");
+  const auto out = file.parent_path() / "run";
+  const auto c = test::run_flowcalib("run " + file.string() + " --out " + out.string());
+  INFO(c.output);
+  REQUIRE(c.status == 0);
+  CHECK_THAT(c.output, Catch::Contains("variant geometric_only reuses the flows of") && Catch::Contains("Variants side by side"));
+  CHECK(fs::exists(out / "both" / "model.fcm"));
+  CHECK(fs::exists(out / "both" / "training.csv"));
+
+  const auto reuse = test::run_flowcalib("run " + file.string() + " --variant both --out " + (file.parent_path() / "reuse").string() +
+                                         " --set detector.params.model=" + (out / "both" / "model.fcm").string());
+  INFO(reuse.output);
+  CHECK(reuse.status == 0);
+  CHECK_THAT(reuse.output, Catch::Contains("nothing trained"));
+  const auto wrong = test::run_flowcalib("run " + file.string() + " --variant geometric_only --out " + (file.parent_path() / "wrong").string() +
+                                         " --set detector.params.model=" + (out / "both" / "model.fcm").string());
+  CHECK(wrong.status != 0);
+  CHECK_THAT(last_line(wrong.output), Catch::Contains("model.fcm: the model was made for branches geometric learned"));
+
+  const auto cmp = test::run_flowcalib("compare " + out.string() + " " + (file.parent_path() / "reuse" / "both").string() + " --out " +
+                                       (file.parent_path() / "cmp").string());
+  INFO(cmp.output);
+  CHECK(cmp.status == 0);
+  CHECK_THAT(cmp.output, Catch::Contains("| Metric | run/both | run/geometric_only | run/motion_geometry | both |") &&
+                             Catch::Contains("| pitch recall % |") && Catch::Contains("| correct %, hard |") &&
+                             Catch::Contains("| detected %, roll+pitch+yaw perturbed |") && Catch::Contains("| yaw ROC AUC |"));
+  for (const auto* f : {"comparison.md", "comparison.csv", "comparison.tex"}) CHECK(fs::exists(file.parent_path() / "cmp" / f));
+  std::ifstream tex(file.parent_path() / "cmp" / "comparison.tex");
+  CHECK_THAT(std::string((std::istreambuf_iterator<char>(tex)), {}), Catch::Contains("run/geometric\\_only"));
+  CHECK_THAT(last_line(test::run_flowcalib("compare " + (file.parent_path() / "nothing").string()).output),
+             Catch::Contains("nothing: no such run folder"));
+  CHECK(test::run_flowcalib("compare").status != 0);
+}
+
+TEST_CASE("a detector branch whose feature plugin the experiment does not list is named before anything runs") {
+  std::string text = kTiny;
+  text.replace(text.find("detector: {plugin: motion_geometry}"), 35, "detector: {plugin: flowcalib_net, params: {branches: [learned]}}");
+  const auto file = experiment(text);
+  const auto c = test::run_flowcalib("validate " + file.string());
+  CHECK(c.status != 0);
+  CHECK_THAT(last_line(c.output), Catch::Contains("detector 'flowcalib_net' needs the feature plugin 'flow_points'") &&
+                                      Catch::Contains("it lists: geometric"));
 }
