@@ -94,15 +94,11 @@ class FlowCalibNet final : public Detector {
     shape.geometric = has(o_.branches, "geometric");
     shape.learned = has(o_.branches, "learned");
     shape.head_width = o_.head_width;
-    const auto size = [&](const std::string& name) -> const Eigen::MatrixXf& {
-      const auto it = s.features.find(name);
-      if (it == s.features.end()) throw Error("flowcalib_net: sample " + s.id + " has no '" + name + "' features");
-      return it->second;
-    };
-    if (shape.geometric) shape.geometric_size = static_cast<int>(size(o_.features.geometric).cols());
+    if (shape.geometric) shape.geometric_size = static_cast<int>(feature_block(s, o_.features.geometric).cols());
     if (shape.learned) {
-      shape.points = static_cast<int>(size(o_.features.learned).rows());
-      shape.channels = static_cast<int>(size(o_.features.learned).cols());
+      const auto& learned = feature_block(s, o_.features.learned);
+      shape.points = static_cast<int>(learned.rows());
+      shape.channels = static_cast<int>(learned.cols());
     }
     return shape;
   }

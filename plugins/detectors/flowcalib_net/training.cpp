@@ -30,20 +30,20 @@ Tensor Standardizer::apply(const Tensor& x) const {
   return inv_std.asDiagonal() * (x.colwise() - mean);
 }
 
-namespace {
-
-const Eigen::MatrixXf& block(const DetectorSample& s, const std::string& name) {
+const Eigen::MatrixXf& feature_block(const DetectorSample& s, const std::string& name) {
   const auto it = s.features.find(name);
   if (it == s.features.end()) throw Error("flowcalib_net: sample " + s.id + " has no '" + name + "' features");
   return it->second;
 }
+
+namespace {
 
 std::string shape_text(const Eigen::MatrixXf& m) { return std::to_string(m.rows()) + " x " + std::to_string(m.cols()); }
 
 }  // namespace
 
 Tensor geometric_input(const DetectorSample& s, const FeatureNames& names, const Shape& shape) {
-  const auto& g = block(s, names.geometric);
+  const auto& g = feature_block(s, names.geometric);
   if (g.rows() != 1 || g.cols() != shape.geometric_size)
     throw Error("flowcalib_net: sample " + s.id + ": '" + names.geometric + "' features are " + shape_text(g) + ", the model takes 1 x " +
                 std::to_string(shape.geometric_size));
@@ -51,7 +51,7 @@ Tensor geometric_input(const DetectorSample& s, const FeatureNames& names, const
 }
 
 Tensor learned_input(const DetectorSample& s, const FeatureNames& names, const Shape& shape) {
-  const auto& l = block(s, names.learned);
+  const auto& l = feature_block(s, names.learned);
   if (l.rows() != shape.points || l.cols() != shape.channels)
     throw Error("flowcalib_net: sample " + s.id + ": '" + names.learned + "' features are " + shape_text(l) + ", the model takes " +
                 std::to_string(shape.points) + " x " + std::to_string(shape.channels));
@@ -101,6 +101,12 @@ double detection_loss(const Tensor& logits, const Tensor& targets, const Eigen::
 
 namespace {
 
+Tensor targets_of(const Inputs& set, const std::vector<std::size_t>& rows) {
+  Tensor t(4, static_cast<Eigen::Index>(rows.size()));
+  for (std::size_t j = 0; j < rows.size(); ++j) t.col(static_cast<Eigen::Index>(j)) = set.targets.col(static_cast<Eigen::Index>(rows[j]));
+  return t;
+}
+
 Eigen::Vector4f positive_weights(const Inputs& train_set, bool balance) {
   Eigen::Vector4f w = Eigen::Vector4f::Ones();
   if (!balance) return w;
@@ -119,9 +125,7 @@ double evaluate_loss(Network& net, const Inputs& set, int batch_size, const Eige
     std::vector<std::size_t> rows;
     for (std::size_t i = begin; i < std::min(set.size(), begin + static_cast<std::size_t>(batch_size)); ++i) rows.push_back(i);
     const Batch batch = make_batch(set, rows, net.shape());
-    Tensor targets(4, static_cast<Eigen::Index>(rows.size()));
-    for (std::size_t j = 0; j < rows.size(); ++j) targets.col(static_cast<Eigen::Index>(j)) = set.targets.col(static_cast<Eigen::Index>(rows[j]));
-    sum += detection_loss(net.forward(batch, pool), targets, w, nullptr) * static_cast<double>(rows.size());
+    sum += detection_loss(net.forward(batch, pool), targets_of(set, rows), w, nullptr) * static_cast<double>(rows.size());
   }
   return sum / static_cast<double>(set.size());
 }
@@ -151,10 +155,9 @@ TrainReport train(Network& net, const Inputs& train_set, const Inputs& validatio
       const std::size_t end = order.size() - begin < batch + 2 ? order.size() : begin + batch;
       std::vector<std::size_t> rows(order.begin() + static_cast<std::ptrdiff_t>(begin), order.begin() + static_cast<std::ptrdiff_t>(end));
       const Batch b = make_batch(train_set, rows, net.shape());
-      Tensor targets(4, static_cast<Eigen::Index>(rows.size())), grad;
-      for (std::size_t j = 0; j < rows.size(); ++j) targets.col(static_cast<Eigen::Index>(j)) = train_set.targets.col(static_cast<Eigen::Index>(rows[j]));
+      Tensor grad;
       for (auto* p : net.parameters()) p->grad.setZero();
-      train_loss += detection_loss(net.forward(b, pool), targets, w, &grad) * static_cast<double>(rows.size());
+      train_loss += detection_loss(net.forward(b, pool), targets_of(train_set, rows), w, &grad) * static_cast<double>(rows.size());
       net.backward(grad, pool);
       adam.step();
       if (end == order.size()) break;

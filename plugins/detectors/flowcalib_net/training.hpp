@@ -43,6 +43,9 @@ struct FeatureNames {
   std::string geometric = "geometric", learned = "flow_points";
 };
 
+// A sample's block of a feature plugin; an Error names the sample and the plugin if absent.
+const Eigen::MatrixXf& feature_block(const DetectorSample& s, const std::string& name);
+
 // The raw (unstandardised) feature blocks of a sample, checked against the shape; an Error
 // names the sample, the block and what is wrong.
 nn::Tensor geometric_input(const DetectorSample& s, const FeatureNames& names, const Shape& shape);
