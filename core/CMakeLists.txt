@@ -4,6 +4,7 @@ add_library(flowcalib_core SHARED
   src/geometry/geometry.cpp
   src/geometry/types.cpp
   src/geometry/kdtree.cpp
+  src/geometry/motion_cues.cpp
   src/config/config.cpp
   src/config/params.cpp
   src/config/experiment.cpp

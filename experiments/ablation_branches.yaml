@@ -1,10 +1,12 @@
 # The paper's ablation (DESIGN.md section 7): the FlowCalib network with its geometric
 # branch only, its learned branch only and both, beside the analytic motion_geometry, all
-# on the same icp flows (computed once: the variants change only the detector).
-# Synthetic data. About 15 minutes on 2 cores: `flowcalib run experiments/ablation_branches.yaml`.
+# on the same icp flows (computed once: the variants change only the detector). Beyond the
+# paper: both branches with the motion_cues beside the geometric features, and the
+# geometric branch over the motion_cues alone.
+# Synthetic data. About 8 minutes on 2 cores: `flowcalib run experiments/ablation_branches.yaml`.
 _base_: _base/synthetic.yaml
 name: ablation_branches
-description: flowcalib_net geometric-only, learned-only and both, beside motion_geometry, on icp flow
+description: flowcalib_net geometric-only, learned-only and both, with and without motion_cues, beside motion_geometry, on icp flow
 dataset:
   train_scenes: 64
   val_scenes: 16
@@ -16,6 +18,7 @@ flow:
 features:
   - plugin: geometric
   - plugin: flow_points
+  - plugin: motion_cues
 detector:
   plugin: flowcalib_net
 variants:
@@ -24,5 +27,10 @@ variants:
     detector.params.branches: [geometric]
   learned_only:
     detector.params.branches: [learned]
+  both_motion_cues:
+    detector.params.geometric_features: [geometric, motion_cues]
+  motion_cues_only:
+    detector.params.branches: [geometric]
+    detector.params.geometric_features: [motion_cues]
   motion_geometry:
     detector: {plugin: motion_geometry, params: {}}

@@ -1,12 +1,13 @@
 # The paper's protocol (DESIGN.md section 6) on synthetic data: test scenes giving about
 # 1667 samples drawn with the paper's mix (714 aligned : 953 misaligned, per axis
 # combination as its Table 2), and about 5000 training samples from other scenes, with a
-# validation split for early stopping. The paper's network (both branches) beside the
+# validation split for early stopping. The paper's network (both branches), the same
+# network with the motion_cues beside its geometric features (beyond the paper), and the
 # analytic motion_geometry, on the same icp flows. docs/RESULTS.md sets its tables beside
 # the paper's. About 30 minutes on 2 cores: `flowcalib run experiments/paper_protocol.yaml`.
 _base_: _base/synthetic.yaml
 name: paper_protocol
-description: the paper's evaluation mix on synthetic nuScenes-like scenes, flowcalib_net and motion_geometry on icp flow
+description: the paper's evaluation mix on synthetic nuScenes-like scenes, flowcalib_net (with and without motion_cues) and motion_geometry on icp flow
 dataset:
   train_scenes: 263   # 19 samples per 10 s scene: 4997
   val_scenes: 52      # 988
@@ -18,9 +19,12 @@ flow:
 features:
   - plugin: geometric
   - plugin: flow_points
+  - plugin: motion_cues
 detector:
   plugin: flowcalib_net
 variants:
   flowcalib_net: {}
+  flowcalib_net_motion_cues:
+    detector.params.geometric_features: [geometric, motion_cues]
   motion_geometry:
     detector: {plugin: motion_geometry, params: {}}

@@ -26,7 +26,7 @@ std::unique_ptr<Detector> detector(const std::string& params) {
   return make_detector(d, Params(d.params, parse_yaml(params, "test"), "detector.params"));
 }
 
-// Samples as the pipeline gives them: flow, then the geometric and flow_points blocks.
+// Samples as the pipeline gives them: flow, then the geometric, flow_points and motion_cues blocks.
 struct SampleSet {
   std::vector<DetectorSample> samples;
   std::vector<SampleTruth> truths;
@@ -38,17 +38,19 @@ struct SampleSet {
   }
 };
 
-SampleSet make_set(int n, const std::string& scene, Rng& rng, int flow_points = 64) {
+SampleSet make_set(int n, const std::string& scene, Rng& rng, int flow_points = 64, bool with_ground = false) {
   const auto geometric = features("geometric", "{bins: 36}");
   const auto points = features("flow_points", "{points: " + std::to_string(flow_points) + ", positions: true}");
+  const auto cues = features("motion_cues");
   SampleSet set;
   const InjectionOptions o;
   for (int i = 0; i < n; ++i) {
     set.truths.push_back(draw_injection(o, rng));
-    auto s = perceived_sample(set.truths.back(), rng.uniform(-2.0, 2.0), rng, false);
+    auto s = perceived_sample(set.truths.back(), rng.uniform(-2.0, 2.0), rng, with_ground);
     s.id = scene + "-" + std::to_string(i % 10) + "/" + std::to_string(i);
-    s.features["geometric"] = geometric->extract(s.flow);
-    s.features["flow_points"] = points->extract(s.flow);
+    s.features["geometric"] = geometric->extract(s);
+    s.features["flow_points"] = points->extract(s);
+    s.features["motion_cues"] = cues->extract(s);
     set.samples.push_back(std::move(s));
   }
   return set;
@@ -66,20 +68,70 @@ TEST_CASE("flow_points draws a fixed count of flow vectors, with positions when 
   Rng rng(3);
   SampleTruth aligned;
   const auto s = perceived_sample(aligned, 0.0, rng, false);  // 4 steps of 300 points
-  const auto plain = features("flow_points", "{points: 100}")->extract(s.flow);
+  const auto plain = features("flow_points", "{points: 100}")->extract(s);
   CHECK(plain.rows() == 100);
   CHECK(plain.cols() == 3);
-  CHECK(plain == features("flow_points", "{points: 100}")->extract(s.flow));
+  CHECK(plain == features("flow_points", "{points: 100}")->extract(s));
   CHECK(plain.col(0).mean() < -1.0);  // static points stream backwards as the car drives on
-  const auto with_positions = features("flow_points", "{points: 100, positions: true}")->extract(s.flow);
+  const auto with_positions = features("flow_points", "{points: 100, positions: true}")->extract(s);
   CHECK(with_positions.cols() == 6);
   CHECK(with_positions.leftCols(3) == plain);
-  const auto many = features("flow_points", "{points: 3000}")->extract(s.flow);  // 1200 vectors: repeats
+  const auto many = features("flow_points", "{points: 3000}")->extract(s);  // 1200 vectors: repeats
   CHECK(many.rows() == 3000);
-  FlowField empty;
-  empty.anchor.resize(3, 0);
+  DetectorSample empty;
+  empty.flow.anchor.resize(3, 0);
   CHECK_THROWS_WITH(features("flow_points")->extract(empty), Catch::Contains("no flow vectors"));
   CHECK_THROWS_WITH(features("flow_points", "{points: 0}"), Catch::Contains("flow_points.points: 0"));
+}
+
+TEST_CASE("motion_cues reads the injected angles from the flow's rigid motion and the ground planes") {
+  Rng rng(4);
+  SampleTruth truth;
+  truth.perturbed = {true, true, true};
+  truth.angles_deg = {1.5, -2.0, 1.0};
+  const auto cues = features("motion_cues");
+  const Eigen::MatrixXf turning = cues->extract(perceived_sample(truth, 3.0, rng, true));
+  REQUIRE(turning.rows() == 1);
+  REQUIRE(turning.cols() == 9);
+  CHECK(turning(0, 0) == Approx(-2.0).margin(0.1));  // translation: pitch, yaw
+  CHECK(turning(0, 1) == Approx(1.0).margin(0.1));
+  CHECK(turning(0, 2) > 1.0F);
+  CHECK(turning(0, 3) == Approx(1.5).margin(0.3));  // rotation axis: roll, pitch
+  CHECK(turning(0, 4) == Approx(-2.0).margin(0.3));
+  CHECK(turning(0, 5) > 0.0F);
+  CHECK(turning(0, 6) == Approx(1.5).margin(0.05));  // ground: roll, pitch
+  CHECK(turning(0, 7) == Approx(-2.0).margin(0.05));
+  CHECK(turning(0, 8) >= 1.0F);
+  const Eigen::MatrixXf straight = cues->extract(perceived_sample(truth, 0.0, rng, false));
+  CHECK(straight(0, 1) == Approx(1.0).margin(0.1));
+  CHECK(straight(0, 3) == 0.0F);  // no turn, no ground: nothing reads roll
+  CHECK(straight(0, 5) == 0.0F);
+  CHECK(straight(0, 8) == 0.0F);
+  CHECK_THROWS_WITH(features("motion_cues", "{fit_iterations: -1}"), Catch::Contains("features.params.fit_iterations must be >= 0"));
+}
+
+TEST_CASE("flowcalib_net's geometric branch takes several blocks side by side; with motion_cues it reads roll off the ground") {
+  Rng rng(8);
+  const SampleSet train = make_set(300, "train", rng, 16, true), val = make_set(80, "val", rng, 16, true),
+                  test = make_set(200, "test", rng, 16, true);
+  FitContext context;
+  context.train = train.labelled();
+  context.validation = val.labelled();
+  const auto accuracy_of = [&](const std::string& blocks) {
+    context.output_dir = test::temp_dir("net-blocks");
+    auto net = detector("{branches: [geometric], geometric_features: " + blocks + ", max_epochs: 40, head_width: 32, seed: 1, threads: 2}");
+    net->fit(context);
+    return accuracy(*net, test);
+  };
+  const double plain = accuracy_of("[geometric]"), with_cues = accuracy_of("[geometric, motion_cues]");
+  INFO("geometric " << plain << ", geometric + motion_cues " << with_cues);
+  CHECK(with_cues > 0.9);
+  CHECK(with_cues > plain + 0.05);
+  CHECK(detector("{geometric_features: [geometric, motion_cues]}")->required_features() ==
+        std::vector<std::string>{"geometric", "motion_cues", "flow_points"});
+  CHECK_THROWS_WITH(detector("{branches: [geometric], geometric_features: [flow_points]}")->fit(context),
+                    Catch::Contains("'flow_points' features are 16 x 6, the geometric branch takes one row"));
+  CHECK_THROWS_WITH(detector("{geometric_features: []}"), Catch::Contains("geometric_features: name at least one feature plugin"));
 }
 
 TEST_CASE("flowcalib_net learns to detect injected angles, the same for a seed, and reloads its model") {

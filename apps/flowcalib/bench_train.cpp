@@ -35,8 +35,8 @@ int bench_train(const BenchArgs& a) {
     truths.push_back(draw_injection(injection, rng));
     data.push_back(perceived_sample(truths.back(), rng.uniform(-2.0, 2.0), rng, false));
     data.back().id = "scene-" + std::to_string(i / 20) + "/" + std::to_string(i);
-    data.back().features["geometric"] = geometric->extract(data.back().flow);
-    data.back().features["flow_points"] = points->extract(data.back().flow);
+    data.back().features["geometric"] = geometric->extract(data.back());
+    data.back().features["flow_points"] = points->extract(data.back());
   }
   FitContext context;
   for (std::size_t i = 0; i < data.size(); ++i) {

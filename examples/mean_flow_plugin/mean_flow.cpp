@@ -12,7 +12,8 @@ struct Options {
 class MeanFlow final : public flowcalib::FeatureExtractor {
  public:
   explicit MeanFlow(const Options& o) : o_(o) {}
-  [[nodiscard]] Eigen::MatrixXf extract(const flowcalib::FlowField& flow) const override {
+  [[nodiscard]] Eigen::MatrixXf extract(const flowcalib::DetectorSample& sample) const override {
+    const flowcalib::FlowField& flow = sample.flow;
     Eigen::MatrixXf out(1, 3 * static_cast<Eigen::Index>(flow.steps.size()));
     for (std::size_t k = 0; k < flow.steps.size(); ++k) {
       if (flow.steps[k].cols() == 0) throw flowcalib::Error("mean_flow: a step without points");

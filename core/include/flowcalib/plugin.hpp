@@ -14,7 +14,7 @@
 namespace flowcalib {
 
 // Bump when any type below or in types.hpp changes layout.
-inline constexpr int kPluginAbiVersion = 2;
+inline constexpr int kPluginAbiVersion = 3;
 
 enum class PluginKind { Flow, Features, Detector };
 const char* to_string(PluginKind kind);
@@ -37,11 +37,12 @@ class FlowEstimator {
   virtual PairFlow estimate(const Matrix3X& source, const Matrix3X& target, const FlowHint& hint) = 0;
 };
 
-// One named feature block per sample (the block is named after the plugin).
+// One named feature block per sample (the block is named after the plugin), from the
+// sample's flow and ground planes (its `features` are not filled yet).
 class FeatureExtractor {
  public:
   virtual ~FeatureExtractor() = default;
-  [[nodiscard]] virtual Eigen::MatrixXf extract(const FlowField& flow) const = 0;
+  [[nodiscard]] virtual Eigen::MatrixXf extract(const DetectorSample& sample) const = 0;
 };
 
 // Samples with what was injected into each (truths parallel to samples).

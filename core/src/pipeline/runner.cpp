@@ -117,7 +117,7 @@ SampleRecord process_sample(const Dataset& data, const SampleSpec& spec, const E
     return r;
   }
   for (std::size_t f = 0; f < extractors.size(); ++f) {
-    Eigen::MatrixXf block = extractors[f]->extract(r.input.flow);
+    Eigen::MatrixXf block = extractors[f]->extract(r.input);
     if (!block.allFinite()) {
       r.skip_reason = "non-finite features from " + e.features[f].descriptor->name;
       return r;

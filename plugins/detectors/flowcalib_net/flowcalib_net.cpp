@@ -54,7 +54,7 @@ class FlowCalibNet final : public Detector {
 
   [[nodiscard]] std::vector<std::string> required_features() const override {
     std::vector<std::string> out;
-    if (has(o_.branches, "geometric")) out.push_back(o_.features.geometric);
+    if (has(o_.branches, "geometric")) out = o_.features.geometric;
     if (has(o_.branches, "learned")) out.push_back(o_.features.learned);
     return out;
   }
@@ -94,7 +94,7 @@ class FlowCalibNet final : public Detector {
     shape.geometric = has(o_.branches, "geometric");
     shape.learned = has(o_.branches, "learned");
     shape.head_width = o_.head_width;
-    if (shape.geometric) shape.geometric_size = static_cast<int>(feature_block(s, o_.features.geometric).cols());
+    if (shape.geometric) shape.geometric_size = static_cast<int>(geometric_row(s, o_.features).cols());
     if (shape.learned) {
       const auto& learned = feature_block(s, o_.features.learned);
       shape.points = static_cast<int>(learned.rows());
@@ -147,7 +147,7 @@ class FlowCalibNet final : public Detector {
     const auto set = [&](const char* key, const std::string& v) { h.child(key) = ConfigNode::scalar(v); };
     set("geometric_branch", s.geometric ? "true" : "false");
     set("learned_branch", s.learned ? "true" : "false");
-    set("geometric_features", o_.features.geometric);
+    set("geometric_features", join(o_.features.geometric));
     set("geometric_size", std::to_string(s.geometric_size));
     set("learned_features", o_.features.learned);
     set("points", std::to_string(s.points));
@@ -225,7 +225,7 @@ const ParamTable<Options>& table() {
   static const auto t =
       ParamTable<Options>()
           .add("branches", [](auto& o) -> auto& { return o.branches; }, "geometric, learned, or both (the ablations)")
-          .add("geometric_features", [](auto& o) -> auto& { return o.features.geometric; }, "feature plugin of the geometric branch")
+          .add("geometric_features", [](auto& o) -> auto& { return o.features.geometric; }, "feature plugins of the geometric branch, their blocks side by side")
           .add("learned_features", [](auto& o) -> auto& { return o.features.learned; }, "feature plugin of the learned branch")
           .add("head_width", [](auto& o) -> auto& { return o.head_width; }, "hidden width of both heads")
           .add("batch_size", [](auto& o) -> auto& { return o.train.batch_size; }, "samples per step")
@@ -255,6 +255,7 @@ PluginDescriptor describe() {
     auto o = table().read(params);
     const auto& ctx = params.context();
     if (o.branches.empty()) throw Error(ctx + ".branches: choose geometric, learned or both");
+    if (has(o.branches, "geometric") && o.features.geometric.empty()) throw Error(ctx + ".geometric_features: name at least one feature plugin");
     for (const auto& b : o.branches)
       if (b != "geometric" && b != "learned") throw Error(ctx + ".branches: '" + b + "' is not geometric or learned");
     if (o.train.batch_size < 2) throw Error(ctx + ".batch_size: " + std::to_string(o.train.batch_size) + " is below 2 (BatchNorm)");

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "flowcalib/config.hpp"
 #include "flowcalib/error.hpp"
 
 namespace flowcalib::flowcalib_net {
@@ -42,11 +43,27 @@ std::string shape_text(const Eigen::MatrixXf& m) { return std::to_string(m.rows(
 
 }  // namespace
 
+Eigen::RowVectorXf geometric_row(const DetectorSample& s, const FeatureNames& names) {
+  std::vector<const Eigen::MatrixXf*> blocks;
+  Eigen::Index size = 0;
+  for (const auto& name : names.geometric) {
+    blocks.push_back(&feature_block(s, name));
+    if (blocks.back()->rows() != 1)
+      throw Error("flowcalib_net: sample " + s.id + ": '" + name + "' features are " + shape_text(*blocks.back()) +
+                  ", the geometric branch takes one row");
+    size += blocks.back()->cols();
+  }
+  Eigen::RowVectorXf row(size);
+  Eigen::Index at = 0;
+  for (const auto* b : blocks) row.segment(at, b->cols()) = *b, at += b->cols();
+  return row;
+}
+
 Tensor geometric_input(const DetectorSample& s, const FeatureNames& names, const Shape& shape) {
-  const auto& g = feature_block(s, names.geometric);
-  if (g.rows() != 1 || g.cols() != shape.geometric_size)
-    throw Error("flowcalib_net: sample " + s.id + ": '" + names.geometric + "' features are " + shape_text(g) + ", the model takes 1 x " +
-                std::to_string(shape.geometric_size));
+  const Eigen::RowVectorXf g = geometric_row(s, names);
+  if (g.cols() != shape.geometric_size)
+    throw Error("flowcalib_net: sample " + s.id + ": '" + join(names.geometric) + "' features are " + std::to_string(g.cols()) +
+                " values, the model takes " + std::to_string(shape.geometric_size));
   return g.transpose();
 }
 

@@ -40,11 +40,15 @@ struct Scaling {
 };
 
 struct FeatureNames {
-  std::string geometric = "geometric", learned = "flow_points";
+  std::vector<std::string> geometric = {"geometric"};  // their one-row blocks side by side
+  std::string learned = "flow_points";
 };
 
 // A sample's block of a feature plugin; an Error names the sample and the plugin if absent.
 const Eigen::MatrixXf& feature_block(const DetectorSample& s, const std::string& name);
+
+// The geometric branch's blocks of a sample side by side; an Error names a block not of one row.
+Eigen::RowVectorXf geometric_row(const DetectorSample& s, const FeatureNames& names);
 
 // The raw (unstandardised) feature blocks of a sample, checked against the shape; an Error
 // names the sample, the block and what is wrong.

@@ -1,13 +1,13 @@
 // Detector plugin `motion_geometry`: the analytic baseline. Reads roll, pitch and yaw from
-// the rigid motion in the flow and from the ground plane (motion_cues.hpp), fuses the cues
-// by their fitted noise (noise_model.hpp), and turns each estimate into
+// the rigid motion in the flow and from the ground plane (flowcalib/motion_cues.hpp), fuses
+// the cues by their fitted noise (noise_model.hpp), and turns each estimate into
 // P(|angle| > threshold). Nothing is learned but biases, noise scales and decision
 // thresholds, all fit on the training split.
 #include <cmath>
 
 #include "flowcalib/error.hpp"
+#include "flowcalib/motion_cues.hpp"
 #include "flowcalib/plugin.hpp"
-#include "motion_cues.hpp"
 #include "noise_model.hpp"
 
 namespace {
@@ -15,7 +15,7 @@ namespace {
 using namespace flowcalib;
 using namespace flowcalib::motion_geometry;
 
-// Which axes each cue reads (motion_cues.hpp).
+// Which axes each cue reads (flowcalib/motion_cues.hpp).
 constexpr bool kSees[3][3] = {{false, true, true}, {true, true, false}, {true, true, false}};
 
 struct Options {
@@ -111,14 +111,9 @@ const ParamTable<Options>& table() {
              "read roll and pitch from the ground plane preprocessing fitted")
         .add("threshold_deg", [](auto& o) -> auto& { return o.threshold_deg; },
              "an axis counts as misaligned above this |angle|, degrees")
-        .add("min_translation", [](auto& o) -> auto& { return o.cues.min_translation; },
-             "steps shorter than this (m) give no translation cue")
-        .add("min_rotation_deg", [](auto& o) -> auto& { return o.cues.min_rotation_deg; },
-             "steps turning less give no rotation-axis cue, degrees")
-        .add("fit_iterations", [](auto& o) -> auto& { return o.cues.fit_iterations; },
-             "robust re-weighting rounds of the rigid fit to the flow")
         .add("observable_sigma_deg", [](auto& o) -> auto& { return o.observable_sigma_deg; },
              "an axis is observable when its sigma is below this");
+    add_cue_params(t, [](Options& o) -> CueOptions& { return o.cues; });
     return t;
   }();
   return instance;
@@ -134,8 +129,8 @@ PluginDescriptor describe() {
   p.params = table().specs();
   p.make_detector = [](const Params& params) -> std::unique_ptr<Detector> {
     const auto o = table().read(params);
-    if (o.threshold_deg <= 0) throw Error("motion_geometry.threshold_deg must be > 0");
-    if (o.cues.fit_iterations < 0) throw Error("motion_geometry.fit_iterations must be >= 0");
+    if (o.threshold_deg <= 0) throw Error(params.context() + ".threshold_deg must be > 0");
+    o.cues.validate(params.context());
     return std::make_unique<MotionGeometry>(o);
   };
   return p;

@@ -22,7 +22,8 @@ class FlowPoints final : public FeatureExtractor {
  public:
   explicit FlowPoints(const Options& o) : o_(o) {}
 
-  [[nodiscard]] Eigen::MatrixXf extract(const FlowField& flow) const override {
+  [[nodiscard]] Eigen::MatrixXf extract(const DetectorSample& sample) const override {
+    const FlowField& flow = sample.flow;
     std::vector<std::pair<std::size_t, Eigen::Index>> vectors;  // (step, point)
     for (std::size_t k = 0; k < flow.steps.size(); ++k)
       for (Eigen::Index i = 0; i < flow.steps[k].cols(); ++i) vectors.emplace_back(k, i);

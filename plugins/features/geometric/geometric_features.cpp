@@ -23,7 +23,8 @@ class GeometricFeatures final : public FeatureExtractor {
  public:
   explicit GeometricFeatures(int bins) : bins_(bins) {}
 
-  [[nodiscard]] Eigen::MatrixXf extract(const FlowField& flow) const override {
+  [[nodiscard]] Eigen::MatrixXf extract(const DetectorSample& sample) const override {
+    const FlowField& flow = sample.flow;
     constexpr int kPlanes[3][2] = {{1, 2}, {0, 2}, {0, 1}};  // (m, n) axes of yz, xz, xy
     Eigen::VectorXd f = Eigen::VectorXd::Zero(21 + 3 * bins_);
     Eigen::ArrayXd sum = Eigen::ArrayXd::Zero(21), sq = Eigen::ArrayXd::Zero(21);

@@ -11,9 +11,10 @@
 #include <array>
 #include <vector>
 
+#include "flowcalib/params.hpp"
 #include "flowcalib/types.hpp"
 
-namespace flowcalib::motion_geometry {
+namespace flowcalib {
 
 enum Cue : int { kTranslation = 0, kRotationAxis = 1, kGround = 2 };
 
@@ -28,8 +29,21 @@ struct CueOptions {
   double min_translation = 0.2;    // m per step, for the translation cue
   double min_rotation_deg = 0.5;   // per step, for the rotation-axis cue
   int fit_iterations = 4;          // robust re-weighting rounds of the rigid fit
+  // An Error naming `context`.key when an option is out of range.
+  void validate(const std::string& context) const;
 };
 
 std::array<CueReading, 3> read_cues(const DetectorSample& sample, const CueOptions& options);
 
-}  // namespace flowcalib::motion_geometry
+// CueOptions as plugin parameters of any options struct that holds one (`cues` returns it).
+template <class Options, class Get>
+void add_cue_params(ParamTable<Options>& t, Get cues) {
+  t.add("min_translation", [cues](Options& o) -> auto& { return cues(o).min_translation; },
+        "steps shorter than this (m) give no translation cue")
+      .add("min_rotation_deg", [cues](Options& o) -> auto& { return cues(o).min_rotation_deg; },
+           "steps turning less give no rotation-axis cue, degrees")
+      .add("fit_iterations", [cues](Options& o) -> auto& { return cues(o).fit_iterations; },
+           "robust re-weighting rounds of the rigid fit to the flow");
+}
+
+}  // namespace flowcalib

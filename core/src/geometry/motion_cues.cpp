@@ -1,11 +1,12 @@
-#include "motion_cues.hpp"
+#include "flowcalib/motion_cues.hpp"
 
 #include <algorithm>
 #include <cmath>
 
+#include "flowcalib/error.hpp"
 #include "flowcalib/geometry.hpp"
 
-namespace flowcalib::motion_geometry {
+namespace flowcalib {
 namespace {
 
 // Roll and pitch of a unit vector m = Ry(p) Rx(r) e_z = (cos r sin p, -sin r, cos r cos p).
@@ -26,6 +27,12 @@ void normalise(CueReading& r) {
 }
 
 }  // namespace
+
+void CueOptions::validate(const std::string& context) const {
+  if (!(min_translation >= 0)) throw Error(context + ".min_translation must be >= 0");
+  if (!(min_rotation_deg >= 0)) throw Error(context + ".min_rotation_deg must be >= 0");
+  if (fit_iterations < 0) throw Error(context + ".fit_iterations must be >= 0");
+}
 
 std::array<CueReading, 3> read_cues(const DetectorSample& s, const CueOptions& o) {
   std::array<CueReading, 3> cues;
@@ -69,4 +76,4 @@ std::array<CueReading, 3> read_cues(const DetectorSample& s, const CueOptions& o
   return cues;
 }
 
-}  // namespace flowcalib::motion_geometry
+}  // namespace flowcalib

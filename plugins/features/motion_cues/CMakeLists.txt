@@ -1,0 +1,1 @@
+flowcalib_add_plugin(motion_cues SOURCES motion_cues_features.cpp)

@@ -1,0 +1,55 @@
+// Feature plugin `motion_cues` (beyond the paper, DESIGN.md section 8): the angles the
+// sample's rigid motion and ground planes read (flowcalib/motion_cues.hpp), for a learned
+// detector to weigh. 9 values, in this order:
+//   0-2  translation cue: pitch, yaw (degrees), its weight sum |t'|^2 (m^2)
+//   3-5  rotation-axis cue: roll, pitch (degrees), its weight sum theta^2 (rad^2)
+//   6-8  ground cue: roll, pitch (degrees), the frames with a ground plane
+// A cue without evidence (weight 0) reads 0 degrees.
+#include "flowcalib/motion_cues.hpp"
+#include "flowcalib/plugin.hpp"
+
+namespace {
+
+using namespace flowcalib;
+
+constexpr std::array<std::array<int, 2>, 3> kAngles = {{{kPitch, kYaw}, {kRoll, kPitch}, {kRoll, kPitch}}};
+
+class MotionCueFeatures final : public FeatureExtractor {
+ public:
+  explicit MotionCueFeatures(const CueOptions& o) : o_(o) {}
+
+  [[nodiscard]] Eigen::MatrixXf extract(const DetectorSample& sample) const override {
+    const auto cues = read_cues(sample, o_);
+    Eigen::RowVectorXf f(9);
+    for (std::size_t c = 0; c < 3; ++c) {
+      const auto i = static_cast<Eigen::Index>(3 * c);
+      f[i] = static_cast<float>(cues[c].angle_deg[static_cast<std::size_t>(kAngles[c][0])]);
+      f[i + 1] = static_cast<float>(cues[c].angle_deg[static_cast<std::size_t>(kAngles[c][1])]);
+      f[i + 2] = static_cast<float>(cues[c].weight);
+    }
+    return f;
+  }
+
+ private:
+  CueOptions o_;
+};
+
+PluginDescriptor describe() {
+  ParamTable<CueOptions> t;
+  add_cue_params(t, [](CueOptions& o) -> CueOptions& { return o; });
+  PluginDescriptor p;
+  p.kind = PluginKind::Features;
+  p.name = "motion_cues";
+  p.description = "roll, pitch and yaw as the flow's rigid motion and the ground planes read them, with their weights (9 values)";
+  p.params = t.specs();
+  p.make_features = [t](const Params& params) -> std::unique_ptr<FeatureExtractor> {
+    const auto o = t.read(params);
+    o.validate(params.context());
+    return std::make_unique<MotionCueFeatures>(o);
+  };
+  return p;
+}
+
+}  // namespace
+
+FLOWCALIB_PLUGIN(describe)
