@@ -23,6 +23,16 @@ TEST_CASE("_base_ includes resolve relative to the including file; maps merge, l
   CHECK(root.find_path("a.y")->origin.str() == (dir / "sub" / "exp.yaml").string() + ":2");
 }
 
+TEST_CASE("a module that names another plugin replaces the one it overrides, params and all") {
+  ConfigNode root = parse_yaml("detector: {plugin: flowcalib_net, params: {head_width: 64}}", "f.yaml");
+  root.merge(parse_yaml("detector: {plugin: flowcalib_net, params: {seed: 2}}", "variant"));
+  CHECK(root.find_path("detector.params.head_width")->value == "64");
+  CHECK(root.find_path("detector.params.seed")->value == "2");
+  root.merge(parse_yaml("detector: {plugin: motion_geometry}", "variant"));
+  CHECK(root.find_path("detector.plugin")->value == "motion_geometry");
+  CHECK(root.find_path("detector.params") == nullptr);
+}
+
 TEST_CASE("a command-line override sets a path and its value is type-checked") {
   ConfigNode root = parse_yaml("flow: {plugin: icp, params: {max_iterations: 10}}", "f.yaml");
   apply_override(root, "flow.params.max_iterations=25");

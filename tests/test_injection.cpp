@@ -1,4 +1,5 @@
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <map>
 
 #include "flowcalib/geometry.hpp"
@@ -62,6 +63,26 @@ TEST_CASE("the applied rotation is R_e = Rz(yaw) Ry(pitch) Rx(roll) of the drawn
   t.angles_deg = {0, 1.0, 0};
   const Eigen::Vector3d ahead = injection_rotation(t) * Eigen::Vector3d(10, 0, 0);
   CHECK(ahead.z() == Approx(-10 * std::sin(kDegToRad)));
+}
+
+TEST_CASE("exact combinations hold the mix's counts, by largest remainder, shuffled by the seed") {
+  const InjectionOptions paper;
+  Rng rng(7);
+  const auto all = exact_combinations(paper, 1667, rng);
+  std::vector<std::size_t> count(kCombinations.size());
+  for (const auto c : all) ++count[c];
+  CHECK(count == std::vector<std::size_t>{714, 112, 93, 117, 100, 109, 101, 321});
+  CHECK(std::count(all.begin(), all.begin() + 714, 0U) < 500);  // shuffled, not in blocks
+  Rng again(7);
+  CHECK(exact_combinations(paper, 1667, again) == all);
+  Rng small(1);
+  const auto hundred = exact_combinations(paper, 100, small);
+  CHECK(hundred.size() == 100);
+  CHECK(std::count(hundred.begin(), hundred.end(), 0U) == 43);  // 714 / 1667 x 100 = 42.8
+  const SampleTruth roll_yaw = draw_injection(paper, 5, rng);
+  CHECK(combination_name(roll_yaw) == "roll+yaw");
+  CHECK(std::abs(roll_yaw.angles_deg[0]) >= 0.5);
+  CHECK(std::abs(roll_yaw.angles_deg[1]) <= 0.4);
 }
 
 TEST_CASE("bad injection settings are refused with the key") {

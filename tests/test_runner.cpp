@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
+#include <map>
 
+#include "flowcalib/injection.hpp"
 #include "flowcalib/nuscenes.hpp"
 #include "flowcalib/nuscenes_writer.hpp"
 #include "flowcalib/runner.hpp"
@@ -80,6 +82,20 @@ TEST_CASE("the same seed gives the same samples on 1 or 2 threads") {
   const auto other = compute_records(tiny_experiment("run: {seed: 99, cache: false}\n"), data, test::temp_dir("c3"),
                                      [](const std::string&) {});
   CHECK(other[0].truth.angles_deg != one[0].truth.angles_deg);
+}
+
+TEST_CASE("exact_mix gives each split the mix's proportions exactly; max_test_samples cuts the test split") {
+  SyntheticOptions o;
+  o.train_scenes = 1, o.test_scenes = 2, o.seconds = 2;
+  const SyntheticDataset data(o);
+  const auto e = tiny_experiment("", {"dataset.test_scenes=2", "sample.max_test_samples=4", "injection.exact_mix=true",
+                                      "injection.mix=[2, 1, 1, 0, 0, 0, 0, 0]", "run.cache=false"});
+  const auto records = compute_records(e, data, test::temp_dir("c-exact"), [](const std::string&) {});
+  std::map<std::string, std::map<std::string, int>> count;  // split -> combination -> samples
+  for (const auto& r : records) ++count[r.split][combination_name(r.truth)];
+  CHECK(count["test"] == std::map<std::string, int>{{"aligned", 2}, {"roll", 1}, {"pitch", 1}});
+  CHECK(count["train"] == std::map<std::string, int>{{"aligned", 1}, {"roll", 1}, {"pitch", 1}});  // 3 x (2, 1, 1) / 4
+  CHECK_THROWS_WITH(tiny_experiment("", {"sample.max_test_samples=-1"}), Catch::Contains("sample.max_test_samples: -1 is below 0"));
 }
 
 TEST_CASE("the synthetic source and the same world written as nuScenes and read back give identical samples") {

@@ -158,8 +158,13 @@ void ConfigNode::merge_at(std::string_view path, const ConfigNode& over) {
   node->merge(over);
 }
 
+// A module map that names another plugin is replaced whole: the first plugin's params would
+// not fit the second.
 void ConfigNode::merge(const ConfigNode& over) {
-  if (over.kind == Kind::Map && kind == Kind::Map) {
+  const auto* mine_plugin = find("plugin");
+  const auto* their_plugin = over.find("plugin");
+  const bool other_plugin = mine_plugin && their_plugin && mine_plugin->value != their_plugin->value;
+  if (over.kind == Kind::Map && kind == Kind::Map && !other_plugin) {
     for (const auto& [key, theirs] : over.keys) {
       if (auto* mine = find(key)) mine->merge(theirs);
       else keys.emplace_back(key, theirs);

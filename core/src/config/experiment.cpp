@@ -24,6 +24,7 @@ const std::vector<ParamSpec>& sample_specs() {
   static const std::vector<ParamSpec> specs = {
       {"frames", ParamType::Int, "5", "n_t: frames per sample over the keyframe interval, the keyframe last", {}},
       {"keyframe_stride", ParamType::Int, "1", "use every k-th keyframe", {}},
+      {"max_test_samples", ParamType::Int, "0", "at most this many test samples, the first in scene order (0: all)", {}},
   };
   return specs;
 }
@@ -165,6 +166,8 @@ Experiment resolve_experiment(const ConfigNode& root, const std::string& variant
   // Semantic checks of the core sections, so `validate` catches them too.
   (void)preprocess_options(e.preprocessing);
   (void)injection_options(e.injection);
+  if (const auto n = e.sample.get_int("max_test_samples"); n < 0)
+    throw Error("sample.max_test_samples: " + std::to_string(n) + " is below 0 (0 keeps every test sample)");
 
   const auto& flow = section(root, "flow");
   if (flow.kind == ConfigNode::Kind::Null) throw Error("experiment: the flow section is required");

@@ -1,5 +1,6 @@
 #include "flowcalib/injection.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numeric>
 
@@ -17,7 +18,10 @@ const ParamTable<InjectionOptions>& table() {
           "weights of aligned, roll, pitch, yaw, roll+pitch, roll+yaw, pitch+yaw, roll+pitch+yaw (paper's set)")
         .add("min_deg", [](auto& o) -> auto& { return o.min_deg; }, "smallest |angle| of a perturbed axis, degrees")
         .add("max_deg", [](auto& o) -> auto& { return o.max_deg; }, "largest |angle| of a perturbed axis, degrees")
-        .add("aligned_max_deg", [](auto& o) -> auto& { return o.aligned_max_deg; }, "unperturbed axes draw U[-a, a] degrees");
+        .add("aligned_max_deg", [](auto& o) -> auto& { return o.aligned_max_deg; }, "unperturbed axes draw U[-a, a] degrees")
+        .add("exact_mix", [](auto& o) -> auto& { return o.exact_mix; },
+             "each split holds the mix's proportions exactly (the mix itself when it sums to the split's size) "
+             "instead of each sample drawing its combination");
     return t;
   }();
   return instance;
@@ -45,6 +49,31 @@ SampleTruth draw_injection(const InjectionOptions& o, Rng& rng) {
   double u = rng.uniform() * total;
   std::size_t combination = 0;
   while (combination + 1 < o.mix.size() && u >= o.mix[combination]) u -= o.mix[combination++];
+  return draw_injection(o, combination, rng);
+}
+
+std::vector<std::size_t> exact_combinations(const InjectionOptions& o, std::size_t n, Rng& rng) {
+  const double total = std::accumulate(o.mix.begin(), o.mix.end(), 0.0);
+  std::vector<std::size_t> count(o.mix.size());
+  std::vector<std::pair<double, std::size_t>> remainder;  // (share left over, combination)
+  std::size_t given = 0;
+  for (std::size_t c = 0; c < o.mix.size(); ++c) {
+    const double share = o.mix[c] * static_cast<double>(n) / total;
+    count[c] = static_cast<std::size_t>(std::floor(share));
+    given += count[c];
+    remainder.emplace_back(share - std::floor(share), c);
+  }
+  std::stable_sort(remainder.begin(), remainder.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  for (std::size_t i = 0; given < n; ++i, ++given) ++count[remainder[i].second];
+  std::vector<std::size_t> out;
+  for (std::size_t c = 0; c < count.size(); ++c) out.insert(out.end(), count[c], c);
+  for (std::size_t i = out.size(); i > 1; --i)
+    std::swap(out[i - 1], out[std::min(i - 1, static_cast<std::size_t>(rng.uniform() * static_cast<double>(i)))]);
+  return out;
+}
+
+SampleTruth draw_injection(const InjectionOptions& o, std::size_t combination, Rng& rng) {
+  if (combination >= kCombinations.size()) throw Error("injection: no combination " + std::to_string(combination));
   // Combination c >= 1 names its axes by position: 1 r, 2 p, 3 y, 4 rp, 5 ry, 6 py, 7 rpy.
   static constexpr std::array<std::array<bool, 3>, 8> kAxes = {{{false, false, false},
                                                                 {true, false, false},

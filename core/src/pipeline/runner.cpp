@@ -10,6 +10,7 @@
 #include <iostream>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <thread>
 
@@ -84,14 +85,14 @@ struct Workers {
 };
 
 SampleRecord process_sample(const Dataset& data, const SampleSpec& spec, const Experiment& e,
-                            const PreprocessOptions& pre, const InjectionOptions& inj, FlowEstimator& flow,
-                            const std::vector<std::unique_ptr<FeatureExtractor>>& extractors) {
+                            const PreprocessOptions& pre, const InjectionOptions& inj, std::optional<std::size_t> combination,
+                            FlowEstimator& flow, const std::vector<std::unique_ptr<FeatureExtractor>>& extractors) {
   const auto t0 = Clock::now();
   SampleRecord r;
   r.id = spec.id;
   r.split = spec.split;
   Rng rng(mix(static_cast<std::uint64_t>(e.run.get_int("seed")), hash_string(spec.id)));
-  r.truth = draw_injection(inj, rng);
+  r.truth = combination ? draw_injection(inj, *combination, rng) : draw_injection(inj, rng);
   const Eigen::Matrix3d R_e = injection_rotation(r.truth);
   const auto& scene = data.scenes()[spec.scene];
   std::vector<Matrix3X> frames;
@@ -128,13 +129,42 @@ SampleRecord process_sample(const Dataset& data, const SampleSpec& spec, const E
   return r;
 }
 
+// The samples of the experiment: every keyframe's, the test split cut to
+// sample.max_test_samples (the first in scene order) when that is set.
+std::vector<SampleSpec> experiment_samples(const Experiment& e, const Dataset& data) {
+  auto specs = build_samples(data, e.sample.get_int("frames"), e.sample.get_int("keyframe_stride"));
+  const auto max_test = e.sample.get_int("max_test_samples");
+  if (max_test > 0) {
+    long test = 0;
+    std::erase_if(specs, [&](const SampleSpec& s) { return s.split == "test" && ++test > max_test; });
+  }
+  return specs;
+}
+
+// With injection.exact_mix, the combination of each sample: each split's share of the
+// mix, shuffled by the run's seed and the split's name.
+std::vector<std::optional<std::size_t>> assigned_combinations(const Experiment& e, const InjectionOptions& inj,
+                                                              const std::vector<SampleSpec>& specs) {
+  std::vector<std::optional<std::size_t>> out(specs.size());
+  if (!inj.exact_mix) return out;
+  std::map<std::string, std::vector<std::size_t>> by_split;
+  for (std::size_t i = 0; i < specs.size(); ++i) by_split[specs[i].split].push_back(i);
+  for (const auto& [split, members] : by_split) {
+    Rng rng(mix(static_cast<std::uint64_t>(e.run.get_int("seed")), hash_string("exact_mix/" + split)));
+    const auto combinations = exact_combinations(inj, members.size(), rng);
+    for (std::size_t k = 0; k < members.size(); ++k) out[members[k]] = combinations[k];
+  }
+  return out;
+}
+
 }  // namespace
 
 std::vector<SampleRecord> compute_records(const Experiment& e, const Dataset& data, const fs::path& cache_dir,
                                           const std::function<void(const std::string&)>& log) {
-  const auto specs = build_samples(data, e.sample.get_int("frames"), e.sample.get_int("keyframe_stride"));
+  const auto specs = experiment_samples(e, data);
   const auto pre = preprocess_options(e.preprocessing);
   const auto inj = injection_options(e.injection);
+  const auto combinations = assigned_combinations(e, inj, specs);
   const int threads = resolved_threads(e);
   Workers workers;
   for (int t = 0; t < threads; ++t) {
@@ -157,7 +187,7 @@ std::vector<SampleRecord> compute_records(const Experiment& e, const Dataset& da
           records[i] = std::move(*cached);
           ++resumed;
         } else {
-          records[i] = process_sample(data, specs[i], e, pre, inj, *workers.flow[static_cast<std::size_t>(w)],
+          records[i] = process_sample(data, specs[i], e, pre, inj, combinations[i], *workers.flow[static_cast<std::size_t>(w)],
                                       workers.features[static_cast<std::size_t>(w)]);
           if (cache) save_record(file, records[i]);
         }
@@ -272,10 +302,13 @@ RunSummary run_variant(const Experiment& e, const std::vector<SampleRecord>& rec
 
 std::vector<Experiment> load_experiment(const RunRequest& request) {
   if (!fs::exists(request.file)) throw Error(request.file.string() + ": no such experiment file");
-  ConfigNode root = load_config_file(request.file);
-  for (const auto& o : request.overrides) apply_override(root, o);
+  const ConfigNode root = load_config_file(request.file);
+  const auto overridden = [&](ConfigNode config) {  // the command line has the last word, after the variant's
+    for (const auto& o : request.overrides) apply_override(config, o);
+    return config;
+  };
   auto dirs = PluginRegistry::default_search_path();
-  for (auto& d : experiment_plugin_paths(root)) dirs.push_back(d);
+  for (auto& d : experiment_plugin_paths(overridden(root))) dirs.push_back(d);
   const PluginRegistry registry(dirs);
   std::vector<Experiment> out;
   bool found = !request.variant.has_value();
@@ -284,7 +317,7 @@ std::vector<Experiment> load_experiment(const RunRequest& request) {
     names.push_back(name);
     if (request.variant && *request.variant != name) continue;
     found = true;
-    out.push_back(resolve_experiment(config, name, registry));
+    out.push_back(resolve_experiment(overridden(config), name, registry));
     const auto& e = out.back();  // plugins check their own constraints when made
     (void)make_flow(*e.flow.descriptor, e.flow.params);
     for (const auto& f : e.features) (void)make_features(*f.descriptor, f.params);
