@@ -6,6 +6,7 @@ set(TEST_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/plugin_build)
 flowcalib_add_plugin(test_zero_flow SOURCES plugins/zero_flow.cpp OUTPUT_DIR ${TEST_PLUGIN_DIR} NO_INSTALL)
 flowcalib_add_plugin(test_throwing SOURCES plugins/throwing_factory.cpp OUTPUT_DIR ${TEST_PLUGIN_DIR} NO_INSTALL)
 flowcalib_add_plugin(test_wrong_abi SOURCES plugins/wrong_abi.cpp OUTPUT_DIR ${TEST_PLUGIN_DIR} NO_INSTALL)
+flowcalib_add_plugin(test_nan_features SOURCES plugins/nan_features.cpp OUTPUT_DIR ${TEST_PLUGIN_DIR} NO_INSTALL)
 add_library(flowcalib_not_a_plugin MODULE plugins/not_a_plugin.cpp)
 set_target_properties(flowcalib_not_a_plugin PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${TEST_PLUGIN_DIR})
 
@@ -36,7 +37,7 @@ target_compile_definitions(flowcalib_tests PRIVATE
   FLOWCALIB_BIN="$<TARGET_FILE:flowcalib>"
   FLOWCALIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 flowcalib_set_warnings(flowcalib_tests)
-add_dependencies(flowcalib_tests flowcalib flowcalib_test_zero_flow flowcalib_test_throwing flowcalib_test_wrong_abi
+add_dependencies(flowcalib_tests flowcalib flowcalib_test_zero_flow flowcalib_test_throwing flowcalib_test_wrong_abi flowcalib_test_nan_features
                  flowcalib_not_a_plugin flowcalib_icp flowcalib_nsfp flowcalib_ceres_rigid flowcalib_geometric flowcalib_motion_geometry)
 catch_discover_tests(flowcalib_tests)
 

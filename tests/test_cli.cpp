@@ -85,6 +85,25 @@ TEST_CASE("a sample whose cloud preprocessing empties is skipped and counted") {
   CHECK(s.status == 0);
 }
 
+TEST_CASE("a sample whose features come out non-finite is skipped and counted by the plugin's name") {
+  const auto file = experiment(R"(name: nan
+plugin_paths: [)" + std::string(FLOWCALIB_TEST_PLUGIN_DIR) + R"(]
+run: {threads: 2}
+dataset: {source: synthetic, train_scenes: 2, test_scenes: 2, seconds: 2.5}
+sample: {frames: 3}
+flow: {plugin: icp}
+features: [{plugin: geometric}, {plugin: test_nan_features}]
+detector: {plugin: motion_geometry}
+)");
+  const auto out = file.parent_path() / "run";
+  const auto c = test::run_flowcalib("run " + file.string() + " --out " + out.string());
+  INFO(c.output);
+  REQUIRE(c.status == 0);
+  const std::string metrics = test::read(out / "default" / "metrics.json");
+  CHECK_THAT(metrics, Catch::Contains("\"non-finite features from test_nan_features\": "));
+  CHECK_THAT(c.output, Catch::Contains(" skipped") && !Catch::Contains(", 0 skipped"));
+}
+
 TEST_CASE("bad experiment files give one-line errors and a non-zero exit") {
   struct Case {
     std::string text, extra, expected;

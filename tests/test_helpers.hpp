@@ -35,6 +35,11 @@ inline void write(const std::filesystem::path& file, const std::string& text) {
   std::ofstream(file) << text;
 }
 
+inline std::string read(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
 struct Command {
   int status = 0;
   std::string output;  // stdout and stderr
