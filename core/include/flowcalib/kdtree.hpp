@@ -1,15 +1,15 @@
 #pragma once
 // A 3-D KD-tree over the columns of a point matrix (nanoflann underneath, kept out of this
 // header). Built once; queries are const and thread-safe.
+#include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <memory>
 #include <vector>
 
 #include "flowcalib/types.hpp"
 
 namespace flowcalib {
-
-class ThreadPool;
 
 class KdTree {
  public:
@@ -33,9 +33,21 @@ class KdTree {
   std::unique_ptr<Index> index_;
 };
 
-// Unit normals by PCA of each point's k nearest neighbours; zero where fewer than 3 or
-// where they lie along a line (middle eigenvalue under 1 % of the largest).
-// With a pool, the points are shared among its threads (the result does not change).
-Matrix3X estimate_normals(const KdTree& tree, std::size_t k, ThreadPool* pool = nullptr);
+// Unit normals of the tree's points by PCA of each point's k nearest neighbours; zero where
+// fewer than 3 or where they lie along a line (middle eigenvalue under 1 % of the largest).
+// Each is computed the first time it is asked for: a registration needs those of the
+// matched points only. Safe to ask from several threads; no answer depends on the order.
+class LazyNormals {
+ public:
+  LazyNormals(const KdTree& tree, std::size_t k);
+  ~LazyNormals();
+  [[nodiscard]] Eigen::Vector3d operator()(Eigen::Index i) const;
+
+ private:
+  const KdTree& tree_;
+  std::size_t k_;
+  mutable Matrix3X normals_;
+  std::unique_ptr<std::atomic<std::uint8_t>[]> state_;  // 0 not computed, 1 being stored, 2 stored
+};
 
 }  // namespace flowcalib

@@ -3,7 +3,6 @@
 #include <Eigen/Eigenvalues>
 #include <nanoflann.hpp>
 
-#include "flowcalib/thread_pool.hpp"
 
 namespace flowcalib {
 namespace {
@@ -52,31 +51,42 @@ void KdTree::knn(const Eigen::Vector3d& q, std::size_t k, std::vector<Eigen::Ind
   squared_distances.resize(n);
 }
 
-Matrix3X estimate_normals(const KdTree& tree, std::size_t k, ThreadPool* pool) {
+namespace {
+
+Eigen::Vector3d pca_normal(const KdTree& tree, Eigen::Index i, std::size_t k) {
+  thread_local std::vector<Eigen::Index> idx;
+  thread_local std::vector<double> d2;
   const Matrix3X& p = tree.points();
-  Matrix3X normals = Matrix3X::Zero(3, p.cols());
-  const int blocks = pool ? pool->threads() : 1;
-  const auto work = [&](int block) {
-    std::vector<Eigen::Index> idx;
-    std::vector<double> d2;
-    const auto [begin, end] = block_range(p.cols(), blocks, block);
-    for (Eigen::Index i = begin; i < end; ++i) {
-      tree.knn(p.col(i), k, idx, d2);
-      if (idx.size() < 3) continue;
-      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-      for (const auto j : idx) mean += p.col(j);
-      mean /= static_cast<double>(idx.size());
-      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-      for (const auto j : idx) cov += (p.col(j) - mean) * (p.col(j) - mean).transpose();
-      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
-      // Neighbours along a line (one LiDAR ring, a pole's edge) fix no plane: no normal.
-      if (eig.eigenvalues()(1) < 0.01 * eig.eigenvalues()(2)) continue;
-      normals.col(i) = eig.eigenvectors().col(0);  // smallest eigenvalue
-    }
-  };
-  if (pool) pool->run(blocks, work);
-  else work(0);
-  return normals;
+  tree.knn(p.col(i), k, idx, d2);
+  if (idx.size() < 3) return Eigen::Vector3d::Zero();
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto j : idx) mean += p.col(j);
+  mean /= static_cast<double>(idx.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto j : idx) cov += (p.col(j) - mean) * (p.col(j) - mean).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  // Neighbours along a line (one LiDAR ring, a pole's edge) fix no plane: no normal.
+  if (eig.eigenvalues()(1) < 0.01 * eig.eigenvalues()(2)) return Eigen::Vector3d::Zero();
+  return eig.eigenvectors().col(0);  // smallest eigenvalue
+}
+
+}  // namespace
+
+LazyNormals::LazyNormals(const KdTree& tree, std::size_t k)
+    : tree_(tree), k_(k), normals_(3, tree.points().cols()), state_(new std::atomic<std::uint8_t>[static_cast<std::size_t>(tree.points().cols())]()) {}
+
+LazyNormals::~LazyNormals() = default;
+
+Eigen::Vector3d LazyNormals::operator()(Eigen::Index i) const {
+  auto& state = state_[static_cast<std::size_t>(i)];
+  if (state.load(std::memory_order_acquire) == 2) return normals_.col(i);
+  const Eigen::Vector3d n = pca_normal(tree_, i, k_);
+  std::uint8_t expected = 0;
+  if (state.compare_exchange_strong(expected, 1, std::memory_order_acq_rel)) {  // one thread stores it
+    normals_.col(i) = n;
+    state.store(2, std::memory_order_release);
+  }
+  return n;
 }
 
 }  // namespace flowcalib

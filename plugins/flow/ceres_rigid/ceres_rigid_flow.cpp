@@ -28,7 +28,7 @@ struct Options {
   RobustLoss loss = RobustLoss::Cauchy;
   double loss_scale = 0.1;             // m, the robust loss's scale (narrowing to it from the radius without a hint)
   int normal_neighbours = 20;
-  double source_voxel = 0.15;          // m: the fine rounds use one source point per voxel (0: all)
+  double source_voxel = 0.2;           // m: the fine rounds use one source point per voxel (0: all)
   bool use_hint = true;
   int min_points = 20;
   int threads = 0;                     // <= 0: one per core
@@ -78,7 +78,7 @@ class CeresRigidFlow final : public FlowEstimator {
   Eigen::Isometry3d align(const Matrix3X& source, const Matrix3X& target, const Eigen::Isometry3d& guess, double radius,
                           bool anneal, int& rounds) const {
     const KdTree tree(target);
-    const Matrix3X normals = estimate_normals(tree, static_cast<std::size_t>(o_.normal_neighbours), &pool_);
+    const LazyNormals normals(tree, static_cast<std::size_t>(o_.normal_neighbours));
     std::vector<PointToPlane> residuals(static_cast<std::size_t>(source.cols()));
     double delta[6] = {0, 0, 0, 0, 0, 0};
     ceres::Problem::Options po;
@@ -111,9 +111,10 @@ class CeresRigidFlow final : public FlowEstimator {
           auto& r = residuals[static_cast<std::size_t>(i)];
           r.p = T * Eigen::Vector3d(source.col(i));
           const auto [j, d2] = tree.nearest(r.p, radius * radius);
-          const bool ok = j >= 0 && normals.col(j).squaredNorm() > 0.5;
+          const Eigen::Vector3d n = j >= 0 ? normals(j) : Eigen::Vector3d::Zero();
+          const bool ok = n.squaredNorm() > 0.5;
           r.y = ok ? Eigen::Vector3d(target.col(j)) : r.p;
-          r.n = ok ? Eigen::Vector3d(normals.col(j)) : Eigen::Vector3d::Zero();
+          r.n = ok ? n : Eigen::Vector3d::Zero();
           count += ok ? 1 : 0;
         }
         matched[static_cast<std::size_t>(block)] = count;

@@ -19,7 +19,7 @@ using Matrix6 = Eigen::Matrix<double, 6, 6>;
 Alignment align_point_to_plane(const Matrix3X& source, const Matrix3X& target, const Eigen::Isometry3d& guess,
                                double radius, const Options& o, ThreadPool& pool) {
   const KdTree tree(target);
-  const Matrix3X normals = estimate_normals(tree, static_cast<std::size_t>(o.normal_neighbours), &pool);
+  const LazyNormals normals(tree, static_cast<std::size_t>(o.normal_neighbours));
   Alignment a;
   a.transform = guess;
   const double r2 = radius * radius;
@@ -36,7 +36,7 @@ Alignment align_point_to_plane(const Matrix3X& source, const Matrix3X& target, c
         const Eigen::Vector3d p = a.transform * Eigen::Vector3d(source.col(i));
         const auto [j, d2] = tree.nearest(p, r2);
         if (j < 0) continue;
-        const Eigen::Vector3d n = normals.col(j);
+        const Eigen::Vector3d n = normals(j);
         if (n.squaredNorm() < 0.5) continue;
         const double e = n.dot(p - target.col(j));
         if (std::abs(e) >= c) continue;
