@@ -1,7 +1,9 @@
 #include <catch2/catch.hpp>
 
 #include "flowcalib/geometry.hpp"
+#include "flowcalib/kdtree.hpp"
 #include "flowcalib/rng.hpp"
+#include "flowcalib/thread_pool.hpp"
 
 using namespace flowcalib;
 
@@ -58,4 +60,36 @@ TEST_CASE("half_rotation has half the angle about the same axis") {
   const Eigen::Matrix3d R = rotation_from_rpy(0.2, -0.1, 0.4);
   const Eigen::Matrix3d H = half_rotation(R);
   CHECK((H * H - R).norm() < 1e-12);
+}
+
+TEST_CASE("the KD-tree finds neighbours within a bound; lazy normals are the plane's, none along a line, the same on 2 threads") {
+  Rng rng(9);
+  Matrix3X p(3, 400 + 30);
+  for (int i = 0; i < 400; ++i) {  // a plane z = 0.1 x, lightly jittered
+    const double x = (i % 20) * 0.5 + rng.uniform(-0.05, 0.05), y = (i / 20) * 0.5 + rng.uniform(-0.05, 0.05);
+    p.col(i) << x, y, 0.1 * x;
+  }
+  for (int i = 0; i < 30; ++i) p.col(400 + i) << 0.2 * i, 100.0, 0.0;  // a line, far from the plane
+  const KdTree tree(p);
+  const auto [j, d2] = tree.nearest(p.col(210) + Eigen::Vector3d(0, 0, 0.01), 0.01);
+  CHECK(j == 210);
+  CHECK(d2 == Approx(1e-4));
+  CHECK(tree.nearest(Eigen::Vector3d(5, 50, 0), 1.0).first == -1);
+
+  const LazyNormals lazy(tree, 20);
+  const Eigen::Vector3d plane = Eigen::Vector3d(-0.1, 0, 1).normalized();
+  CHECK(std::abs(lazy(210).dot(plane)) > 0.999);
+  CHECK(lazy(415).squaredNorm() == 0.0);  // neighbours along a line fix no plane
+  const LazyNormals shared(tree, 20);
+  Matrix3X once(3, p.cols()), twice(3, p.cols());
+  for (Eigen::Index i = 0; i < p.cols(); ++i) once.col(i) = lazy(i);
+  ThreadPool pool(2);
+  pool.run(8, [&](int task) {  // both threads ask for every normal, in different orders
+    for (Eigen::Index k = 0; k < p.cols(); ++k) {
+      const Eigen::Index i = task % 2 ? k : p.cols() - 1 - k;
+      const Eigen::Vector3d n = shared(i);
+      if (task == 0) twice.col(i) = n;
+    }
+  });
+  CHECK(once == twice);
 }
