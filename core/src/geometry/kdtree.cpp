@@ -3,7 +3,6 @@
 #include <Eigen/Eigenvalues>
 #include <nanoflann.hpp>
 
-
 namespace flowcalib {
 namespace {
 
@@ -73,7 +72,10 @@ Eigen::Vector3d pca_normal(const KdTree& tree, Eigen::Index i, std::size_t k) {
 }  // namespace
 
 LazyNormals::LazyNormals(const KdTree& tree, std::size_t k)
-    : tree_(tree), k_(k), normals_(3, tree.points().cols()), state_(new std::atomic<std::uint8_t>[static_cast<std::size_t>(tree.points().cols())]()) {}
+    : tree_(tree),
+      k_(k),
+      normals_(3, tree.points().cols()),
+      state_(new std::atomic<std::uint8_t>[static_cast<std::size_t>(tree.points().cols())]()) {}
 
 LazyNormals::~LazyNormals() = default;
 

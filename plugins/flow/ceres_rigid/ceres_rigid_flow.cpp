@@ -111,10 +111,9 @@ class CeresRigidFlow final : public FlowEstimator {
           auto& r = residuals[static_cast<std::size_t>(i)];
           r.p = T * Eigen::Vector3d(source.col(i));
           const auto [j, d2] = tree.nearest(r.p, radius * radius);
-          const Eigen::Vector3d n = j >= 0 ? normals(j) : Eigen::Vector3d::Zero();
-          const bool ok = n.squaredNorm() > 0.5;
+          r.n = j >= 0 ? normals(j) : Eigen::Vector3d::Zero();  // unit, or zero where no plane is fixed
+          const bool ok = r.n.squaredNorm() > 0.5;
           r.y = ok ? Eigen::Vector3d(target.col(j)) : r.p;
-          r.n = ok ? n : Eigen::Vector3d::Zero();
           count += ok ? 1 : 0;
         }
         matched[static_cast<std::size_t>(block)] = count;
