@@ -3,7 +3,8 @@
 //  ChamferTarget: the truncated two-sided Chamfer loss of Neural Scene Flow Prior (Li et al.
 //    2021, the reference code's my_chamfer_fn): the mean over x of min_y |x - y|^2 plus the
 //    mean over y of min_x |x - y|^2, each squared distance at or beyond `truncate` counted as
-//    0. The tree on y is built once; the one on x at every call.
+//    0. The tree on y is built once; the one on x at every call. Each call's neighbours bound
+//    the next call's searches (a fit moves x a little per call), which changes no answer.
 //  DistanceTransformTarget: Fast Neural Scene Flow's loss (Li et al. 2023): the squared
 //    distance to y precomputed on a voxel grid (exact Euclidean transform of the occupied
 //    cells, Felzenszwalb and Huttenlocher), read by trilinear interpolation; one-sided, the

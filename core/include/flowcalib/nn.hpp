@@ -23,6 +23,25 @@ namespace flowcalib::nn {
 
 using Tensor = Eigen::MatrixXf;
 using ConstView = Eigen::Map<const Tensor>;
+using View = Eigen::Map<Tensor>;
+
+// The gradient passed down through layers, in two buffers that keep their storage from
+// call to call (a backward pass allocates nothing once warm, and the buffers a block's
+// layers share stay in the core's cache). A layer works in place on current(), or writes
+// d(loss)/dx into spare() and flips.
+class Gradient {
+ public:
+  [[nodiscard]] View current() { return {buffers_[side_].data(), rows_, cols_}; }
+  [[nodiscard]] ConstView current() const { return {buffers_[side_].data(), rows_, cols_}; }
+  View spare(Eigen::Index rows, Eigen::Index cols);  // contents undefined
+  void flip();                                       // the spare, with its shape, becomes current
+  void assign(const ConstView& g);                   // copies g into current
+
+ private:
+  Eigen::VectorXf buffers_[2];
+  int side_ = 0;
+  Eigen::Index rows_ = 0, cols_ = 0, spare_rows_ = 0, spare_cols_ = 0;
+};
 
 struct Parameter {
   Tensor value, grad;
@@ -34,9 +53,10 @@ class Layer {
   virtual void set_blocks(int blocks, int workers) = 0;
   // `x` must stay valid until backward of the same block.
   virtual const Tensor& forward(ConstView x, int block) = 0;
-  // Adds the block's parameter gradients to the worker's partials; returns d(loss)/dx when
-  // need_dx, in the worker's scratch (valid until its next backward).
-  virtual const Tensor& backward(ConstView dy, int block, int worker, bool need_dx) = 0;
+  // d(loss)/dy of the block arrives in `grad`, which the layer may overwrite. Adds the
+  // block's parameter gradients to the worker's partials and, when need_dx, leaves
+  // d(loss)/dx in `grad`.
+  virtual void backward(Gradient& grad, int block, int worker, bool need_dx) = 0;
   virtual std::vector<Parameter*> parameters() { return {}; }
   // State that is learned but not by gradient (BatchNorm's running statistics).
   virtual std::vector<Tensor*> buffers() { return {}; }
@@ -57,7 +77,7 @@ class Linear final : public Layer {
   Linear(int in, int out, Rng& rng, bool relu = false);
   void set_blocks(int blocks, int workers) override;
   const Tensor& forward(ConstView x, int block) override;
-  const Tensor& backward(ConstView dy, int block, int worker, bool need_dx) override;
+  void backward(Gradient& grad, int block, int worker, bool need_dx) override;
   std::vector<Parameter*> parameters() override { return {&weight_, &bias_}; }
   void reduce_gradients() override;
 
@@ -68,7 +88,7 @@ class Linear final : public Layer {
     Tensor y;
   };
   struct Worker {
-    Tensor dx, dw, db, dz;  // dz: the gradient before the ReLU
+    Tensor dw, db;
   };
   Parameter weight_, bias_;
   bool relu_ = false;
@@ -80,10 +100,10 @@ class ReLU final : public Layer {
  public:
   void set_blocks(int blocks, int workers) override;
   const Tensor& forward(ConstView x, int block) override;
-  const Tensor& backward(ConstView dy, int block, int worker, bool need_dx) override;
+  void backward(Gradient& grad, int block, int worker, bool need_dx) override;
 
  private:
-  std::vector<Tensor> y_, dx_;  // per block, per worker
+  std::vector<Tensor> y_;  // per block
 };
 
 // BatchNorm1d as PyTorch's: in training, each row is normalised by its mean and biased
@@ -95,7 +115,7 @@ class BatchNorm final : public Layer {
   explicit BatchNorm(int features, bool relu = false, float momentum = 0.1F, float eps = 1e-5F);
   void set_blocks(int /*blocks*/, int /*workers*/) override {}
   const Tensor& forward(ConstView x, int block) override;
-  const Tensor& backward(ConstView dy, int block, int worker, bool need_dx) override;
+  void backward(Gradient& grad, int block, int worker, bool need_dx) override;
   std::vector<Parameter*> parameters() override { return {&gamma_, &beta_}; }
   std::vector<Tensor*> buffers() override { return {&running_mean_, &running_var_}; }
   [[nodiscard]] bool column_local() const override { return false; }
@@ -113,7 +133,7 @@ class BatchNorm final : public Layer {
   bool training_ = true;
   ThreadPool* pool_ = nullptr;
   const float* x_ = nullptr;
-  Tensor y_, dz_, dx_;
+  Tensor y_, dz_;
   Eigen::VectorXf mean_, inv_std_;
 };
 
@@ -124,7 +144,7 @@ class MaxMeanPool final : public Layer {
   explicit MaxMeanPool(Eigen::Index points);
   void set_blocks(int /*blocks*/, int /*workers*/) override {}
   const Tensor& forward(ConstView x, int block) override;
-  const Tensor& backward(ConstView dy, int block, int worker, bool need_dx) override;
+  void backward(Gradient& grad, int block, int worker, bool need_dx) override;
   [[nodiscard]] bool column_local() const override { return false; }
   void set_pool(ThreadPool& pool) override { pool_ = &pool; }
 
@@ -133,7 +153,7 @@ class MaxMeanPool final : public Layer {
   Eigen::Index points_;
   Eigen::Index in_cols_ = 0;
   Eigen::Matrix<Eigen::Index, Eigen::Dynamic, Eigen::Dynamic> argmax_;
-  Tensor y_, dx_;
+  Tensor y_;
 };
 
 class Sequential {
@@ -160,15 +180,17 @@ class Sequential {
     bool local = true;
     int blocks = 0, workers = 0;
     Eigen::Index cols = 0, in_rows = 0;
-    Tensor out, dx;  // of a local stretch, gathered from its blocks
+    Tensor out;  // of a local stretch, gathered from its blocks
   };
   void split_stretches();
   const Tensor& forward_local(Stretch& s, const Tensor& x, ThreadPool& pool);
-  const Tensor& backward_local(Stretch& s, const Tensor& dy, ThreadPool& pool, bool need_dx);
+  void backward_local(Stretch& s, ThreadPool& pool, bool need_dx);
   std::vector<std::unique_ptr<Layer>> layers_;
   std::vector<Stretch> stretches_;
   const Tensor* output_ = nullptr;  // of the last forward
-  Tensor empty_;
+  Gradient whole_;                  // between stretches, every column
+  std::vector<Gradient> blocks_;    // per worker, within a local stretch
+  Tensor dx_, empty_;
 };
 
 // in -> [Linear(width) + ReLU] x hidden_layers -> Linear(out): the MLP of NSFP (Li et al.
@@ -219,7 +241,7 @@ class Adam {
 };
 
 // C = alpha op(A) op(B) + beta C, single-threaded (BLAS underneath); C must be sized.
-void gemm(bool transpose_a, bool transpose_b, float alpha, ConstView a, ConstView b, float beta, Tensor& c);
+void gemm(bool transpose_a, bool transpose_b, float alpha, ConstView a, ConstView b, float beta, Eigen::Ref<Tensor> c);
 // The BLAS kernel in use (OpenBLAS's core name, e.g. "SkylakeX", "Haswell").
 std::string gemm_kernel();
 

@@ -29,9 +29,10 @@ class ThreadPool {
 
   int threads_;
   std::vector<std::thread> workers_;
-  // Workers spin briefly on `generation_` before sleeping, and the caller on `pending_`:
-  // an optimisation runs thousands of short loops, and a futex wake-up each costs as much
-  // as the loop's work.
+  // Workers spin up to half a millisecond on `generation_` before sleeping, and the caller
+  // on `pending_`: an optimisation runs thousands of short loops with short serial steps
+  // between them, and a futex wake-up each costs as much as the loop's work. The spin
+  // yields the core to any other runnable thread.
   std::mutex mutex_;
   std::condition_variable wake_, done_;
   const std::function<void(int)>* job_ = nullptr;

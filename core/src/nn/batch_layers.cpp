@@ -1,6 +1,8 @@
 // The layers that see a whole batch at once: BatchNorm1d and PointNet's pooling. Both cut
 // the columns into one range per thread; sums are kept per range and added in range
 // order, so a thread count gives the same numbers on every run.
+#include <utility>
+
 #include "flowcalib/error.hpp"
 #include "flowcalib/nn.hpp"
 #include "simd.hpp"
@@ -116,7 +118,8 @@ const Tensor& BatchNorm::forward(ConstView x, int /*block*/) {
   return y_;
 }
 
-const Tensor& BatchNorm::backward(ConstView dy, int /*block*/, int /*worker*/, bool need_dx) {
+void BatchNorm::backward(Gradient& grad, int /*block*/, int /*worker*/, bool need_dx) {
+  const ConstView dy = std::as_const(grad).current();
   const Eigen::Index rows = gamma_.value.rows(), cols = dy.cols();
   dz_.resize(rows, cols);
   const int tasks = pool_ ? pool_->threads() : 1;
@@ -136,20 +139,20 @@ const Tensor& BatchNorm::backward(ConstView dy, int /*block*/, int /*worker*/, b
   for (int t = 0; t < tasks; ++t) sum_dz += s_dz[static_cast<std::size_t>(t)], sum_dzx += s_dzx[static_cast<std::size_t>(t)];
   gamma_.grad += sum_dzx.cast<float>();
   beta_.grad += sum_dz.cast<float>();
-  if (!need_dx) return dx_;
+  if (!need_dx) return;
   // In training the batch's mean and std depend on x too (Ioffe & Szegedy 2015):
   // dx = gamma / std (dz - mean(dz) - x^ mean(dz x^)).
   const Eigen::VectorXf scale = gamma_.value.col(0).cwiseProduct(inv_std_);
   const auto n = static_cast<double>(cols);
   const Eigen::VectorXf mean_dz = training_ ? Eigen::VectorXf((sum_dz / n).cast<float>()) : Eigen::VectorXf::Zero(rows);
   const Eigen::VectorXf mean_dzx = training_ ? Eigen::VectorXf((sum_dzx / n).cast<float>()) : Eigen::VectorXf::Zero(rows);
-  dx_.resize(rows, cols);
+  float* dx = grad.spare(rows, cols).data();
   over_columns(pool_, cols, [&](Eigen::Index begin, Eigen::Index end, int) {
     const Eigen::Index k = begin * rows;
-    bn_backward_dx(x_ + k, dz_.data() + k, dx_.data() + k, mean_.data(), inv_std_.data(), scale.data(), mean_dz.data(),
+    bn_backward_dx(x_ + k, dz_.data() + k, dx + k, mean_.data(), inv_std_.data(), scale.data(), mean_dz.data(),
                    mean_dzx.data(), rows, end - begin);
   });
-  return dx_;
+  grad.flip();
 }
 
 MaxMeanPool::MaxMeanPool(Eigen::Index points) : points_(points) {
@@ -180,17 +183,18 @@ const Tensor& MaxMeanPool::forward(ConstView x, int /*block*/) {
   return y_;
 }
 
-const Tensor& MaxMeanPool::backward(ConstView dy, int /*block*/, int /*worker*/, bool need_dx) {
-  if (!need_dx) return dx_;
+void MaxMeanPool::backward(Gradient& grad, int /*block*/, int /*worker*/, bool need_dx) {
+  if (!need_dx) return;
+  const ConstView dy = std::as_const(grad).current();
   const Eigen::Index channels = argmax_.rows();
-  dx_.resize(channels, in_cols_);
+  View dx = grad.spare(channels, in_cols_);
   over_columns(pool_, argmax_.cols(), [&](Eigen::Index begin, Eigen::Index end, int) {
     for (Eigen::Index s = begin; s < end; ++s) {
-      dx_.middleCols(s * points_, points_).colwise() = dy.col(s).tail(channels) / static_cast<float>(points_);
-      for (Eigen::Index c = 0; c < channels; ++c) dx_(c, argmax_(c, s)) += dy(c, s);
+      dx.middleCols(s * points_, points_).colwise() = dy.col(s).tail(channels) / static_cast<float>(points_);
+      for (Eigen::Index c = 0; c < channels; ++c) dx(c, argmax_(c, s)) += dy(c, s);
     }
   });
-  return dx_;
+  grad.flip();
 }
 
 }  // namespace flowcalib::nn

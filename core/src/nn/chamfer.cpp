@@ -7,10 +7,25 @@
 
 namespace flowcalib::nn {
 
+namespace {
+
+// A search bound from the last call's answer: the distance to that neighbour now, a hair
+// wider so that it passes the search's strict test. The true nearest is at most as far, so
+// the answer is the same as with the truncation alone; the search just enters fewer cells.
+double bound_from(Eigen::Index last, const Eigen::Vector3d& q, const Matrix3X& points, double truncate) {
+  if (last < 0) return truncate;
+  return std::min(truncate, (q - points.col(last)).squaredNorm() * (1.0 + 1e-9) + 1e-300);
+}
+
+}  // namespace
+
 struct ChamferTarget::Impl {
   Matrix3X y;
   KdTree tree{y};
   double truncate;
+  // The nearest neighbours of the last call, each direction: iterations of a fit move x a
+  // little, so they bound the next call's searches (see bound_from).
+  std::vector<Eigen::Index> last_x_to_y, last_y_to_x;
   Impl(const Matrix3X& points, double t) : y(points), truncate(t) {}
 };
 
@@ -26,7 +41,12 @@ double ChamferTarget::loss(const Tensor& x, Tensor& dx, ThreadPool& pool) const 
   // With two or more threads, one builds the tree on x while the others search y for x.
   const int searchers = std::max(1, blocks - 1);
   std::vector<double> sum_x(static_cast<std::size_t>(searchers), 0.0), sum_y(static_cast<std::size_t>(blocks), 0.0);
-  std::vector<Eigen::Index> nearest_x(static_cast<std::size_t>(y.cols()));
+  auto& nearest_x = impl_->last_y_to_x;
+  auto& nearest_y = impl_->last_x_to_y;
+  if (nearest_y.size() != static_cast<std::size_t>(x.cols())) {
+    nearest_x.assign(static_cast<std::size_t>(y.cols()), -1);
+    nearest_y.assign(static_cast<std::size_t>(x.cols()), -1);
+  }
   std::vector<double> d2_y(static_cast<std::size_t>(y.cols()));
   std::optional<KdTree> x_tree;
   dx.resize(3, x.cols());
@@ -38,7 +58,8 @@ double ChamferTarget::loss(const Tensor& x, Tensor& dx, ThreadPool& pool) const 
     const int searcher = blocks > 1 ? task - 1 : 0;
     const auto [b0, b1] = block_range(xd.cols(), searchers, searcher);
     for (long i = b0; i < b1; ++i) {  // x -> y: each point's own gradient; truncated distances prune the search
-      const auto [j, d2] = impl_->tree.nearest(xd.col(i), truncate);
+      const auto [j, d2] = impl_->tree.nearest(xd.col(i), bound_from(nearest_y[static_cast<std::size_t>(i)], xd.col(i), y, truncate));
+      nearest_y[static_cast<std::size_t>(i)] = j;
       const Eigen::Vector3d grad = j >= 0 ? Eigen::Vector3d(2.0 / nx * (xd.col(i) - y.col(j))) : Eigen::Vector3d::Zero();
       sum_x[static_cast<std::size_t>(searcher)] += j >= 0 ? d2 : 0.0;
       dx.col(i) = grad.cast<float>();
@@ -48,7 +69,7 @@ double ChamferTarget::loss(const Tensor& x, Tensor& dx, ThreadPool& pool) const 
   pool.run(blocks, [&](int block) {
     const auto [c0, c1] = block_range(y.cols(), blocks, block);
     for (long j = c0; j < c1; ++j) {  // y -> x: gradients gathered below, in order
-      const auto [i, d2] = x_tree->nearest(y.col(j), truncate);
+      const auto [i, d2] = x_tree->nearest(y.col(j), bound_from(nearest_x[static_cast<std::size_t>(j)], y.col(j), xd, truncate));
       nearest_x[static_cast<std::size_t>(j)] = i;
       d2_y[static_cast<std::size_t>(j)] = i >= 0 ? d2 : INFINITY;
       sum_y[static_cast<std::size_t>(block)] += i >= 0 ? d2 : 0.0;

@@ -52,7 +52,7 @@ const Blas& blas() {
 
 std::string gemm_kernel() { return blas().kernel; }
 
-void gemm(bool transpose_a, bool transpose_b, float alpha, ConstView a, ConstView b, float beta, Tensor& c) {
+void gemm(bool transpose_a, bool transpose_b, float alpha, ConstView a, ConstView b, float beta, Eigen::Ref<Tensor> c) {
   const auto m = transpose_a ? a.cols() : a.rows(), k = transpose_a ? a.rows() : a.cols();
   const auto n = transpose_b ? b.rows() : b.cols(), kb = transpose_b ? b.cols() : b.rows();
   if (k != kb || c.rows() != m || c.cols() != n)
@@ -60,13 +60,17 @@ void gemm(bool transpose_a, bool transpose_b, float alpha, ConstView a, ConstVie
                 std::to_string(kb) + "x" + std::to_string(n) + " into " + std::to_string(c.rows()) + "x" +
                 std::to_string(c.cols()) + ")");
   if (m == 0 || n == 0) return;
+  if (beta == 0.0F) {  // one pass over C: OpenBLAS zeroes C a column at a time, a memset call each
+    c.setZero();
+    beta = 1.0F;
+  }
   if (k == 0) {
     c *= beta;
     return;
   }
   blas().sgemm(CblasColMajor, transpose_a ? CblasTrans : CblasNoTrans, transpose_b ? CblasTrans : CblasNoTrans,
                static_cast<int>(m), static_cast<int>(n), static_cast<int>(k), alpha, a.data(),
-               static_cast<int>(a.rows()), b.data(), static_cast<int>(b.rows()), beta, c.data(), static_cast<int>(m));
+               static_cast<int>(a.rows()), b.data(), static_cast<int>(b.rows()), beta, c.data(), static_cast<int>(c.outerStride()));
 }
 
 }  // namespace flowcalib::nn

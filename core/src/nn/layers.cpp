@@ -14,14 +14,20 @@ FLOWCALIB_SIMD_CLONES void relu_in_place(float* __restrict y, long n) {
   for (long i = 0; i < n; ++i) y[i] = y[i] > 0.0F ? y[i] : 0.0F;
 }
 
-FLOWCALIB_SIMD_CLONES void relu_gradient(const float* __restrict y, const float* __restrict dy, float* __restrict dx,
-                                         long n) {
-  for (long i = 0; i < n; ++i) dx[i] = y[i] > 0.0F ? dy[i] : 0.0F;
+// g = d(loss)/dy becomes d(loss)/dz, zero where the ReLU cut, in place.
+FLOWCALIB_SIMD_CLONES void relu_gradient(const float* __restrict y, float* __restrict g, long n) {
+  for (long i = 0; i < n; ++i) g[i] = y[i] > 0.0F ? g[i] : 0.0F;
 }
 
-FLOWCALIB_SIMD_CLONES void fill_columns(const float* __restrict b, float* __restrict y, long rows, long cols) {
+// The same, and the row sums of d(loss)/dz added to db: one pass for both.
+FLOWCALIB_SIMD_CLONES void relu_gradient_row_sums(const float* __restrict y, float* __restrict g, float* __restrict db,
+                                                  long rows, long cols) {
   for (long j = 0; j < cols; ++j)
-    for (long i = 0; i < rows; ++i) y[j * rows + i] = b[i];
+    for (long i = 0; i < rows; ++i) {
+      const long k = j * rows + i;
+      g[k] = y[k] > 0.0F ? g[k] : 0.0F;
+      db[i] += g[k];
+    }
 }
 
 FLOWCALIB_SIMD_CLONES void add_row_sums(const float* __restrict dy, float* __restrict db, long rows, long cols) {
@@ -58,29 +64,27 @@ const Tensor& Linear::forward(ConstView x, int block) {
   b.x = x.data();
   b.cols = x.cols();
   b.y.resize(weight_.value.rows(), x.cols());
-  fill_columns(bias_.value.data(), b.y.data(), b.y.rows(), b.y.cols());  // then y += W x: a pass fewer than adding b after
+  b.y.colwise() = bias_.value.col(0);  // then y += W x: a pass fewer than adding b after
   gemm(false, false, 1.0F, ConstView(weight_.value.data(), weight_.value.rows(), weight_.value.cols()), x, 1.0F, b.y);
   if (relu_) relu_in_place(b.y.data(), b.y.size());
   return b.y;
 }
 
-const Tensor& Linear::backward(ConstView dy, int block, int worker, bool need_dx) {
+void Linear::backward(Gradient& grad, int block, int worker, bool need_dx) {
   const auto& b = blocks_[static_cast<std::size_t>(block)];
   auto& w = workers_[static_cast<std::size_t>(worker)];
   const ConstView x(b.x, weight_.value.cols(), b.cols);
-  if (relu_) {
-    w.dz.resize(dy.rows(), dy.cols());
-    relu_gradient(b.y.data(), dy.data(), w.dz.data(), dy.size());
-  }
-  const ConstView dz = relu_ ? ConstView(w.dz.data(), w.dz.rows(), w.dz.cols()) : dy;  // before the ReLU
-  gemm(false, true, 1.0F, dz, x, 1.0F, w.dw);  // dW += dz x^T
-  add_row_sums(dz.data(), w.db.data(), dz.rows(), dz.cols());
-  if (need_dx) {
-    w.dx.resize(x.rows(), x.cols());
-    gemm(true, false, 1.0F, ConstView(weight_.value.data(), weight_.value.rows(), weight_.value.cols()), dz, 0.0F,
-         w.dx);
-  }
-  return w.dx;
+  View dz = grad.current();  // d(loss)/dy, and after the ReLU's mask the gradient before it
+  if (relu_)
+    relu_gradient_row_sums(b.y.data(), dz.data(), w.db.data(), dz.rows(), dz.cols());
+  else
+    add_row_sums(dz.data(), w.db.data(), dz.rows(), dz.cols());
+  const ConstView dz_read(dz.data(), dz.rows(), dz.cols());
+  gemm(false, true, 1.0F, dz_read, x, 1.0F, w.dw);  // dW += dz x^T
+  if (!need_dx) return;
+  gemm(true, false, 1.0F, ConstView(weight_.value.data(), weight_.value.rows(), weight_.value.cols()), dz_read, 0.0F,
+       grad.spare(x.rows(), x.cols()));
+  grad.flip();
 }
 
 void Linear::reduce_gradients() {
@@ -92,10 +96,7 @@ void Linear::reduce_gradients() {
   }
 }
 
-void ReLU::set_blocks(int blocks, int workers) {
-  y_.resize(static_cast<std::size_t>(blocks));
-  dx_.resize(static_cast<std::size_t>(workers));
-}
+void ReLU::set_blocks(int blocks, int /*workers*/) { y_.resize(static_cast<std::size_t>(blocks)); }
 
 const Tensor& ReLU::forward(ConstView x, int block) {
   auto& y = y_[static_cast<std::size_t>(block)];
@@ -104,12 +105,25 @@ const Tensor& ReLU::forward(ConstView x, int block) {
   return y;
 }
 
-const Tensor& ReLU::backward(ConstView dy, int block, int worker, bool /*need_dx*/) {
-  const auto& y = y_[static_cast<std::size_t>(block)];
-  auto& dx = dx_[static_cast<std::size_t>(worker)];
-  dx.resize(dy.rows(), dy.cols());
-  relu_gradient(y.data(), dy.data(), dx.data(), dy.size());
-  return dx;
+void ReLU::backward(Gradient& grad, int block, int /*worker*/, bool /*need_dx*/) {
+  relu_gradient(y_[static_cast<std::size_t>(block)].data(), grad.current().data(), grad.current().size());
+}
+
+View Gradient::spare(Eigen::Index rows, Eigen::Index cols) {
+  auto& b = buffers_[1 - side_];
+  if (b.size() < rows * cols) b.resize(rows * cols);
+  spare_rows_ = rows, spare_cols_ = cols;
+  return {b.data(), rows, cols};
+}
+
+void Gradient::flip() {
+  side_ = 1 - side_;
+  rows_ = spare_rows_, cols_ = spare_cols_;
+}
+
+void Gradient::assign(const ConstView& g) {
+  spare(g.rows(), g.cols()) = g;
+  flip();
 }
 
 }  // namespace flowcalib::nn

@@ -1,10 +1,13 @@
+#include <utility>
+
 #include "flowcalib/error.hpp"
 #include "flowcalib/nn.hpp"
 
 namespace flowcalib::nn {
 namespace {
 
-ConstView columns(const Tensor& t, std::pair<long, long> range) {
+template <class M>
+ConstView columns(const M& t, std::pair<long, long> range) {
   return {t.data() + range.first * t.rows(), t.rows(), range.second - range.first};
 }
 
@@ -64,40 +67,41 @@ const Tensor& Sequential::forward(const Tensor& x, ThreadPool& pool) {
   return *h;
 }
 
-const Tensor& Sequential::backward_local(Stretch& s, const Tensor& dy, ThreadPool& pool, bool need_dx) {
-  s.dx.resize(need_dx ? s.in_rows : 0, need_dx ? s.cols : 0);
+void Sequential::backward_local(Stretch& s, ThreadPool& pool, bool need_dx) {
+  if (blocks_.size() < static_cast<std::size_t>(pool.threads())) blocks_.resize(static_cast<std::size_t>(pool.threads()));
+  const ConstView dy = std::as_const(whole_).current();
+  View dx = need_dx ? whole_.spare(s.in_rows, s.cols) : View(nullptr, 0, 0);
   // Task b runs on worker b % threads (ThreadPool's contract): the worker owns its partials.
   pool.run(s.blocks, [&](int block) {
     const int worker = block % pool.threads();
+    auto& g = blocks_[static_cast<std::size_t>(worker)];
     const auto range = block_range(s.cols, s.blocks, block);
-    ConstView g = columns(dy, range);
-    for (std::size_t i = s.end; i-- > s.begin;) {
-      const bool first = i == s.begin;
-      const Tensor& dx = layers_[i]->backward(g, block, worker, need_dx || !first);
-      if (first) {
-        if (need_dx) s.dx.middleCols(range.first, range.second - range.first) = dx;
-      } else {
-        new (&g) ConstView(dx.data(), dx.rows(), dx.cols());
-      }
-    }
+    g.assign(columns(dy, range));
+    for (std::size_t i = s.end; i-- > s.begin;) layers_[i]->backward(g, block, worker, need_dx || i > s.begin);
+    if (need_dx) dx.middleCols(range.first, range.second - range.first) = std::as_const(g).current();
   });
-  return s.dx;
+  if (need_dx) whole_.flip();
 }
 
 const Tensor& Sequential::backward(const Tensor& dy, ThreadPool& pool, bool need_dx) {
   if (output_ == nullptr) throw Error("nn::Sequential: backward before forward");
   if (dy.cols() != output_->cols() || dy.rows() != output_->rows())
     throw Error("nn::Sequential: gradient shape differs from the output");
-  const Tensor* g = &dy;
+  whole_.assign(ConstView(dy.data(), dy.rows(), dy.cols()));
   for (std::size_t k = stretches_.size(); k-- > 0;) {
     auto& s = stretches_[k];
     const bool dx = need_dx || k > 0;
-    if (!s.local) layers_[s.begin]->set_pool(pool);
-    g = s.local ? &backward_local(s, *g, pool, dx)
-                : &layers_[s.begin]->backward(ConstView(g->data(), g->rows(), g->cols()), 0, 0, dx);
+    if (s.local) {
+      backward_local(s, pool, dx);
+    } else {
+      layers_[s.begin]->set_pool(pool);
+      layers_[s.begin]->backward(whole_, 0, 0, dx);
+    }
   }
   for (auto& l : layers_) l->reduce_gradients();
-  return need_dx ? *g : empty_;
+  if (!need_dx) return empty_;
+  dx_ = std::as_const(whole_).current();
+  return dx_;
 }
 
 std::vector<Parameter*> Sequential::parameters() const {

@@ -7,13 +7,17 @@
 namespace flowcalib {
 namespace {
 
-// Spins for up to 50 microseconds until `ready()`; false if it never was.
+// Spins for up to half a millisecond until `ready()`, yielding the core now and then to any
+// other thread that wants it; false if it never was.
 template <typename Ready>
 bool spin_until(Ready ready) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::microseconds(50);
+  const auto end = std::chrono::steady_clock::now() + std::chrono::microseconds(500);
   for (int i = 0;; ++i) {
     if (ready()) return true;
-    if ((i & 63) == 0 && std::chrono::steady_clock::now() > end) return false;
+    if ((i & 63) == 0) {
+      if (std::chrono::steady_clock::now() > end) return false;
+      std::this_thread::yield();
+    }
   }
 }
 
