@@ -230,8 +230,8 @@ struct AdamOptions {
 class Adam {
  public:
   Adam(std::vector<Parameter*> params, const AdamOptions& options);
-  void step();
-  void reset();  // forgets the moments, as a fresh optimiser
+  void step(ThreadPool* pool = nullptr);  // shares the elements among the pool's threads
+  void reset();                           // forgets the moments, as a fresh optimiser
 
  private:
   std::vector<Parameter*> params_;

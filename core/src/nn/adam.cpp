@@ -30,22 +30,32 @@ void Adam::reset() {
   t_ = 0;
 }
 
-void Adam::step() {
+void Adam::step(ThreadPool* pool) {
   ++t_;
   const float c1 = 1.0F - std::pow(o_.beta1, static_cast<float>(t_));
   const float c2 = 1.0F - std::pow(o_.beta2, static_cast<float>(t_));
   const float step = o_.lr / c1, root_c2 = std::sqrt(c2);
-  for (std::size_t i = 0; i < params_.size(); ++i) {
-    auto& p = *params_[i];
-    auto g = p.grad.array();
-    if (o_.decoupled)
-      p.value *= 1.0F - o_.lr * o_.weight_decay;
-    else if (o_.weight_decay > 0)
-      g += o_.weight_decay * p.value.array();
-    m_[i].array() = o_.beta1 * m_[i].array() + (1.0F - o_.beta1) * g;
-    v_[i].array() = o_.beta2 * v_[i].array() + (1.0F - o_.beta2) * g.square();
-    p.value.array() -= step * m_[i].array() / (v_[i].array().sqrt() / root_c2 + o_.eps);
-  }
+  const int tasks = pool ? pool->threads() : 1;
+  // Element by element, so any cut of the elements among threads gives the same numbers.
+  const auto update = [&](int task) {
+    for (std::size_t i = 0; i < params_.size(); ++i) {
+      auto& p = *params_[i];
+      const auto [begin, end] = block_range(p.value.size(), tasks, task);
+      const auto range = [&](Tensor& t) { return Eigen::Map<Eigen::ArrayXf>(t.data() + begin, end - begin); };
+      auto value = range(p.value), g = range(p.grad), m = range(m_[i]), v = range(v_[i]);
+      if (o_.decoupled)
+        value *= 1.0F - o_.lr * o_.weight_decay;
+      else if (o_.weight_decay > 0)
+        g += o_.weight_decay * value;
+      m = o_.beta1 * m + (1.0F - o_.beta1) * g;
+      v = o_.beta2 * v + (1.0F - o_.beta2) * g.square();
+      value -= step * m / (v.sqrt() / root_c2 + o_.eps);
+    }
+  };
+  if (pool)
+    pool->run(tasks, update);
+  else
+    update(0);
 }
 
 }  // namespace flowcalib::nn

@@ -176,7 +176,7 @@ TrainReport train(Network& net, const Inputs& train_set, const Inputs& validatio
       for (auto* p : net.parameters()) p->grad.setZero();
       train_loss += detection_loss(net.forward(b, pool), targets_of(train_set, rows), w, &grad) * static_cast<double>(rows.size());
       net.backward(grad, pool);
-      adam.step();
+      adam.step(&pool);
       if (end == order.size()) break;
     }
     train_loss /= static_cast<double>(train_set.size());

@@ -74,7 +74,7 @@ class NsfpFlow final : public FlowEstimator {
         break;
       }
       f.backward(d_warped, pool_, false);
-      adam.step();
+      adam.step(&pool_);
     }
     nn::restore(f.parameters(), best_f);
     nn::restore(g.parameters(), best_g);
