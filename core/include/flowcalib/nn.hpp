@@ -60,8 +60,9 @@ class Layer {
   virtual std::vector<Parameter*> parameters() { return {}; }
   // State that is learned but not by gradient (BatchNorm's running statistics).
   virtual std::vector<Tensor*> buffers() { return {}; }
-  // Adds the per-worker partials, in worker order, to Parameter::grad and clears them.
-  virtual void reduce_gradients() {}
+  // Adds the per-worker partials, in worker order, to Parameter::grad and clears them, for
+  // the elements in range `task` of `tasks` (the ranges are reduced in parallel).
+  virtual void reduce_gradients(int /*task*/, int /*tasks*/) {}
   // false: the layer sees every column at once, as block 0 on worker 0, and may share its
   // work among `pool`'s threads (set before each call).
   [[nodiscard]] virtual bool column_local() const { return true; }
@@ -79,7 +80,7 @@ class Linear final : public Layer {
   const Tensor& forward(ConstView x, int block) override;
   void backward(Gradient& grad, int block, int worker, bool need_dx) override;
   std::vector<Parameter*> parameters() override { return {&weight_, &bias_}; }
-  void reduce_gradients() override;
+  void reduce_gradients(int task, int tasks) override;
 
  private:
   struct Block {

@@ -1,5 +1,6 @@
 #include "flowcalib/chamfer.hpp"
 
+#include <atomic>
 #include <cmath>
 #include <optional>
 
@@ -38,9 +39,7 @@ double ChamferTarget::loss(const Tensor& x, Tensor& dx, ThreadPool& pool) const 
   const Matrix3X xd = x.cast<double>();
   const auto nx = static_cast<double>(xd.cols()), ny = static_cast<double>(y.cols());
   const int blocks = pool.threads();
-  // With two or more threads, one builds the tree on x while the others search y for x.
-  const int searchers = std::max(1, blocks - 1);
-  std::vector<double> sum_x(static_cast<std::size_t>(searchers), 0.0), sum_y(static_cast<std::size_t>(blocks), 0.0);
+  std::vector<double> d2_x(static_cast<std::size_t>(x.cols())), sum_y(static_cast<std::size_t>(blocks), 0.0);
   auto& nearest_x = impl_->last_y_to_x;
   auto& nearest_y = impl_->last_x_to_y;
   if (nearest_y.size() != static_cast<std::size_t>(x.cols())) {
@@ -50,22 +49,22 @@ double ChamferTarget::loss(const Tensor& x, Tensor& dx, ThreadPool& pool) const 
   std::vector<double> d2_y(static_cast<std::size_t>(y.cols()));
   std::optional<KdTree> x_tree;
   dx.resize(3, x.cols());
+  // x -> y, each point's own gradient and distance. Task 0 first builds the tree on x, so the
+  // points are taken in chunks by whichever thread is free; no answer depends on which.
+  std::atomic<long> next{0};
   pool.run(blocks, [&](int task) {
-    if (blocks > 1 && task == 0) {
-      x_tree.emplace(xd);
-      return;
-    }
-    const int searcher = blocks > 1 ? task - 1 : 0;
-    const auto [b0, b1] = block_range(xd.cols(), searchers, searcher);
-    for (long i = b0; i < b1; ++i) {  // x -> y: each point's own gradient; truncated distances prune the search
-      const auto [j, d2] = impl_->tree.nearest(xd.col(i), bound_from(nearest_y[static_cast<std::size_t>(i)], xd.col(i), y, truncate));
-      nearest_y[static_cast<std::size_t>(i)] = j;
-      const Eigen::Vector3d grad = j >= 0 ? Eigen::Vector3d(2.0 / nx * (xd.col(i) - y.col(j))) : Eigen::Vector3d::Zero();
-      sum_x[static_cast<std::size_t>(searcher)] += j >= 0 ? d2 : 0.0;
-      dx.col(i) = grad.cast<float>();
-    }
+    if (task == 0) x_tree.emplace(xd);
+    constexpr long chunk = 64;
+    for (long c; (c = next.fetch_add(chunk)) < xd.cols();)
+      for (long i = c; i < std::min(c + chunk, static_cast<long>(xd.cols())); ++i) {
+        const auto k = static_cast<std::size_t>(i);
+        const auto [j, d2] = impl_->tree.nearest(xd.col(i), bound_from(nearest_y[k], xd.col(i), y, truncate));
+        nearest_y[k] = j;  // truncated distances prune the search
+        d2_x[k] = j >= 0 ? d2 : 0.0;
+        const Eigen::Vector3d grad = j >= 0 ? Eigen::Vector3d(2.0 / nx * (xd.col(i) - y.col(j))) : Eigen::Vector3d::Zero();
+        dx.col(i) = grad.cast<float>();
+      }
   });
-  if (!x_tree) x_tree.emplace(xd);
   pool.run(blocks, [&](int block) {
     const auto [c0, c1] = block_range(y.cols(), blocks, block);
     for (long j = c0; j < c1; ++j) {  // y -> x: gradients gathered below, in order
@@ -81,7 +80,7 @@ double ChamferTarget::loss(const Tensor& x, Tensor& dx, ThreadPool& pool) const 
     dx.col(i) += (2.0 / ny * (xd.col(i) - y.col(j))).cast<float>();
   }
   double lx = 0, ly = 0;
-  for (const double v : sum_x) lx += v;
+  for (const double v : d2_x) lx += v;
   for (const double v : sum_y) ly += v;
   return lx / nx + ly / ny;
 }

@@ -87,13 +87,18 @@ void Linear::backward(Gradient& grad, int block, int worker, bool need_dx) {
   grad.flip();
 }
 
-void Linear::reduce_gradients() {
-  for (auto& w : workers_) {
-    weight_.grad += w.dw;
-    bias_.grad += w.db;
-    w.dw.setZero();
-    w.db.setZero();
-  }
+void Linear::reduce_gradients(int task, int tasks) {
+  const auto reduce = [&](Tensor& sum, Tensor Worker::*partial) {
+    const auto [begin, end] = block_range(sum.size(), tasks, task);
+    auto total = sum.reshaped().segment(begin, end - begin);
+    for (auto& w : workers_) {
+      auto part = (w.*partial).reshaped().segment(begin, end - begin);
+      total += part;
+      part.setZero();
+    }
+  };
+  reduce(weight_.grad, &Worker::dw);
+  reduce(bias_.grad, &Worker::db);
 }
 
 void ReLU::set_blocks(int blocks, int /*workers*/) { y_.resize(static_cast<std::size_t>(blocks)); }

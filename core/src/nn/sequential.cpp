@@ -98,7 +98,9 @@ const Tensor& Sequential::backward(const Tensor& dy, ThreadPool& pool, bool need
       layers_[s.begin]->backward(whole_, 0, 0, dx);
     }
   }
-  for (auto& l : layers_) l->reduce_gradients();
+  pool.run(pool.threads(), [&](int task) {
+    for (auto& l : layers_) l->reduce_gradients(task, pool.threads());
+  });
   if (!need_dx) return empty_;
   dx_ = std::as_const(whole_).current();
   return dx_;
