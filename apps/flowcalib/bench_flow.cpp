@@ -237,26 +237,29 @@ int bench_flow(const BenchArgs& a) {
     for (const int n : {2048, 8192}) {
       Rng rng(seed);
       const Pair p = subsample(pairs[0], n, rng);
-      // The difference of a long and a short fit leaves out set-up and the final flow; the
-      // least of three repeats, as for the GEMM rate below, is the least disturbed.
-      const int short_run = 10, long_run = 70;
-      double ms = INFINITY;
-      for (int repeat = 0; repeat < 3; ++repeat)
-        ms = std::min(ms, 1e3 * (nsfp_seconds(registry, p, n, long_run, threads) - nsfp_seconds(registry, p, n, short_run, threads)) /
-                              (long_run - short_run));
-      // The best of a large square product and the network's own layer shape.
-      double square = 0, layer = 0;
-      for (int repeat = 0; repeat < 3; ++repeat) {
-        square = std::max(square, gemm_gflops(2048, 2048, 2048, 1024, pool));
-        layer = std::max(layer, gemm_gflops(128, 128, n, nn::Sequential::kBlockColumns, pool));
+      // The difference of a long and a short fit leaves out set-up and the final flow. Fits
+      // and GEMM rates alternate over five repeats, so that both meet the same spells of a
+      // busy machine; the least fit time and the best rate are the least disturbed, and each
+      // repeat's own ratio shows the spread.
+      const int short_run = 10, long_run = 70, repeats = 5;
+      const double flop = 2.0 * 3.0 * 2.0 * (3 * 128 + 7 * 128 * 128 + 128 * 3) * n;  // f and g, forward + backward
+      double ms = INFINITY, square = 0, layer = 0;
+      std::string ratios;
+      for (int repeat = 0; repeat < repeats; ++repeat) {
+        const double ms_r = 1e3 * (nsfp_seconds(registry, p, n, long_run, threads) - nsfp_seconds(registry, p, n, short_run, threads)) /
+                            (long_run - short_run);
+        // The better of a large square product and the network's own layer shape.
+        const double square_r = gemm_gflops(2048, 2048, 2048, 1024, pool);
+        const double layer_r = gemm_gflops(128, 128, n, nn::Sequential::kBlockColumns, pool);
+        ms = std::min(ms, ms_r), square = std::max(square, square_r), layer = std::max(layer, layer_r);
+        ratios += (repeat == 0 ? "" : ", ") + fmt("%.3f", ms_r / (flop / std::max(square_r, layer_r) / 1e6));
       }
       const double rate = std::max(square, layer);
-      const double flop = 2.0 * 3.0 * 2.0 * (3 * 128 + 7 * 128 * 128 + 128 * 3) * n;  // f and g, forward + backward
       json += std::string(n == 2048 ? "" : ",") + "\n  {\"points\": " + std::to_string(n) + ", \"ms_per_iteration\": " +
               fmt("%.2f", ms) + ", \"gemm_gflops\": " + fmt("%.1f", rate) + ", \"gemm_gflops_square_2048\": " +
               fmt("%.1f", square) + ", \"gemm_gflops_layer\": " + fmt("%.1f", layer) + ", \"gflop_per_iteration\": " +
               fmt("%.3f", flop / 1e9) + ", \"floor_ms\": " + fmt("%.2f", flop / rate / 1e6) + ", \"ratio_to_floor\": " +
-              fmt("%.3f", ms / (flop / rate / 1e6)) + "}";
+              fmt("%.3f", ms / (flop / rate / 1e6)) + ", \"ratio_per_repeat\": [" + ratios + "]}";
     }
     json += "\n]";
   }
