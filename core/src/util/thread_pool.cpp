@@ -14,6 +14,9 @@ bool spin_until(Ready ready) {
   const auto end = std::chrono::steady_clock::now() + std::chrono::microseconds(500);
   for (int i = 0;; ++i) {
     if (ready()) return true;
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();  // leaves the core's resources to a sibling thread while waiting
+#endif
     if ((i & 63) == 0) {
       if (std::chrono::steady_clock::now() > end) return false;
       std::this_thread::yield();
