@@ -72,6 +72,29 @@ TEST_CASE("Adam and AdamW take torch.optim's steps") {
   }
 }
 
+TEST_CASE("Adam's step shared among threads gives the numbers of one thread") {
+  Rng rng(4);
+  const auto net = make_mlp(3, 40, 2, 3, rng);  // tensors of 3 to 1600 values: uneven cuts
+  std::vector<Tensor> start;
+  snapshot(net.parameters(), start);
+  const auto run = [&](ThreadPool* pool) {
+    restore(net.parameters(), start);
+    Adam adam(net.parameters(), {.lr = 0.01F, .weight_decay = 1e-3F});
+    Rng grads(8);
+    for (int step = 0; step < 5; ++step) {
+      for (auto* p : net.parameters()) p->grad = random_tensor(p->value.rows(), p->value.cols(), grads);
+      adam.step(pool);
+    }
+    std::vector<Tensor> out;
+    snapshot(net.parameters(), out);
+    return out;
+  };
+  ThreadPool three(3);
+  const auto alone = run(nullptr), shared = run(&three);
+  for (std::size_t i = 0; i < alone.size(); ++i) CHECK(shared[i] == alone[i]);
+  CHECK(alone[0] != start[0]);
+}
+
 TEST_CASE("an MLP fits a smooth function, the same on each run with the same thread count") {
   const auto fit = [](int threads) {
     Rng rng(5);
@@ -146,4 +169,23 @@ TEST_CASE("the Chamfer and distance-transform losses have the gradients of their
   CHECK(ratio > 0.3);
   CHECK(ratio < 0.7);
   CHECK_THROWS_WITH(DistanceTransformTarget(y, 2.0, 0.001), Catch::Contains("use a larger cell"));
+}
+
+TEST_CASE("the Chamfer loss bounded by its last call's neighbours answers as a fresh one") {
+  Rng rng(12);
+  Matrix3X y(3, 500);
+  for (Eigen::Index i = 0; i < y.cols(); ++i) y.col(i) << rng.uniform(-4, 4), rng.uniform(-4, 4), rng.uniform(-1, 1);
+  Tensor x = (y.leftCols(400).array() + 0.2).cast<float>().matrix();
+  x.col(7) << 30.0F, 0.0F, 0.0F;  // beyond the truncation: no neighbour on either side
+  ThreadPool pool(2);
+  const ChamferTarget tracking(y, 2.0);
+  Tensor dx, fresh_dx;
+  for (int call = 0; call < 4; ++call) {  // the cloud moves as a fit moves it, by more each call
+    x.topRows(2).array() += 0.05F * static_cast<float>(call) * x.row(2).array().sin().replicate(2, 1);
+    const double value = tracking.loss(x, dx, pool);
+    CHECK(value == ChamferTarget(y, 2.0).loss(x, fresh_dx, pool));
+    CHECK(dx == fresh_dx);
+  }
+  ThreadPool one(1);
+  CHECK(tracking.loss(x, dx, one) == Approx(ChamferTarget(y, 2.0).loss(x, fresh_dx, pool)).epsilon(1e-12));
 }

@@ -1,5 +1,6 @@
 // Adam (Kingma & Ba 2015) as torch.optim.Adam computes it, and AdamW (Loshchilov & Hutter
 // 2019) with the decay decoupled from the gradient.
+#include <algorithm>
 #include <cmath>
 
 #include "flowcalib/error.hpp"
@@ -36,11 +37,15 @@ void Adam::step(ThreadPool* pool) {
   const float c2 = 1.0F - std::pow(o_.beta2, static_cast<float>(t_));
   const float step = o_.lr / c1, root_c2 = std::sqrt(c2);
   const int tasks = pool ? pool->threads() : 1;
-  // Element by element, so any cut of the elements among threads gives the same numbers.
+  // Element by element, but Eigen's vectorised square root is not the correctly rounded one
+  // its scalar tail uses: the cuts fall on multiples of 16 values, so that every value
+  // goes the same way on any number of threads.
+  constexpr Eigen::Index kCut = 16;
   const auto update = [&](int task) {
     for (std::size_t i = 0; i < params_.size(); ++i) {
       auto& p = *params_[i];
-      const auto [begin, end] = block_range(p.value.size(), tasks, task);
+      const auto [first, last] = block_range((p.value.size() + kCut - 1) / kCut, tasks, task);
+      const Eigen::Index begin = first * kCut, end = std::min(last * kCut, p.value.size());
       const auto range = [&](Tensor& t) { return Eigen::Map<Eigen::ArrayXf>(t.data() + begin, end - begin); };
       auto value = range(p.value), g = range(p.grad), m = range(m_[i]), v = range(v_[i]);
       if (o_.decoupled)
