@@ -49,8 +49,9 @@ double ChamferTarget::loss(const Tensor& x, Tensor& dx, ThreadPool& pool) const 
   std::vector<double> d2_y(static_cast<std::size_t>(y.cols()));
   std::optional<KdTree> x_tree;
   dx.resize(3, x.cols());
-  // x -> y, each point's own gradient and distance. Task 0 first builds the tree on x, so the
-  // points are taken in chunks by whichever thread is free; no answer depends on which.
+  // x -> y, each point's own gradient and distance (truncated distances prune the search).
+  // Task 0 first builds the tree on x, so the points are taken in chunks by whichever thread
+  // is free; no answer depends on which.
   std::atomic<long> next{0};
   pool.run(blocks, [&](int task) {
     if (task == 0) x_tree.emplace(xd);
@@ -59,7 +60,7 @@ double ChamferTarget::loss(const Tensor& x, Tensor& dx, ThreadPool& pool) const 
       for (long i = c; i < std::min(c + chunk, static_cast<long>(xd.cols())); ++i) {
         const auto k = static_cast<std::size_t>(i);
         const auto [j, d2] = impl_->tree.nearest(xd.col(i), bound_from(nearest_y[k], xd.col(i), y, truncate));
-        nearest_y[k] = j;  // truncated distances prune the search
+        nearest_y[k] = j;
         d2_x[k] = j >= 0 ? d2 : 0.0;
         const Eigen::Vector3d grad = j >= 0 ? Eigen::Vector3d(2.0 / nx * (xd.col(i) - y.col(j))) : Eigen::Vector3d::Zero();
         dx.col(i) = grad.cast<float>();

@@ -111,7 +111,8 @@ const Tensor& ReLU::forward(ConstView x, int block) {
 }
 
 void ReLU::backward(Gradient& grad, int block, int /*worker*/, bool /*need_dx*/) {
-  relu_gradient(y_[static_cast<std::size_t>(block)].data(), grad.current().data(), grad.current().size());
+  View g = grad.current();
+  relu_gradient(y_[static_cast<std::size_t>(block)].data(), g.data(), g.size());
 }
 
 View Gradient::spare(Eigen::Index rows, Eigen::Index cols) {
