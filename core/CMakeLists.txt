@@ -34,6 +34,7 @@ add_library(flowcalib_core SHARED
   src/nn/chamfer.cpp
   src/nn/distance_transform.cpp
   src/nn/gemm.cpp
+  src/nn/dense.cpp
   src/nn/layers.cpp
   src/nn/sequential.cpp
   src/nn/batch_layers.cpp

@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
 
+#include <cstdlib>
+
 #include "flowcalib/error.hpp"
 #include "flowcalib/chamfer.hpp"
 #include "flowcalib/nn.hpp"
@@ -32,6 +34,37 @@ TEST_CASE("Linear and ReLU gradients match finite differences, alone and as a ne
       check_gradients(net, x, pool);
     }
   }
+}
+
+TEST_CASE("Linear's products are those of plain matrix algebra, on every shape the kernels cut") {
+  if (const char* chosen = std::getenv("FLOWCALIB_DENSE_KERNEL")) CHECK(dense_kernel() == chosen);
+  Rng rng(5);
+  ThreadPool pool(2);
+  const auto near = [](const Eigen::MatrixXd& got, const Eigen::MatrixXd& want) {
+    return (got - want).cwiseAbs().maxCoeff() <= 1e-5 * (1.0 + want.cwiseAbs().maxCoeff());
+  };
+  // Output widths the kernels take (16, 48) and leave to BLAS (3); 1 to 600 columns: partial
+  // tiles, partial chunks, two blocks.
+  for (const int out : {3, 16, 48})
+    for (const int in : {3, 17, 128})
+      for (const Eigen::Index cols : {1, 5, 7, 13, 100, 600}) {
+        INFO(in << " -> " << out << ", " << cols << " columns");
+        Sequential net;
+        net.add(std::make_unique<Linear>(in, out, rng, true));
+        const Tensor x = random_tensor(in, cols, rng), dy = random_tensor(out, cols, rng);
+        const Eigen::MatrixXd w = net.parameters()[0]->value.cast<double>(), b = net.parameters()[1]->value.cast<double>();
+        const Eigen::MatrixXd z = (w * x.cast<double>()).colwise() + b.col(0);
+        CHECK(near(net.forward(x, pool).cast<double>(), z.cwiseMax(0.0)));
+        net.zero_grad();
+        const Eigen::MatrixXd dz = (z.array() > 0).select(dy.cast<double>(), 0.0);
+        CHECK(near(net.backward(dy, pool, true).cast<double>(), w.transpose() * dz));
+        CHECK(near(net.parameters()[0]->grad.cast<double>(), dz * x.cast<double>().transpose()));
+        CHECK(near(net.parameters()[1]->grad.cast<double>(), dz.rowwise().sum()));
+      }
+  const Tensor w = random_tensor(16, 4, rng), x = random_tensor(5, 2, rng);
+  Tensor y(16, 2);
+  CHECK_THROWS_WITH(affine(ConstView(w.data(), 16, 4), nullptr, ConstView(x.data(), 5, 2), false, View(y.data(), 16, 2)),
+                    Catch::Contains("shapes do not match"));
 }
 
 TEST_CASE("Linear is initialised as PyTorch's: U(-1/sqrt(in), 1/sqrt(in)), seeded") {

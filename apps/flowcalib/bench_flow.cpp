@@ -3,6 +3,7 @@
 // car's own returns removed, ground kept: about 30k points a sweep). Scene-flow metrics as
 // FlowNet3D and NSFP report them; for nsfp also ms per iteration at N = 2048 and 8192 beside
 // the floor that this machine's measured FP32 GEMM rate sets.
+#include <algorithm>
 #include <cstdio>
 #include <sstream>
 
@@ -132,10 +133,10 @@ Scores run_pairs(FlowEstimator& estimator, const std::vector<Pair>& pairs) {
   return s;
 }
 
-// This machine's FP32 GEMM rate through the toolkit's nn::gemm (single-threaded BLAS calls,
-// one column block per task on every thread of `pool`): C (m x n) = A (m x k) B (k x n) in
-// blocks of `block` columns, repeated for at least half a second.
-double gemm_gflops(long m, long k, long n, long block, ThreadPool& pool) {
+// This machine's FP32 GEMM rate, one column block per task on every thread of `pool`:
+// C (m x n) = A (m x k) B (k x n) in blocks of `block` columns, through BLAS (nn::gemm) or
+// the Linear layer's own kernel (nn::affine, without bias), repeated for at least half a second.
+double gemm_gflops(long m, long k, long n, long block, bool own_kernel, ThreadPool& pool) {
   const nn::Tensor a = nn::Tensor::Random(m, k), b = nn::Tensor::Random(k, n);
   const int blocks = static_cast<int>((n + block - 1) / block);
   std::vector<nn::Tensor> c(static_cast<std::size_t>(blocks));
@@ -144,7 +145,11 @@ double gemm_gflops(long m, long k, long n, long block, ThreadPool& pool) {
       const auto [c0, c1] = block_range(n, blocks, i);
       auto& out = c[static_cast<std::size_t>(i)];
       out.resize(m, c1 - c0);
-      nn::gemm(false, false, 1, nn::ConstView(a.data(), m, k), nn::ConstView(b.data() + c0 * k, k, c1 - c0), 0, out);
+      const nn::ConstView a_view(a.data(), m, k), b_view(b.data() + c0 * k, k, c1 - c0);
+      if (own_kernel)
+        nn::affine(a_view, nullptr, b_view, false, nn::View(out.data(), m, c1 - c0));
+      else
+        nn::gemm(false, false, 1, a_view, b_view, 0, out);
     });
   };
   once();
@@ -233,7 +238,8 @@ int bench_flow(const BenchArgs& a) {
   }
   json += "\n]";
   if (selected("nsfp_iteration")) {
-    json += ", \"blas_kernel\": \"" + nn::gemm_kernel() + "\", \"nsfp_iteration\": [";
+    json += ", \"blas_kernel\": \"" + nn::gemm_kernel() + "\", \"dense_kernel\": \"" + nn::dense_kernel() +
+            "\", \"nsfp_iteration\": [";
     for (const int n : {2048, 8192}) {
       Rng rng(seed);
       const Pair p = subsample(pairs[0], n, rng);
@@ -243,21 +249,25 @@ int bench_flow(const BenchArgs& a) {
       // repeat's own ratio shows the spread.
       const int short_run = 10, long_run = 70, repeats = 5;
       const double flop = 2.0 * 3.0 * 2.0 * (3 * 128 + 7 * 128 * 128 + 128 * 3) * n;  // f and g, forward + backward
-      double ms = INFINITY, square = 0, layer = 0;
+      double ms = INFINITY, square = 0, layer = 0, own = 0;
       std::string ratios;
       for (int repeat = 0; repeat < repeats; ++repeat) {
         const double ms_r = 1e3 * (nsfp_seconds(registry, p, n, long_run, threads) - nsfp_seconds(registry, p, n, short_run, threads)) /
                             (long_run - short_run);
-        // The better of a large square product and the network's own layer shape.
-        const double square_r = gemm_gflops(2048, 2048, 2048, 1024, pool);
-        const double layer_r = gemm_gflops(128, 128, n, nn::Sequential::kBlockColumns, pool);
+        // The best of a large square product and the network's own layer shape, the latter
+        // through BLAS and through the layer's own kernel.
+        const double square_r = gemm_gflops(2048, 2048, 2048, 1024, false, pool);
+        const double layer_r = gemm_gflops(128, 128, n, nn::Sequential::kBlockColumns, false, pool);
+        const double own_r = gemm_gflops(128, 128, n, nn::Sequential::kBlockColumns, true, pool);
         ms = std::min(ms, ms_r), square = std::max(square, square_r), layer = std::max(layer, layer_r);
-        ratios += (repeat == 0 ? "" : ", ") + fmt("%.3f", ms_r / (flop / std::max(square_r, layer_r) / 1e6));
+        own = std::max(own, own_r);
+        ratios += (repeat == 0 ? "" : ", ") + fmt("%.3f", ms_r / (flop / std::max({square_r, layer_r, own_r}) / 1e6));
       }
-      const double rate = std::max(square, layer);
+      const double rate = std::max({square, layer, own});
       json += std::string(n == 2048 ? "" : ",") + "\n  {\"points\": " + std::to_string(n) + ", \"ms_per_iteration\": " +
               fmt("%.2f", ms) + ", \"gemm_gflops\": " + fmt("%.1f", rate) + ", \"gemm_gflops_square_2048\": " +
-              fmt("%.1f", square) + ", \"gemm_gflops_layer\": " + fmt("%.1f", layer) + ", \"gflop_per_iteration\": " +
+              fmt("%.1f", square) + ", \"gemm_gflops_layer\": " + fmt("%.1f", layer) + ", \"gemm_gflops_layer_own_kernel\": " +
+              fmt("%.1f", own) + ", \"gflop_per_iteration\": " +
               fmt("%.3f", flop / 1e9) + ", \"floor_ms\": " + fmt("%.2f", flop / rate / 1e6) + ", \"ratio_to_floor\": " +
               fmt("%.3f", ms / (flop / rate / 1e6)) + ", \"ratio_per_repeat\": [" + ratios + "]}";
     }

@@ -95,6 +95,7 @@ class Linear final : public Layer {
   bool relu_ = false;
   std::vector<Block> blocks_;
   std::vector<Worker> workers_;
+  std::vector<float> transposed_;  // W^T packed for the backward products
 };
 
 class ReLU final : public Layer {
@@ -245,5 +246,11 @@ class Adam {
 void gemm(bool transpose_a, bool transpose_b, float alpha, ConstView a, ConstView b, float beta, Eigen::Ref<Tensor> c);
 // The BLAS kernel in use (OpenBLAS's core name, e.g. "SkylakeX", "Haswell").
 std::string gemm_kernel();
+// y = W x + b (b may be null: no bias), and max(0, y) with `relu`: the Linear layer's
+// product, y sized. Through the toolkit's own AVX2 kernel where W has a multiple of 16 rows
+// and the CPU has AVX2 and FMA, unless FLOWCALIB_DENSE_KERNEL=blas (dense_kernel() says
+// which), else through gemm.
+void affine(ConstView w, const float* bias, ConstView x, bool relu, View y);
+std::string dense_kernel();  // "avx2" or "blas"
 
 }  // namespace flowcalib::nn

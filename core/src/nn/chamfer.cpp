@@ -18,6 +18,20 @@ double bound_from(Eigen::Index last, const Eigen::Vector3d& q, const Matrix3X& p
   return std::min(truncate, (q - points.col(last)).squaredNorm() * (1.0 + 1e-9) + 1e-300);
 }
 
+// each(i) for i in [0, count) on every thread of `pool`, in chunks taken by whichever thread
+// is free (search times vary across a cloud); task 0 calls first() before taking any. No
+// answer depends on which thread computed it.
+template <class First, class Each>
+void in_chunks(ThreadPool& pool, long count, const First& first, const Each& each) {
+  std::atomic<long> next{0};
+  pool.run(pool.threads(), [&](int task) {
+    if (task == 0) first();
+    constexpr long chunk = 64;
+    for (long c; (c = next.fetch_add(chunk)) < count;)
+      for (long i = c; i < std::min(c + chunk, count); ++i) each(i);
+  });
+}
+
 }  // namespace
 
 struct ChamferTarget::Impl {
@@ -38,8 +52,7 @@ double ChamferTarget::loss(const Tensor& x, Tensor& dx, ThreadPool& pool) const 
   const double truncate = impl_->truncate;
   const Matrix3X xd = x.cast<double>();
   const auto nx = static_cast<double>(xd.cols()), ny = static_cast<double>(y.cols());
-  const int blocks = pool.threads();
-  std::vector<double> d2_x(static_cast<std::size_t>(x.cols())), sum_y(static_cast<std::size_t>(blocks), 0.0);
+  std::vector<double> d2_x(static_cast<std::size_t>(x.cols()));
   auto& nearest_x = impl_->last_y_to_x;
   auto& nearest_y = impl_->last_x_to_y;
   if (nearest_y.size() != static_cast<std::size_t>(x.cols())) {
@@ -50,39 +63,29 @@ double ChamferTarget::loss(const Tensor& x, Tensor& dx, ThreadPool& pool) const 
   std::optional<KdTree> x_tree;
   dx.resize(3, x.cols());
   // x -> y, each point's own gradient and distance (truncated distances prune the search).
-  // Task 0 first builds the tree on x, so the points are taken in chunks by whichever thread
-  // is free; no answer depends on which.
-  std::atomic<long> next{0};
-  pool.run(blocks, [&](int task) {
-    if (task == 0) x_tree.emplace(xd);
-    constexpr long chunk = 64;
-    for (long c; (c = next.fetch_add(chunk)) < xd.cols();)
-      for (long i = c; i < std::min(c + chunk, static_cast<long>(xd.cols())); ++i) {
-        const auto k = static_cast<std::size_t>(i);
-        const auto [j, d2] = impl_->tree.nearest(xd.col(i), bound_from(nearest_y[k], xd.col(i), y, truncate));
-        nearest_y[k] = j;
-        d2_x[k] = j >= 0 ? d2 : 0.0;
-        const Eigen::Vector3d grad = j >= 0 ? Eigen::Vector3d(2.0 / nx * (xd.col(i) - y.col(j))) : Eigen::Vector3d::Zero();
-        dx.col(i) = grad.cast<float>();
-      }
+  // Task 0 first builds the tree on x.
+  in_chunks(pool, xd.cols(), [&] { x_tree.emplace(xd); }, [&](long i) {
+    const auto k = static_cast<std::size_t>(i);
+    const auto [j, d2] = impl_->tree.nearest(xd.col(i), bound_from(nearest_y[k], xd.col(i), y, truncate));
+    nearest_y[k] = j;
+    d2_x[k] = j >= 0 ? d2 : 0.0;
+    const Eigen::Vector3d grad = j >= 0 ? Eigen::Vector3d(2.0 / nx * (xd.col(i) - y.col(j))) : Eigen::Vector3d::Zero();
+    dx.col(i) = grad.cast<float>();
   });
-  pool.run(blocks, [&](int block) {
-    const auto [c0, c1] = block_range(y.cols(), blocks, block);
-    for (long j = c0; j < c1; ++j) {  // y -> x: gradients gathered below, in order
-      const auto [i, d2] = x_tree->nearest(y.col(j), bound_from(nearest_x[static_cast<std::size_t>(j)], y.col(j), xd, truncate));
-      nearest_x[static_cast<std::size_t>(j)] = i;
-      d2_y[static_cast<std::size_t>(j)] = i >= 0 ? d2 : INFINITY;
-      sum_y[static_cast<std::size_t>(block)] += i >= 0 ? d2 : 0.0;
-    }
+  in_chunks(pool, y.cols(), [] {}, [&](long j) {  // y -> x: gradients gathered below
+    const auto k = static_cast<std::size_t>(j);
+    const auto [i, d2] = x_tree->nearest(y.col(j), bound_from(nearest_x[k], y.col(j), xd, truncate));
+    nearest_x[k] = i;
+    d2_y[k] = i >= 0 ? d2 : INFINITY;
   });
-  for (Eigen::Index j = 0; j < y.cols(); ++j) {
+  double lx = 0, ly = 0;
+  for (Eigen::Index j = 0; j < y.cols(); ++j) {  // in order, so that no sum depends on the threads
     if (d2_y[static_cast<std::size_t>(j)] >= truncate) continue;
+    ly += d2_y[static_cast<std::size_t>(j)];
     const auto i = nearest_x[static_cast<std::size_t>(j)];
     dx.col(i) += (2.0 / ny * (xd.col(i) - y.col(j))).cast<float>();
   }
-  double lx = 0, ly = 0;
   for (const double v : d2_x) lx += v;
-  for (const double v : sum_y) ly += v;
   return lx / nx + ly / ny;
 }
 

@@ -1,5 +1,6 @@
 #include <cmath>
 
+#include "dense.hpp"
 #include "flowcalib/nn.hpp"
 #include "simd.hpp"
 
@@ -8,10 +9,6 @@ namespace {
 
 FLOWCALIB_SIMD_CLONES void relu(const float* __restrict x, float* __restrict y, long n) {
   for (long i = 0; i < n; ++i) y[i] = x[i] > 0.0F ? x[i] : 0.0F;
-}
-
-FLOWCALIB_SIMD_CLONES void relu_in_place(float* __restrict y, long n) {
-  for (long i = 0; i < n; ++i) y[i] = y[i] > 0.0F ? y[i] : 0.0F;
 }
 
 // g = d(loss)/dy becomes d(loss)/dz, zero where the ReLU cut, in place.
@@ -64,9 +61,11 @@ const Tensor& Linear::forward(ConstView x, int block) {
   b.x = x.data();
   b.cols = x.cols();
   b.y.resize(weight_.value.rows(), x.cols());
-  b.y.colwise() = bias_.value.col(0);  // then y += W x: a pass fewer than adding b after
-  gemm(false, false, 1.0F, ConstView(weight_.value.data(), weight_.value.rows(), weight_.value.cols()), x, 1.0F, b.y);
-  if (relu_) relu_in_place(b.y.data(), b.y.size());
+  const ConstView w(weight_.value.data(), weight_.value.rows(), weight_.value.cols());
+  affine(w, bias_.value.data(), x, relu_, View(b.y.data(), b.y.rows(), b.y.cols()));
+  // Every block's forward ends before any backward begins, and the weights stay as they are
+  // until then: block 0 packs W^T once for all of them.
+  if (block == 0) dense::pack_transposed(w, transposed_);
   return b.y;
 }
 
@@ -80,10 +79,10 @@ void Linear::backward(Gradient& grad, int block, int worker, bool need_dx) {
   else
     add_row_sums(dz.data(), w.db.data(), dz.rows(), dz.cols());
   const ConstView dz_read(dz.data(), dz.rows(), dz.cols());
-  gemm(false, true, 1.0F, dz_read, x, 1.0F, w.dw);  // dW += dz x^T
+  dense::add_outer_products(dz_read, x, View(w.dw.data(), w.dw.rows(), w.dw.cols()));
   if (!need_dx) return;
-  gemm(true, false, 1.0F, ConstView(weight_.value.data(), weight_.value.rows(), weight_.value.cols()), dz_read, 0.0F,
-       grad.spare(x.rows(), x.cols()));
+  const ConstView weight(weight_.value.data(), weight_.value.rows(), weight_.value.cols());
+  dense::transposed_product(weight, transposed_, dz_read, grad.spare(x.rows(), x.cols()));
   grad.flip();
 }
 
