@@ -54,3 +54,6 @@ target_include_directories(flowcalib_core SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${O
 target_compile_definitions(flowcalib_core PRIVATE ${PCL_DEFINITIONS})
 set_target_properties(flowcalib_core PROPERTIES OUTPUT_NAME flowcalib_core EXPORT_NAME core)
 flowcalib_set_warnings(flowcalib_core)
+# Adam's loop vectorises its square roots only where sqrt need not set errno, and gives the
+# same numbers in its vector body and scalar tail only with no multiply-adds fused.
+set_source_files_properties(src/nn/adam.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-ffp-contract=off")

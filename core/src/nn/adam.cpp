@@ -5,8 +5,30 @@
 
 #include "flowcalib/error.hpp"
 #include "flowcalib/nn.hpp"
+#include "simd.hpp"
 
 namespace flowcalib::nn {
+namespace {
+
+struct Update {
+  float keep, l2, beta1, beta2, step, root_c2, eps;
+};
+
+// Element by element, vectorised for the CPU at hand. Built without fused multiply-adds and
+// without errno for sqrt, every variant rounds each operation as IEEE does, so any cut among
+// threads gives the same numbers.
+FLOWCALIB_SIMD_CLONES void adam_update(float* __restrict value, const float* __restrict grad, float* __restrict m,
+                                       float* __restrict v, long n, const Update& u) {
+  for (long i = 0; i < n; ++i) {
+    value[i] *= u.keep;                          // AdamW's decoupled decay
+    const float g = grad[i] + u.l2 * value[i];  // torch.optim.Adam's L2 term
+    m[i] = u.beta1 * m[i] + (1.0F - u.beta1) * g;
+    v[i] = u.beta2 * v[i] + (1.0F - u.beta2) * g * g;
+    value[i] -= u.step * m[i] / (std::sqrt(v[i]) / u.root_c2 + u.eps);
+  }
+}
+
+}  // namespace
 
 void AdamOptions::validate() const {
   if (!(lr > 0)) throw Error("adam: lr must be > 0, got " + std::to_string(lr));
@@ -33,28 +55,18 @@ void Adam::reset() {
 
 void Adam::step(ThreadPool* pool) {
   ++t_;
+  Update u;
   const float c1 = 1.0F - std::pow(o_.beta1, static_cast<float>(t_));
   const float c2 = 1.0F - std::pow(o_.beta2, static_cast<float>(t_));
-  const float step = o_.lr / c1, root_c2 = std::sqrt(c2);
+  u.keep = o_.decoupled ? 1.0F - o_.lr * o_.weight_decay : 1.0F;
+  u.l2 = o_.decoupled ? 0.0F : o_.weight_decay;
+  u.beta1 = o_.beta1, u.beta2 = o_.beta2, u.step = o_.lr / c1, u.root_c2 = std::sqrt(c2), u.eps = o_.eps;
   const int tasks = pool ? pool->threads() : 1;
-  // Element by element, but Eigen's vectorised square root is not the correctly rounded one
-  // its scalar tail uses: the cuts fall on multiples of 16 values, so that every value
-  // goes the same way on any number of threads.
-  constexpr Eigen::Index kCut = 16;
   const auto update = [&](int task) {
     for (std::size_t i = 0; i < params_.size(); ++i) {
       auto& p = *params_[i];
-      const auto [first, last] = block_range((p.value.size() + kCut - 1) / kCut, tasks, task);
-      const Eigen::Index begin = first * kCut, end = std::min(last * kCut, p.value.size());
-      const auto range = [&](Tensor& t) { return Eigen::Map<Eigen::ArrayXf>(t.data() + begin, end - begin); };
-      auto value = range(p.value), g = range(p.grad), m = range(m_[i]), v = range(v_[i]);
-      if (o_.decoupled)
-        value *= 1.0F - o_.lr * o_.weight_decay;
-      else if (o_.weight_decay > 0)
-        g += o_.weight_decay * value;
-      m = o_.beta1 * m + (1.0F - o_.beta1) * g;
-      v = o_.beta2 * v + (1.0F - o_.beta2) * g.square();
-      value -= step * m / (v.sqrt() / root_c2 + o_.eps);
+      const auto [begin, end] = block_range(p.value.size(), tasks, task);
+      adam_update(p.value.data() + begin, p.grad.data() + begin, m_[i].data() + begin, v_[i].data() + begin, end - begin, u);
     }
   };
   if (pool)
