@@ -40,9 +40,13 @@ flowcalib_set_warnings(flowcalib_tests)
 add_dependencies(flowcalib_tests flowcalib flowcalib_test_zero_flow flowcalib_test_throwing flowcalib_test_wrong_abi flowcalib_test_nan_features
                  flowcalib_not_a_plugin flowcalib_icp flowcalib_nsfp flowcalib_ceres_rigid flowcalib_geometric flowcalib_motion_geometry)
 catch_discover_tests(flowcalib_tests)
-# The same products through BLAS, as on a CPU without AVX2 and FMA.
+# The same products through each path, whichever the machine picks by itself.
 add_test(NAME "Linear's products through BLAS" COMMAND flowcalib_tests "Linear's products*")
 set_tests_properties("Linear's products through BLAS" PROPERTIES ENVIRONMENT FLOWCALIB_DENSE_KERNEL=blas)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  add_test(NAME "Linear's products through the AVX2 kernels" COMMAND flowcalib_tests "Linear's products*")
+  set_tests_properties("Linear's products through the AVX2 kernels" PROPERTIES ENVIRONMENT FLOWCALIB_DENSE_KERNEL=avx2)
+endif()
 
 add_test(NAME install_and_build_example
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_and_build_example.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})

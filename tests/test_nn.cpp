@@ -37,7 +37,7 @@ TEST_CASE("Linear and ReLU gradients match finite differences, alone and as a ne
 }
 
 TEST_CASE("Linear's products are those of plain matrix algebra, on every shape the kernels cut") {
-  if (const char* chosen = std::getenv("FLOWCALIB_DENSE_KERNEL")) CHECK(dense_kernel() == chosen);
+  if (const char* chosen = std::getenv("FLOWCALIB_DENSE_KERNEL")) CHECK(dense_kernel() == std::string(chosen));
   Rng rng(5);
   ThreadPool pool(2);
   const auto near = [](const Eigen::MatrixXd& got, const Eigen::MatrixXd& want) {

@@ -248,8 +248,8 @@ void gemm(bool transpose_a, bool transpose_b, float alpha, ConstView a, ConstVie
 std::string gemm_kernel();
 // y = W x + b (b may be null: no bias), and max(0, y) with `relu`: the Linear layer's
 // product, y sized. Through the toolkit's own AVX2 kernel where W has a multiple of 16 rows
-// and the CPU has AVX2 and FMA, unless FLOWCALIB_DENSE_KERNEL=blas (dense_kernel() says
-// which), else through gemm.
+// and the CPU has AVX2 and FMA, unless OpenBLAS runs AVX-512 kernels (FLOWCALIB_DENSE_KERNEL
+// = auto, avx2 or blas overrides; dense_kernel() says which), else through gemm.
 void affine(ConstView w, const float* bias, ConstView x, bool relu, View y);
 std::string dense_kernel();  // "avx2" or "blas"
 

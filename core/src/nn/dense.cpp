@@ -5,11 +5,13 @@
 #include "dense.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cstdlib>
 #include <string>
 #include <type_traits>
 
 #include "flowcalib/error.hpp"
+#include "simd.hpp"
 
 #if defined(__x86_64__) && defined(__GNUC__)
 #include <immintrin.h>
@@ -23,16 +25,38 @@ constexpr long kPanelRows = 16;
 constexpr long kTileColumns = 6;
 constexpr long kOuterChunk = 32;  // columns summed in registers before dW is updated in memory
 
-// FLOWCALIB_DENSE_KERNEL=blas sends every product to BLAS, as on a CPU without AVX2 and FMA.
+// The kernels are AVX2: where OpenBLAS runs its AVX-512 kernels they are the slower, and BLAS
+// takes the products. FLOWCALIB_DENSE_KERNEL=avx2 or =blas overrides the choice (auto).
 bool kernels_chosen() {
   const char* choice = std::getenv("FLOWCALIB_DENSE_KERNEL");
-  const std::string c = choice ? choice : "avx2";
-  if (c != "avx2" && c != "blas") throw Error("FLOWCALIB_DENSE_KERNEL: '" + c + "' is neither avx2 nor blas");
+  const std::string c = choice ? choice : "auto";
+  if (c != "auto" && c != "avx2" && c != "blas")
+    throw Error("FLOWCALIB_DENSE_KERNEL: '" + c + "' is none of auto, avx2 and blas");
 #ifdef FLOWCALIB_AVX2_KERNELS
-  return c == "avx2" && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  if (c == "blas" || !__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("fma")) return false;
+  if (c == "avx2") return true;
+  std::string core = gemm_kernel();
+  for (auto& ch : core) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  return core != "skylakex" && core != "cooperlake" && core != "sapphirerapids";
 #else
   return false;
 #endif
+}
+
+// The fallback's d(loss)/dz: y > 0 ? g : 0 in place (NaN in y -> 0), and its row sums into db.
+FLOWCALIB_SIMD_CLONES void relu_gradient_row_sums(const float* __restrict y, float* __restrict g, float* __restrict db,
+                                                  long rows, long cols) {
+  for (long j = 0; j < cols; ++j)
+    for (long i = 0; i < rows; ++i) {
+      const long k = j * rows + i;
+      g[k] = y[k] > 0.0F ? g[k] : 0.0F;
+      db[i] += g[k];
+    }
+}
+
+FLOWCALIB_SIMD_CLONES void add_row_sums(const float* __restrict dy, float* __restrict db, long rows, long cols) {
+  for (long j = 0; j < cols; ++j)
+    for (long i = 0; i < rows; ++i) db[i] += dy[j * rows + i];
 }
 
 bool kernels_serve(long rows) {
@@ -103,14 +127,32 @@ void affine_kernel(const float* a, long lda, long panel_stride, long rows, const
     });
 }
 
+// Asks for n floats from p into L2, a cache line at a time.
+FLOWCALIB_INLINE inline void prefetch_l2(const float* p, long n) {
+  for (long i = 0; i < n; i += 16) _mm_prefetch(reinterpret_cast<const char*>(p + i), _MM_HINT_T1);
+}
+
+// What a dW tile also does with the rows of dz it reads.
+enum class Rows { Plain, Sum, MaskAndSum };
+
 // dw[:, j] += sum_n dz[:, n] x[j, n] for 16 rows of dw and NR of its columns; dz's and x's
-// columns ldz and ldx apart, dw's ldw.
-template <int NR>
-FLOWCALIB_INLINE inline void outer_tile(const float* dz, long ldz, const float* x, long ldx, long n_len, float* dw, long ldw) {
-  __m256 acc[NR][2];
-  for (int j = 0; j < NR; ++j) acc[j][0] = acc[j][1] = _mm256_setzero_ps();
+// columns ldz and ldx apart, dw's ldw. Sum: also db += dz's row sums; MaskAndSum: first
+// zeroes dz where relu_y (dz's layout) is not positive, writing the masked dz to `masked`.
+template <int NR, Rows kRows>
+FLOWCALIB_INLINE inline void outer_tile(const float* dz, float* masked, long ldz, const float* relu_y, const float* x,
+                                        long ldx, long n_len, float* dw, long ldw, float* db) {
+  const __m256 zero = _mm256_setzero_ps();
+  __m256 acc[NR][2], s0 = zero, s1 = zero;
+  for (int j = 0; j < NR; ++j) acc[j][0] = acc[j][1] = zero;
   for (long n = 0; n < n_len; ++n) {
-    const __m256 d0 = _mm256_loadu_ps(dz + n * ldz), d1 = _mm256_loadu_ps(dz + n * ldz + 8);
+    __m256 d0 = _mm256_loadu_ps(dz + n * ldz), d1 = _mm256_loadu_ps(dz + n * ldz + 8);
+    if constexpr (kRows == Rows::MaskAndSum) {  // NaN in y -> 0, as y > 0 ? dz : 0
+      d0 = _mm256_and_ps(d0, _mm256_cmp_ps(_mm256_loadu_ps(relu_y + n * ldz), zero, _CMP_GT_OQ));
+      d1 = _mm256_and_ps(d1, _mm256_cmp_ps(_mm256_loadu_ps(relu_y + n * ldz + 8), zero, _CMP_GT_OQ));
+      _mm256_storeu_ps(masked + n * ldz, d0);
+      _mm256_storeu_ps(masked + n * ldz + 8, d1);
+    }
+    if constexpr (kRows != Rows::Plain) s0 = _mm256_add_ps(s0, d0), s1 = _mm256_add_ps(s1, d1);
     for (int j = 0; j < NR; ++j) {
       const __m256 xj = _mm256_broadcast_ss(x + n * ldx + j);
       acc[j][0] = _mm256_fmadd_ps(d0, xj, acc[j][0]);
@@ -121,17 +163,36 @@ FLOWCALIB_INLINE inline void outer_tile(const float* dz, long ldz, const float* 
     _mm256_storeu_ps(dw + j * ldw, _mm256_add_ps(_mm256_loadu_ps(dw + j * ldw), acc[j][0]));
     _mm256_storeu_ps(dw + j * ldw + 8, _mm256_add_ps(_mm256_loadu_ps(dw + j * ldw + 8), acc[j][1]));
   }
+  if constexpr (kRows != Rows::Plain) {
+    _mm256_storeu_ps(db, _mm256_add_ps(_mm256_loadu_ps(db), s0));
+    _mm256_storeu_ps(db + 8, _mm256_add_ps(_mm256_loadu_ps(db + 8), s1));
+  }
 }
 
-void outer_kernel(ConstView dz, ConstView x, float* dw) {
-  const long rows = dz.rows(), k_len = x.rows();
-  for (long n0 = 0; n0 < dz.cols(); n0 += kOuterChunk) {
-    const long n_len = std::min(kOuterChunk, dz.cols() - n0);
-    for (long p = 0; p < rows / kPanelRows; ++p)
-      for_tiles(k_len, [&](auto width, long c) FLOWCALIB_INLINE {
-        outer_tile<decltype(width)::value>(dz.data() + n0 * rows + p * kPanelRows, rows, x.data() + n0 * k_len + c, k_len,
-                                           n_len, dw + c * rows + p * kPanelRows, rows);
+// dw += dz x^T over chunks of columns, dz (rows x cols); the first tile of each panel and
+// chunk does kRows's work as well, 4 columns wide to leave it registers.
+template <Rows kRows>
+void outer_kernel(const float* dz, float* masked, long rows, long cols, const float* relu_y, ConstView x, float* dw,
+                  float* db) {
+  const long k_len = x.rows(), first = kRows == Rows::Plain ? 0 : std::min(4L, k_len);
+  for (long n0 = 0; n0 < cols; n0 += kOuterChunk) {
+    const long n_len = std::min(kOuterChunk, cols - n0);
+    // The next chunk's x and ReLU output, stored long before (in the forward pass), into L2.
+    const long next = std::min(kOuterChunk, cols - n0 - n_len);
+    prefetch_l2(x.data() + (n0 + n_len) * k_len, next * k_len);
+    if (relu_y) prefetch_l2(relu_y + (n0 + n_len) * rows, next * rows);
+    for (long p = 0; p < rows / kPanelRows; ++p) {
+      const long at = n0 * rows + p * kPanelRows;
+      const auto tile = [&](auto width, auto mode, long c) FLOWCALIB_INLINE {
+        outer_tile<decltype(width)::value, decltype(mode)::value>(
+            dz + at, masked ? masked + at : nullptr, rows, relu_y ? relu_y + at : nullptr, x.data() + n0 * k_len + c, k_len, n_len,
+            dw + c * rows + p * kPanelRows, rows, db ? db + p * kPanelRows : nullptr);
+      };
+      for_tiles(first, [&](auto width, long c) FLOWCALIB_INLINE { tile(width, std::integral_constant<Rows, kRows>{}, c); });
+      for_tiles(k_len - first, [&](auto width, long c) FLOWCALIB_INLINE {
+        tile(width, std::integral_constant<Rows, Rows::Plain>{}, first + c);
       });
+    }
   }
 }
 
@@ -139,7 +200,8 @@ void outer_kernel(ConstView dz, ConstView x, float* dw) {
 #pragma GCC pop_options
 #else
 void affine_kernel(const float*, long, long, long, const float*, ConstView, bool, float*) {}
-void outer_kernel(ConstView, ConstView, float*) {}
+template <Rows>
+void outer_kernel(const float*, float*, long, long, const float*, ConstView, float*, float*) {}
 #endif
 
 }  // namespace
@@ -173,12 +235,23 @@ void transposed_product(ConstView w, const std::vector<float>& panels, ConstView
   affine_kernel(panels.data(), kPanelRows, kPanelRows * w.rows(), w.cols(), nullptr, dz, false, dx.data());
 }
 
-void add_outer_products(ConstView dz, ConstView x, View dw) {
-  check_shapes("add_outer_products", dz.rows(), dz.cols(), x.cols(), x.rows(), dw.rows(), dw.cols());
-  if (kernels_serve(dz.rows())) return outer_kernel(dz, x, dw.data());
-  if (!kernels_serve(x.rows())) return gemm(false, true, 1.0F, dz, x, 1.0F, dw);
+void weight_gradients(View dz, const float* relu_y, ConstView x, View dw, float* db) {
+  check_shapes("weight_gradients", dz.rows(), dz.cols(), x.cols(), x.rows(), dw.rows(), dw.cols());
+  if (kernels_serve(dz.rows()) && x.rows() > 0) {
+    if (relu_y)
+      outer_kernel<Rows::MaskAndSum>(dz.data(), dz.data(), dz.rows(), dz.cols(), relu_y, x, dw.data(), db);
+    else
+      outer_kernel<Rows::Sum>(dz.data(), nullptr, dz.rows(), dz.cols(), nullptr, x, dw.data(), db);
+    return;
+  }
+  if (relu_y)
+    relu_gradient_row_sums(relu_y, dz.data(), db, dz.rows(), dz.cols());
+  else
+    add_row_sums(dz.data(), db, dz.rows(), dz.cols());
+  const ConstView masked(dz.data(), dz.rows(), dz.cols());
+  if (!kernels_serve(x.rows())) return gemm(false, true, 1.0F, masked, x, 1.0F, dw);
   Tensor transposed = Tensor::Zero(dw.cols(), dw.rows());  // a thin dW (a 3-wide output layer's) as dW^T += x dz^T
-  outer_kernel(x, dz, transposed.data());
+  outer_kernel<Rows::Plain>(x.data(), nullptr, x.rows(), x.cols(), nullptr, masked, transposed.data(), nullptr);
   dw += transposed.transpose();
 }
 

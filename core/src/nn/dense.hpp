@@ -1,9 +1,11 @@
 #pragma once
 // The Linear layer's three products, through the toolkit's own AVX2 kernels where the
-// output has a multiple of 16 rows and the CPU has AVX2 and FMA, else through gemm (BLAS).
-// The kernels read the activations where they lie (a point's features are one contiguous
-// column), so nothing but the small weight matrix is ever repacked; they start from the
-// bias and apply the ReLU before storing, so a forward layer is a single pass over its output.
+// output has a multiple of 16 rows and the CPU has AVX2 and FMA (and OpenBLAS does not run
+// AVX-512 kernels), else through gemm (BLAS). The kernels read the activations where they lie
+// (a point's features are one contiguous column), so nothing but the small weight matrix is
+// ever repacked. The forward kernel starts from the bias and applies the ReLU before storing,
+// and the dW kernel applies the ReLU's mask and sums the bias gradient as it reads d(loss)/dy:
+// each is a single pass over its block.
 #include <vector>
 
 #include "flowcalib/nn.hpp"
@@ -14,7 +16,8 @@ namespace flowcalib::nn::dense {
 void pack_transposed(ConstView w, std::vector<float>& panels);
 // dx = W^T dz, with `panels` from pack_transposed(w).
 void transposed_product(ConstView w, const std::vector<float>& panels, ConstView dz, View dx);
-// dw += dz x^T.
-void add_outer_products(ConstView dz, ConstView x, View dw);
+// The weight gradients of a block: dz = d(loss)/dy becomes d(loss)/dz in place, zero where
+// relu_y (the ReLU's output, when given) is not positive; db += dz's row sums; dw += dz x^T.
+void weight_gradients(View dz, const float* relu_y, ConstView x, View dw, float* db);
 
 }  // namespace flowcalib::nn::dense

@@ -16,22 +16,6 @@ FLOWCALIB_SIMD_CLONES void relu_gradient(const float* __restrict y, float* __res
   for (long i = 0; i < n; ++i) g[i] = y[i] > 0.0F ? g[i] : 0.0F;
 }
 
-// The same, and the row sums of d(loss)/dz added to db: one pass for both.
-FLOWCALIB_SIMD_CLONES void relu_gradient_row_sums(const float* __restrict y, float* __restrict g, float* __restrict db,
-                                                  long rows, long cols) {
-  for (long j = 0; j < cols; ++j)
-    for (long i = 0; i < rows; ++i) {
-      const long k = j * rows + i;
-      g[k] = y[k] > 0.0F ? g[k] : 0.0F;
-      db[i] += g[k];
-    }
-}
-
-FLOWCALIB_SIMD_CLONES void add_row_sums(const float* __restrict dy, float* __restrict db, long rows, long cols) {
-  for (long j = 0; j < cols; ++j)
-    for (long i = 0; i < rows; ++i) db[i] += dy[j * rows + i];
-}
-
 }  // namespace
 
 Linear::Linear(int in, int out, Rng& rng, bool relu) : relu_(relu) {
@@ -74,15 +58,10 @@ void Linear::backward(Gradient& grad, int block, int worker, bool need_dx) {
   auto& w = workers_[static_cast<std::size_t>(worker)];
   const ConstView x(b.x, weight_.value.cols(), b.cols);
   View dz = grad.current();  // d(loss)/dy, and after the ReLU's mask the gradient before it
-  if (relu_)
-    relu_gradient_row_sums(b.y.data(), dz.data(), w.db.data(), dz.rows(), dz.cols());
-  else
-    add_row_sums(dz.data(), w.db.data(), dz.rows(), dz.cols());
-  const ConstView dz_read(dz.data(), dz.rows(), dz.cols());
-  dense::add_outer_products(dz_read, x, View(w.dw.data(), w.dw.rows(), w.dw.cols()));
+  dense::weight_gradients(dz, relu_ ? b.y.data() : nullptr, x, View(w.dw.data(), w.dw.rows(), w.dw.cols()), w.db.data());
   if (!need_dx) return;
   const ConstView weight(weight_.value.data(), weight_.value.rows(), weight_.value.cols());
-  dense::transposed_product(weight, transposed_, dz_read, grad.spare(x.rows(), x.cols()));
+  dense::transposed_product(weight, transposed_, ConstView(dz.data(), dz.rows(), dz.cols()), grad.spare(x.rows(), x.cols()));
   grad.flip();
 }
 
