@@ -64,13 +64,6 @@ bool kernels_serve(long rows) {
   return chosen && rows % kPanelRows == 0;
 }
 
-void check_shapes(const char* what, long m, long k, long kb, long n, long rows, long cols) {
-  if (k != kb || rows != m || cols != n)
-    throw Error(std::string("nn::") + what + ": shapes do not match (" + std::to_string(m) + "x" + std::to_string(k) +
-                " by " + std::to_string(kb) + "x" + std::to_string(n) + " into " + std::to_string(rows) + "x" +
-                std::to_string(cols) + ")");
-}
-
 #ifdef FLOWCALIB_AVX2_KERNELS
 #pragma GCC push_options
 #pragma GCC target("avx2,fma")
@@ -209,7 +202,7 @@ void outer_kernel(const float*, float*, long, long, const float*, ConstView, flo
 std::string dense_kernel() { return kernels_serve(kPanelRows) ? "avx2" : "blas"; }
 
 void affine(ConstView w, const float* bias, ConstView x, bool relu, View y) {
-  check_shapes("affine", w.rows(), w.cols(), x.rows(), x.cols(), y.rows(), y.cols());
+  check_product_shapes("affine", w.rows(), w.cols(), x.rows(), x.cols(), y.rows(), y.cols());
   if (y.size() == 0) return;
   if (kernels_serve(w.rows())) return affine_kernel(w.data(), w.rows(), kPanelRows, w.rows(), bias, x, relu, y.data());
   if (bias) y.colwise() = Eigen::Map<const Eigen::VectorXf>(bias, w.rows());
@@ -230,13 +223,13 @@ void pack_transposed(ConstView w, std::vector<float>& panels) {
 }
 
 void transposed_product(ConstView w, const std::vector<float>& panels, ConstView dz, View dx) {
-  check_shapes("transposed_product", w.cols(), w.rows(), dz.rows(), dz.cols(), dx.rows(), dx.cols());
+  check_product_shapes("transposed_product", w.cols(), w.rows(), dz.rows(), dz.cols(), dx.rows(), dx.cols());
   if (panels.empty()) return gemm(true, false, 1.0F, w, dz, 0.0F, dx);
   affine_kernel(panels.data(), kPanelRows, kPanelRows * w.rows(), w.cols(), nullptr, dz, false, dx.data());
 }
 
 void weight_gradients(View dz, const float* relu_y, ConstView x, View dw, float* db) {
-  check_shapes("weight_gradients", dz.rows(), dz.cols(), x.cols(), x.rows(), dw.rows(), dw.cols());
+  check_product_shapes("weight_gradients", dz.rows(), dz.cols(), x.cols(), x.rows(), dw.rows(), dw.cols());
   if (kernels_serve(dz.rows()) && x.rows() > 0) {
     if (relu_y)
       outer_kernel<Rows::MaskAndSum>(dz.data(), dz.data(), dz.rows(), dz.cols(), relu_y, x, dw.data(), db);

@@ -10,6 +10,11 @@
 
 #include "flowcalib/nn.hpp"
 
+namespace flowcalib::nn {
+// Throws an Error naming `what` unless (m x k) by (kb x n) into (rows x cols) fits.
+void check_product_shapes(const char* what, long m, long k, long kb, long n, long rows, long cols);
+}  // namespace flowcalib::nn
+
 namespace flowcalib::nn::dense {
 
 // W^T in the kernels' 16-row panels, for d(loss)/dx; empty where the fallback serves.

@@ -10,6 +10,7 @@
 
 #include <cstdlib>
 
+#include "dense.hpp"
 #include "flowcalib/error.hpp"
 #include "flowcalib/nn.hpp"
 
@@ -52,13 +53,17 @@ const Blas& blas() {
 
 std::string gemm_kernel() { return blas().kernel; }
 
+void check_product_shapes(const char* what, long m, long k, long kb, long n, long rows, long cols) {
+  if (k != kb || rows != m || cols != n)
+    throw Error(std::string("nn::") + what + ": shapes do not match (" + std::to_string(m) + "x" + std::to_string(k) +
+                " by " + std::to_string(kb) + "x" + std::to_string(n) + " into " + std::to_string(rows) + "x" +
+                std::to_string(cols) + ")");
+}
+
 void gemm(bool transpose_a, bool transpose_b, float alpha, ConstView a, ConstView b, float beta, Eigen::Ref<Tensor> c) {
   const auto m = transpose_a ? a.cols() : a.rows(), k = transpose_a ? a.rows() : a.cols();
   const auto n = transpose_b ? b.rows() : b.cols(), kb = transpose_b ? b.cols() : b.rows();
-  if (k != kb || c.rows() != m || c.cols() != n)
-    throw Error("nn::gemm: shapes do not match (" + std::to_string(m) + "x" + std::to_string(k) + " by " +
-                std::to_string(kb) + "x" + std::to_string(n) + " into " + std::to_string(c.rows()) + "x" +
-                std::to_string(c.cols()) + ")");
+  check_product_shapes("gemm", m, k, kb, n, c.rows(), c.cols());
   if (m == 0 || n == 0) return;
   if (beta == 0.0F) {  // one pass over C: OpenBLAS zeroes C a column at a time, a memset call each
     c.setZero();
