@@ -1,5 +1,5 @@
 // Matrix products through OpenBLAS, kept single-threaded: the toolkit parallelises over
-// column blocks itself. Debian 12's OpenBLAS 0.3.21 does not recognise AMD Zen 4 and runs
+// column blocks itself. Debian 12's OpenBLAS 0.3.21 does not recognise AMD Zen 4 or 5 and runs
 // its AVX2 (Haswell) kernels there, half the speed of its AVX-512 (SkylakeX) ones on the
 // same cores. So on a CPU with the AVX-512 subsets those kernels use, OPENBLAS_CORETYPE is
 // set to SKYLAKEX (unless the user set it) when this library loads, before any OpenBLAS in
