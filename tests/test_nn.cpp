@@ -44,20 +44,25 @@ TEST_CASE("Linear's products are those of plain matrix algebra, on every shape t
     return (got - want).cwiseAbs().maxCoeff() <= 1e-5 * (1.0 + want.cwiseAbs().maxCoeff());
   };
   // Output widths the kernels take (16, 48) and leave to BLAS (3); 1 to 600 columns: partial
-  // tiles, partial chunks, two blocks.
+  // tiles, partial chunks, two blocks; with and without the ReLU.
+  for (const bool relu : {true, false})
   for (const int out : {3, 16, 48})
     for (const int in : {3, 17, 128})
       for (const Eigen::Index cols : {1, 5, 7, 13, 100, 600}) {
-        INFO(in << " -> " << out << ", " << cols << " columns");
+        INFO(in << " -> " << out << ", " << cols << " columns, ReLU " << relu);
         Sequential net;
-        net.add(std::make_unique<Linear>(in, out, rng, true));
+        net.add(std::make_unique<Linear>(in, out, rng, relu));
         const Tensor x = random_tensor(in, cols, rng), dy = random_tensor(out, cols, rng);
         const Eigen::MatrixXd w = net.parameters()[0]->value.cast<double>(), b = net.parameters()[1]->value.cast<double>();
         const Eigen::MatrixXd z = (w * x.cast<double>()).colwise() + b.col(0);
-        CHECK(near(net.forward(x, pool).cast<double>(), z.cwiseMax(0.0)));
+        CHECK(near(net.forward(x, pool).cast<double>(), relu ? Eigen::MatrixXd(z.cwiseMax(0.0)) : z));
         net.zero_grad();
-        const Eigen::MatrixXd dz = (z.array() > 0).select(dy.cast<double>(), 0.0);
+        const Eigen::MatrixXd dz = relu ? Eigen::MatrixXd((z.array() > 0).select(dy.cast<double>(), 0.0)) : dy.cast<double>();
         CHECK(near(net.backward(dy, pool, true).cast<double>(), w.transpose() * dz));
+        CHECK(near(net.parameters()[0]->grad.cast<double>(), dz * x.cast<double>().transpose()));
+        CHECK(near(net.parameters()[1]->grad.cast<double>(), dz.rowwise().sum()));
+        net.zero_grad();  // the first layer of a network: no d(loss)/dx, the same weight gradients
+        CHECK(net.backward(dy, pool, false).size() == 0);
         CHECK(near(net.parameters()[0]->grad.cast<double>(), dz * x.cast<double>().transpose()));
         CHECK(near(net.parameters()[1]->grad.cast<double>(), dz.rowwise().sum()));
       }

@@ -248,6 +248,9 @@ int bench_flow(const BenchArgs& a) {
       // busy machine; the least fit time and the best rate are the least disturbed, and each
       // repeat's own ratio shows the spread.
       const int short_run = 10, long_run = 70, repeats = 5;
+      // Not timed: the first fit of a process also pays one-time set-up (OpenBLAS loading, the
+      // allocator's first pages), which the difference would charge to its iterations.
+      nsfp_seconds(registry, p, n, short_run, threads);
       const double flop = 2.0 * 3.0 * 2.0 * (3 * 128 + 7 * 128 * 128 + 128 * 3) * n;  // f and g, forward + backward
       double ms = INFINITY, square = 0, layer = 0, own = 0;
       std::string ratios;

@@ -109,43 +109,63 @@ FLOWCALIB_INLINE inline void affine_tile(const float* a, long lda, const float* 
   }
 }
 
-// y (rows x n) = act(A x + b), A's panel p (rows 16p..16p+15) at a + p * panel_stride.
-void affine_kernel(const float* a, long lda, long panel_stride, long rows, const float* bias, ConstView x, bool relu,
-                   float* y) {
-  const long k_len = x.rows();
-  for (long p = 0; p < rows / kPanelRows; ++p)
-    for_tiles(x.cols(), [&](auto width, long c) FLOWCALIB_INLINE {
-      affine_tile<decltype(width)::value>(a + p * panel_stride, lda, x.data() + c * k_len, k_len,
-                                          bias ? bias + p * kPanelRows : nullptr, relu, y + c * rows + p * kPanelRows, rows);
-    });
-}
-
 // Asks for n floats from p into L2, a cache line at a time.
 FLOWCALIB_INLINE inline void prefetch_l2(const float* p, long n) {
   for (long i = 0; i < n; i += 16) _mm_prefetch(reinterpret_cast<const char*>(p + i), _MM_HINT_T1);
 }
 
-// What a dW tile also does with the rows of dz it reads.
-enum class Rows { Plain, Sum, MaskAndSum };
+// y (rows x n) = act(A x + b), A's panel p (rows 16p..16p+15) at a + p * panel_stride. Asks
+// for ahead[0, ahead_floats) into L2 on the way, a few lines a tile, so that the requests
+// never come in a burst.
+void affine_kernel(const float* a, long lda, long panel_stride, long rows, const float* bias, ConstView x, bool relu,
+                   float* y, const float* ahead = nullptr, long ahead_floats = 0) {
+  const long k_len = x.rows();
+  const long tiles = rows / kPanelRows * ((x.cols() + kTileColumns - 1) / kTileColumns);
+  const long per_tile = 16 * ((ahead_floats / 16 + tiles) / std::max(tiles, 1L));  // floats, whole lines
+  long asked = 0;
+  for (long p = 0; p < rows / kPanelRows; ++p)
+    for_tiles(x.cols(), [&](auto width, long c) FLOWCALIB_INLINE {
+      if (asked < ahead_floats) prefetch_l2(ahead + asked, std::min(per_tile, ahead_floats - asked)), asked += per_tile;
+      affine_tile<decltype(width)::value>(a + p * panel_stride, lda, x.data() + c * k_len, k_len,
+                                          bias ? bias + p * kPanelRows : nullptr, relu, y + c * rows + p * kPanelRows, rows);
+    });
+}
+
+// d(loss)/dy becomes d(loss)/dz in place, zero where relu_y is not positive (NaN -> 0, as
+// y > 0 ? dz : 0), and db += its row sums: 32 columns summed in registers at a time.
+void relu_gradient_kernel(float* dz, const float* relu_y, long rows, long cols, float* db) {
+  const __m256 zero = _mm256_setzero_ps();
+  for (long n0 = 0; n0 < cols; n0 += kOuterChunk)
+    for (long p = 0; p < rows / kPanelRows; ++p) {
+      __m256 s0 = zero, s1 = zero;
+      for (long n = n0; n < std::min(n0 + kOuterChunk, cols); ++n) {
+        float* d = dz + n * rows + p * kPanelRows;
+        const float* y = relu_y + n * rows + p * kPanelRows;
+        const __m256 d0 = _mm256_and_ps(_mm256_loadu_ps(d), _mm256_cmp_ps(_mm256_loadu_ps(y), zero, _CMP_GT_OQ));
+        const __m256 d1 = _mm256_and_ps(_mm256_loadu_ps(d + 8), _mm256_cmp_ps(_mm256_loadu_ps(y + 8), zero, _CMP_GT_OQ));
+        _mm256_storeu_ps(d, d0);
+        _mm256_storeu_ps(d + 8, d1);
+        s0 = _mm256_add_ps(s0, d0), s1 = _mm256_add_ps(s1, d1);
+      }
+      _mm256_storeu_ps(db + p * kPanelRows, _mm256_add_ps(_mm256_loadu_ps(db + p * kPanelRows), s0));
+      _mm256_storeu_ps(db + p * kPanelRows + 8, _mm256_add_ps(_mm256_loadu_ps(db + p * kPanelRows + 8), s1));
+    }
+}
+
+// Whether a dW tile also sums the rows of dz it reads into db.
+enum class Rows { Plain, Sum };
 
 // dw[:, j] += sum_n dz[:, n] x[j, n] for 16 rows of dw and NR of its columns; dz's and x's
-// columns ldz and ldx apart, dw's ldw. Sum: also db += dz's row sums; MaskAndSum: first
-// zeroes dz where relu_y (dz's layout) is not positive, writing the masked dz to `masked`.
+// columns ldz and ldx apart, dw's ldw. Sum: also db += dz's row sums.
 template <int NR, Rows kRows>
-FLOWCALIB_INLINE inline void outer_tile(const float* dz, float* masked, long ldz, const float* relu_y, const float* x,
-                                        long ldx, long n_len, float* dw, long ldw, float* db) {
+FLOWCALIB_INLINE inline void outer_tile(const float* dz, long ldz, const float* x, long ldx, long n_len, float* dw, long ldw,
+                                        float* db) {
   const __m256 zero = _mm256_setzero_ps();
   __m256 acc[NR][2], s0 = zero, s1 = zero;
   for (int j = 0; j < NR; ++j) acc[j][0] = acc[j][1] = zero;
   for (long n = 0; n < n_len; ++n) {
-    __m256 d0 = _mm256_loadu_ps(dz + n * ldz), d1 = _mm256_loadu_ps(dz + n * ldz + 8);
-    if constexpr (kRows == Rows::MaskAndSum) {  // NaN in y -> 0, as y > 0 ? dz : 0
-      d0 = _mm256_and_ps(d0, _mm256_cmp_ps(_mm256_loadu_ps(relu_y + n * ldz), zero, _CMP_GT_OQ));
-      d1 = _mm256_and_ps(d1, _mm256_cmp_ps(_mm256_loadu_ps(relu_y + n * ldz + 8), zero, _CMP_GT_OQ));
-      _mm256_storeu_ps(masked + n * ldz, d0);
-      _mm256_storeu_ps(masked + n * ldz + 8, d1);
-    }
-    if constexpr (kRows != Rows::Plain) s0 = _mm256_add_ps(s0, d0), s1 = _mm256_add_ps(s1, d1);
+    const __m256 d0 = _mm256_loadu_ps(dz + n * ldz), d1 = _mm256_loadu_ps(dz + n * ldz + 8);
+    if constexpr (kRows == Rows::Sum) s0 = _mm256_add_ps(s0, d0), s1 = _mm256_add_ps(s1, d1);
     for (int j = 0; j < NR; ++j) {
       const __m256 xj = _mm256_broadcast_ss(x + n * ldx + j);
       acc[j][0] = _mm256_fmadd_ps(d0, xj, acc[j][0]);
@@ -156,30 +176,25 @@ FLOWCALIB_INLINE inline void outer_tile(const float* dz, float* masked, long ldz
     _mm256_storeu_ps(dw + j * ldw, _mm256_add_ps(_mm256_loadu_ps(dw + j * ldw), acc[j][0]));
     _mm256_storeu_ps(dw + j * ldw + 8, _mm256_add_ps(_mm256_loadu_ps(dw + j * ldw + 8), acc[j][1]));
   }
-  if constexpr (kRows != Rows::Plain) {
+  if constexpr (kRows == Rows::Sum) {
     _mm256_storeu_ps(db, _mm256_add_ps(_mm256_loadu_ps(db), s0));
     _mm256_storeu_ps(db + 8, _mm256_add_ps(_mm256_loadu_ps(db + 8), s1));
   }
 }
 
-// dw += dz x^T over chunks of columns, dz (rows x cols); the first tile of each panel and
-// chunk does kRows's work as well, 4 columns wide to leave it registers.
+// dw += dz x^T over chunks of columns, dz (rows x cols); with Sum the first tile of each
+// panel and chunk sums dz's rows as well, 4 columns wide to leave it registers.
 template <Rows kRows>
-void outer_kernel(const float* dz, float* masked, long rows, long cols, const float* relu_y, ConstView x, float* dw,
-                  float* db) {
+void outer_kernel(const float* dz, long rows, long cols, ConstView x, float* dw, float* db) {
   const long k_len = x.rows(), first = kRows == Rows::Plain ? 0 : std::min(4L, k_len);
   for (long n0 = 0; n0 < cols; n0 += kOuterChunk) {
     const long n_len = std::min(kOuterChunk, cols - n0);
-    // The next chunk's x and ReLU output, stored long before (in the forward pass), into L2.
-    const long next = std::min(kOuterChunk, cols - n0 - n_len);
-    prefetch_l2(x.data() + (n0 + n_len) * k_len, next * k_len);
-    if (relu_y) prefetch_l2(relu_y + (n0 + n_len) * rows, next * rows);
     for (long p = 0; p < rows / kPanelRows; ++p) {
       const long at = n0 * rows + p * kPanelRows;
       const auto tile = [&](auto width, auto mode, long c) FLOWCALIB_INLINE {
-        outer_tile<decltype(width)::value, decltype(mode)::value>(
-            dz + at, masked ? masked + at : nullptr, rows, relu_y ? relu_y + at : nullptr, x.data() + n0 * k_len + c, k_len, n_len,
-            dw + c * rows + p * kPanelRows, rows, db ? db + p * kPanelRows : nullptr);
+        outer_tile<decltype(width)::value, decltype(mode)::value>(dz + at, rows, x.data() + n0 * k_len + c, k_len, n_len,
+                                                                  dw + c * rows + p * kPanelRows, rows,
+                                                                  db ? db + p * kPanelRows : nullptr);
       };
       for_tiles(first, [&](auto width, long c) FLOWCALIB_INLINE { tile(width, std::integral_constant<Rows, kRows>{}, c); });
       for_tiles(k_len - first, [&](auto width, long c) FLOWCALIB_INLINE {
@@ -192,9 +207,11 @@ void outer_kernel(const float* dz, float* masked, long rows, long cols, const fl
 #undef FLOWCALIB_INLINE
 #pragma GCC pop_options
 #else
-void affine_kernel(const float*, long, long, long, const float*, ConstView, bool, float*) {}
+void affine_kernel(const float*, long, long, long, const float*, ConstView, bool, float*, const float* = nullptr, long = 0) {}
+void relu_gradient_kernel(float*, const float*, long, long, float*) {}
+enum class Rows { Plain, Sum };
 template <Rows>
-void outer_kernel(const float*, float*, long, long, const float*, ConstView, float*, float*) {}
+void outer_kernel(const float*, long, long, ConstView, float*, float*) {}
 #endif
 
 }  // namespace
@@ -222,29 +239,34 @@ void pack_transposed(ConstView w, std::vector<float>& panels) {
       for (long r = 0; r < kPanelRows; ++r) *out++ = w(k, p * kPanelRows + r);
 }
 
-void transposed_product(ConstView w, const std::vector<float>& panels, ConstView dz, View dx) {
-  check_product_shapes("transposed_product", w.cols(), w.rows(), dz.rows(), dz.cols(), dx.rows(), dx.cols());
-  if (panels.empty()) return gemm(true, false, 1.0F, w, dz, 0.0F, dx);
-  affine_kernel(panels.data(), kPanelRows, kPanelRows * w.rows(), w.cols(), nullptr, dz, false, dx.data());
-}
-
-void weight_gradients(View dz, const float* relu_y, ConstView x, View dw, float* db) {
-  check_product_shapes("weight_gradients", dz.rows(), dz.cols(), x.cols(), x.rows(), dw.rows(), dw.cols());
-  if (kernels_serve(dz.rows()) && x.rows() > 0) {
-    if (relu_y)
-      outer_kernel<Rows::MaskAndSum>(dz.data(), dz.data(), dz.rows(), dz.cols(), relu_y, x, dw.data(), db);
-    else
-      outer_kernel<Rows::Sum>(dz.data(), nullptr, dz.rows(), dz.cols(), nullptr, x, dw.data(), db);
-    return;
-  }
-  if (relu_y)
+void gradients(ConstView w, const std::vector<float>& panels, View dz, const float* relu_y, ConstView x, View dw, float* db,
+               View dx) {
+  check_product_shapes("gradients (dW)", dz.rows(), dz.cols(), x.cols(), x.rows(), dw.rows(), dw.cols());
+  if (dx.size() > 0) check_product_shapes("gradients (dx)", w.cols(), w.rows(), dz.rows(), dz.cols(), dx.rows(), dx.cols());
+  const bool kernels = kernels_serve(dz.rows());
+  if (relu_y && kernels)
+    relu_gradient_kernel(dz.data(), relu_y, dz.rows(), dz.cols(), db);
+  else if (relu_y)
     relu_gradient_row_sums(relu_y, dz.data(), db, dz.rows(), dz.cols());
-  else
+  else if (!kernels)
     add_row_sums(dz.data(), db, dz.rows(), dz.cols());
   const ConstView masked(dz.data(), dz.rows(), dz.cols());
+  // x was stored in the forward pass and is far from the core by now: the d(loss)/dx product
+  // asks for it on the way, for the dW product after it.
+  if (dx.size() > 0 && !panels.empty())
+    affine_kernel(panels.data(), kPanelRows, kPanelRows * w.rows(), w.cols(), nullptr, masked, false, dx.data(), x.data(), x.size());
+  else if (dx.size() > 0)
+    gemm(true, false, 1.0F, w, masked, 0.0F, dx);
+  if (kernels && x.rows() > 0) {
+    if (relu_y)
+      outer_kernel<Rows::Plain>(dz.data(), dz.rows(), dz.cols(), x, dw.data(), nullptr);
+    else
+      outer_kernel<Rows::Sum>(dz.data(), dz.rows(), dz.cols(), x, dw.data(), db);
+    return;
+  }
   if (!kernels_serve(x.rows())) return gemm(false, true, 1.0F, masked, x, 1.0F, dw);
   Tensor transposed = Tensor::Zero(dw.cols(), dw.rows());  // a thin dW (a 3-wide output layer's) as dW^T += x dz^T
-  outer_kernel<Rows::Plain>(x.data(), nullptr, x.rows(), x.cols(), nullptr, masked, transposed.data(), nullptr);
+  outer_kernel<Rows::Plain>(x.data(), x.rows(), x.cols(), masked, transposed.data(), nullptr);
   dw += transposed.transpose();
 }
 

@@ -58,11 +58,10 @@ void Linear::backward(Gradient& grad, int block, int worker, bool need_dx) {
   auto& w = workers_[static_cast<std::size_t>(worker)];
   const ConstView x(b.x, weight_.value.cols(), b.cols);
   View dz = grad.current();  // d(loss)/dy, and after the ReLU's mask the gradient before it
-  dense::weight_gradients(dz, relu_ ? b.y.data() : nullptr, x, View(w.dw.data(), w.dw.rows(), w.dw.cols()), w.db.data());
-  if (!need_dx) return;
   const ConstView weight(weight_.value.data(), weight_.value.rows(), weight_.value.cols());
-  dense::transposed_product(weight, transposed_, ConstView(dz.data(), dz.rows(), dz.cols()), grad.spare(x.rows(), x.cols()));
-  grad.flip();
+  dense::gradients(weight, transposed_, dz, relu_ ? b.y.data() : nullptr, x, View(w.dw.data(), w.dw.rows(), w.dw.cols()),
+                   w.db.data(), need_dx ? grad.spare(x.rows(), x.cols()) : View(nullptr, 0, 0));
+  if (need_dx) grad.flip();
 }
 
 void Linear::reduce_gradients(int task, int tasks) {
