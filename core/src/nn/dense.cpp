@@ -243,7 +243,7 @@ void gradients(ConstView w, const std::vector<float>& panels, View dz, const flo
                View dx) {
   check_product_shapes("gradients (dW)", dz.rows(), dz.cols(), x.cols(), x.rows(), dw.rows(), dw.cols());
   if (dx.size() > 0) check_product_shapes("gradients (dx)", w.cols(), w.rows(), dz.rows(), dz.cols(), dx.rows(), dx.cols());
-  const bool kernels = kernels_serve(dz.rows());
+  const bool kernels = kernels_serve(dz.rows()) && x.rows() > 0;
   if (relu_y && kernels)
     relu_gradient_kernel(dz.data(), relu_y, dz.rows(), dz.cols(), db);
   else if (relu_y)
@@ -257,7 +257,7 @@ void gradients(ConstView w, const std::vector<float>& panels, View dz, const flo
     affine_kernel(panels.data(), kPanelRows, kPanelRows * w.rows(), w.cols(), nullptr, masked, false, dx.data(), x.data(), x.size());
   else if (dx.size() > 0)
     gemm(true, false, 1.0F, w, masked, 0.0F, dx);
-  if (kernels && x.rows() > 0) {
+  if (kernels) {
     if (relu_y)
       outer_kernel<Rows::Plain>(dz.data(), dz.rows(), dz.cols(), x, dw.data(), nullptr);
     else
