@@ -131,20 +131,24 @@ void affine_kernel(const float* a, long lda, long panel_stride, long rows, const
     });
 }
 
-// d(loss)/dy becomes d(loss)/dz in place, zero where relu_y is not positive (NaN -> 0, as
-// y > 0 ? dz : 0), and db += its row sums: 32 columns summed in registers at a time.
-void relu_gradient_kernel(float* dz, const float* relu_y, long rows, long cols, float* db) {
+// db += dz's row sums, 32 columns summed in registers at a time. With relu_y, dz = d(loss)/dy
+// first becomes d(loss)/dz in place, zero where relu_y is not positive (NaN -> 0, as
+// y > 0 ? dz : 0).
+void row_sums_kernel(float* dz, const float* relu_y, long rows, long cols, float* db) {
   const __m256 zero = _mm256_setzero_ps();
   for (long n0 = 0; n0 < cols; n0 += kOuterChunk)
     for (long p = 0; p < rows / kPanelRows; ++p) {
       __m256 s0 = zero, s1 = zero;
       for (long n = n0; n < std::min(n0 + kOuterChunk, cols); ++n) {
         float* d = dz + n * rows + p * kPanelRows;
-        const float* y = relu_y + n * rows + p * kPanelRows;
-        const __m256 d0 = _mm256_and_ps(_mm256_loadu_ps(d), _mm256_cmp_ps(_mm256_loadu_ps(y), zero, _CMP_GT_OQ));
-        const __m256 d1 = _mm256_and_ps(_mm256_loadu_ps(d + 8), _mm256_cmp_ps(_mm256_loadu_ps(y + 8), zero, _CMP_GT_OQ));
-        _mm256_storeu_ps(d, d0);
-        _mm256_storeu_ps(d + 8, d1);
+        __m256 d0 = _mm256_loadu_ps(d), d1 = _mm256_loadu_ps(d + 8);
+        if (relu_y) {
+          const float* y = relu_y + n * rows + p * kPanelRows;
+          d0 = _mm256_and_ps(d0, _mm256_cmp_ps(_mm256_loadu_ps(y), zero, _CMP_GT_OQ));
+          d1 = _mm256_and_ps(d1, _mm256_cmp_ps(_mm256_loadu_ps(y + 8), zero, _CMP_GT_OQ));
+          _mm256_storeu_ps(d, d0);
+          _mm256_storeu_ps(d + 8, d1);
+        }
         s0 = _mm256_add_ps(s0, d0), s1 = _mm256_add_ps(s1, d1);
       }
       _mm256_storeu_ps(db + p * kPanelRows, _mm256_add_ps(_mm256_loadu_ps(db + p * kPanelRows), s0));
@@ -152,20 +156,14 @@ void relu_gradient_kernel(float* dz, const float* relu_y, long rows, long cols, 
     }
 }
 
-// Whether a dW tile also sums the rows of dz it reads into db.
-enum class Rows { Plain, Sum };
-
 // dw[:, j] += sum_n dz[:, n] x[j, n] for 16 rows of dw and NR of its columns; dz's and x's
-// columns ldz and ldx apart, dw's ldw. Sum: also db += dz's row sums.
-template <int NR, Rows kRows>
-FLOWCALIB_INLINE inline void outer_tile(const float* dz, long ldz, const float* x, long ldx, long n_len, float* dw, long ldw,
-                                        float* db) {
-  const __m256 zero = _mm256_setzero_ps();
-  __m256 acc[NR][2], s0 = zero, s1 = zero;
-  for (int j = 0; j < NR; ++j) acc[j][0] = acc[j][1] = zero;
+// columns ldz and ldx apart, dw's ldw.
+template <int NR>
+FLOWCALIB_INLINE inline void outer_tile(const float* dz, long ldz, const float* x, long ldx, long n_len, float* dw, long ldw) {
+  __m256 acc[NR][2];
+  for (int j = 0; j < NR; ++j) acc[j][0] = acc[j][1] = _mm256_setzero_ps();
   for (long n = 0; n < n_len; ++n) {
     const __m256 d0 = _mm256_loadu_ps(dz + n * ldz), d1 = _mm256_loadu_ps(dz + n * ldz + 8);
-    if constexpr (kRows == Rows::Sum) s0 = _mm256_add_ps(s0, d0), s1 = _mm256_add_ps(s1, d1);
     for (int j = 0; j < NR; ++j) {
       const __m256 xj = _mm256_broadcast_ss(x + n * ldx + j);
       acc[j][0] = _mm256_fmadd_ps(d0, xj, acc[j][0]);
@@ -176,31 +174,18 @@ FLOWCALIB_INLINE inline void outer_tile(const float* dz, long ldz, const float* 
     _mm256_storeu_ps(dw + j * ldw, _mm256_add_ps(_mm256_loadu_ps(dw + j * ldw), acc[j][0]));
     _mm256_storeu_ps(dw + j * ldw + 8, _mm256_add_ps(_mm256_loadu_ps(dw + j * ldw + 8), acc[j][1]));
   }
-  if constexpr (kRows == Rows::Sum) {
-    _mm256_storeu_ps(db, _mm256_add_ps(_mm256_loadu_ps(db), s0));
-    _mm256_storeu_ps(db + 8, _mm256_add_ps(_mm256_loadu_ps(db + 8), s1));
-  }
 }
 
-// dw += dz x^T over chunks of columns, dz (rows x cols); with Sum the first tile of each
-// panel and chunk sums dz's rows as well, 4 columns wide to leave it registers.
-template <Rows kRows>
-void outer_kernel(const float* dz, long rows, long cols, ConstView x, float* dw, float* db) {
-  const long k_len = x.rows(), first = kRows == Rows::Plain ? 0 : std::min(4L, k_len);
+// dw += dz x^T over chunks of columns, dz (rows x cols).
+void outer_kernel(const float* dz, long rows, long cols, ConstView x, float* dw) {
+  const long k_len = x.rows();
   for (long n0 = 0; n0 < cols; n0 += kOuterChunk) {
     const long n_len = std::min(kOuterChunk, cols - n0);
-    for (long p = 0; p < rows / kPanelRows; ++p) {
-      const long at = n0 * rows + p * kPanelRows;
-      const auto tile = [&](auto width, auto mode, long c) FLOWCALIB_INLINE {
-        outer_tile<decltype(width)::value, decltype(mode)::value>(dz + at, rows, x.data() + n0 * k_len + c, k_len, n_len,
-                                                                  dw + c * rows + p * kPanelRows, rows,
-                                                                  db ? db + p * kPanelRows : nullptr);
-      };
-      for_tiles(first, [&](auto width, long c) FLOWCALIB_INLINE { tile(width, std::integral_constant<Rows, kRows>{}, c); });
-      for_tiles(k_len - first, [&](auto width, long c) FLOWCALIB_INLINE {
-        tile(width, std::integral_constant<Rows, Rows::Plain>{}, first + c);
+    for (long p = 0; p < rows / kPanelRows; ++p)
+      for_tiles(k_len, [&](auto width, long c) FLOWCALIB_INLINE {
+        outer_tile<decltype(width)::value>(dz + n0 * rows + p * kPanelRows, rows, x.data() + n0 * k_len + c, k_len, n_len,
+                                           dw + c * rows + p * kPanelRows, rows);
       });
-    }
   }
 }
 
@@ -208,10 +193,8 @@ void outer_kernel(const float* dz, long rows, long cols, ConstView x, float* dw,
 #pragma GCC pop_options
 #else
 void affine_kernel(const float*, long, long, long, const float*, ConstView, bool, float*, const float* = nullptr, long = 0) {}
-void relu_gradient_kernel(float*, const float*, long, long, float*) {}
-enum class Rows { Plain, Sum };
-template <Rows>
-void outer_kernel(const float*, long, long, ConstView, float*, float*) {}
+void row_sums_kernel(float*, const float*, long, long, float*) {}
+void outer_kernel(const float*, long, long, ConstView, float*) {}
 #endif
 
 }  // namespace
@@ -244,11 +227,11 @@ void gradients(ConstView w, const std::vector<float>& panels, View dz, const flo
   check_product_shapes("gradients (dW)", dz.rows(), dz.cols(), x.cols(), x.rows(), dw.rows(), dw.cols());
   if (dx.size() > 0) check_product_shapes("gradients (dx)", w.cols(), w.rows(), dz.rows(), dz.cols(), dx.rows(), dx.cols());
   const bool kernels = kernels_serve(dz.rows()) && x.rows() > 0;
-  if (relu_y && kernels)
-    relu_gradient_kernel(dz.data(), relu_y, dz.rows(), dz.cols(), db);
+  if (kernels)
+    row_sums_kernel(dz.data(), relu_y, dz.rows(), dz.cols(), db);
   else if (relu_y)
     relu_gradient_row_sums(relu_y, dz.data(), db, dz.rows(), dz.cols());
-  else if (!kernels)
+  else
     add_row_sums(dz.data(), db, dz.rows(), dz.cols());
   const ConstView masked(dz.data(), dz.rows(), dz.cols());
   // x was stored in the forward pass and is far from the core by now: the d(loss)/dx product
@@ -257,16 +240,10 @@ void gradients(ConstView w, const std::vector<float>& panels, View dz, const flo
     affine_kernel(panels.data(), kPanelRows, kPanelRows * w.rows(), w.cols(), nullptr, masked, false, dx.data(), x.data(), x.size());
   else if (dx.size() > 0)
     gemm(true, false, 1.0F, w, masked, 0.0F, dx);
-  if (kernels) {
-    if (relu_y)
-      outer_kernel<Rows::Plain>(dz.data(), dz.rows(), dz.cols(), x, dw.data(), nullptr);
-    else
-      outer_kernel<Rows::Sum>(dz.data(), dz.rows(), dz.cols(), x, dw.data(), db);
-    return;
-  }
+  if (kernels) return outer_kernel(dz.data(), dz.rows(), dz.cols(), x, dw.data());
   if (!kernels_serve(x.rows())) return gemm(false, true, 1.0F, masked, x, 1.0F, dw);
   Tensor transposed = Tensor::Zero(dw.cols(), dw.rows());  // a thin dW (a 3-wide output layer's) as dW^T += x dz^T
-  outer_kernel<Rows::Plain>(x.data(), x.rows(), x.cols(), masked, transposed.data(), nullptr);
+  outer_kernel(x.data(), x.rows(), x.cols(), masked, transposed.data());
   dw += transposed.transpose();
 }
 
