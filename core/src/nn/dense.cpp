@@ -84,6 +84,21 @@ FLOWCALIB_INLINE inline void for_tiles(long n, Tile&& tile) {
   }
 }
 
+// acc[j] += sum_t v_t s_t[j] for t < steps: v_t the 16 floats at v + t * v_step, s_t[j] the
+// float at s + t * s_step + j * s_stride. Both kernels' inner loop.
+template <int NR>
+FLOWCALIB_INLINE inline void multiply_add(__m256 (&acc)[NR][2], const float* v, long v_step, const float* s, long s_step,
+                                          long s_stride, long steps) {
+  for (long t = 0; t < steps; ++t) {
+    const __m256 v0 = _mm256_loadu_ps(v + t * v_step), v1 = _mm256_loadu_ps(v + t * v_step + 8);
+    for (int j = 0; j < NR; ++j) {
+      const __m256 sj = _mm256_broadcast_ss(s + t * s_step + j * s_stride);
+      acc[j][0] = _mm256_fmadd_ps(v0, sj, acc[j][0]);
+      acc[j][1] = _mm256_fmadd_ps(v1, sj, acc[j][1]);
+    }
+  }
+}
+
 // y[:, j] = act(b + sum_k a[:, k] x[k, j]) for 16 rows and NR columns; a's column k at
 // a + k * lda, x's columns contiguous (k_len each), y's columns ldy apart.
 template <int NR>
@@ -93,14 +108,7 @@ FLOWCALIB_INLINE inline void affine_tile(const float* a, long lda, const float* 
   const __m256 b0 = bias ? _mm256_loadu_ps(bias) : _mm256_setzero_ps();
   const __m256 b1 = bias ? _mm256_loadu_ps(bias + 8) : _mm256_setzero_ps();
   for (int j = 0; j < NR; ++j) acc[j][0] = b0, acc[j][1] = b1;
-  for (long k = 0; k < k_len; ++k) {
-    const __m256 a0 = _mm256_loadu_ps(a + k * lda), a1 = _mm256_loadu_ps(a + k * lda + 8);
-    for (int j = 0; j < NR; ++j) {
-      const __m256 xj = _mm256_broadcast_ss(x + j * k_len + k);
-      acc[j][0] = _mm256_fmadd_ps(a0, xj, acc[j][0]);
-      acc[j][1] = _mm256_fmadd_ps(a1, xj, acc[j][1]);
-    }
-  }
+  multiply_add<NR>(acc, a, lda, x, 1, k_len, k_len);
   const __m256 zero = _mm256_setzero_ps();
   for (int j = 0; j < NR; ++j) {
     if (relu) acc[j][0] = _mm256_max_ps(acc[j][0], zero), acc[j][1] = _mm256_max_ps(acc[j][1], zero);  // NaN -> 0
@@ -162,14 +170,7 @@ template <int NR>
 FLOWCALIB_INLINE inline void outer_tile(const float* dz, long ldz, const float* x, long ldx, long n_len, float* dw, long ldw) {
   __m256 acc[NR][2];
   for (int j = 0; j < NR; ++j) acc[j][0] = acc[j][1] = _mm256_setzero_ps();
-  for (long n = 0; n < n_len; ++n) {
-    const __m256 d0 = _mm256_loadu_ps(dz + n * ldz), d1 = _mm256_loadu_ps(dz + n * ldz + 8);
-    for (int j = 0; j < NR; ++j) {
-      const __m256 xj = _mm256_broadcast_ss(x + n * ldx + j);
-      acc[j][0] = _mm256_fmadd_ps(d0, xj, acc[j][0]);
-      acc[j][1] = _mm256_fmadd_ps(d1, xj, acc[j][1]);
-    }
-  }
+  multiply_add<NR>(acc, dz, ldz, x, ldx, 1, n_len);
   for (int j = 0; j < NR; ++j) {
     _mm256_storeu_ps(dw + j * ldw, _mm256_add_ps(_mm256_loadu_ps(dw + j * ldw), acc[j][0]));
     _mm256_storeu_ps(dw + j * ldw + 8, _mm256_add_ps(_mm256_loadu_ps(dw + j * ldw + 8), acc[j][1]));
