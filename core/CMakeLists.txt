@@ -5,6 +5,7 @@ add_library(flowcalib_core SHARED
   src/geometry/types.cpp
   src/geometry/kdtree.cpp
   src/geometry/motion_cues.cpp
+  src/geometry/axis_frame.cpp
   src/config/config.cpp
   src/config/params.cpp
   src/config/experiment.cpp
@@ -21,6 +22,7 @@ add_library(flowcalib_core SHARED
   src/data/kitti_dataset.cpp
   src/pipeline/preprocess.cpp
   src/pipeline/ground_ransac.cpp
+  src/pipeline/ground_union.cpp
   src/pipeline/injection.cpp
   src/pipeline/samples.cpp
   src/pipeline/flow_chain.cpp

@@ -19,7 +19,7 @@ inline Matrix3X synthetic_frame(const SyntheticDataset& data, std::size_t sweep)
   const auto& scene = data.scenes()[0];
   std::vector<Box> boxes;
   for (const auto& b : data.boxes(0, sweep)) boxes.push_back(b.transformed(scene.sweeps[sweep].ego_pose.inverse()));
-  return preprocess_sweep(data.load_sweep(0, sweep), scene.extrinsic, boxes, Eigen::Matrix3d::Identity(), {}, stats).points;
+  return preprocess_sweep(data.load_sweep(0, sweep), scene.extrinsic, boxes, Eigen::Isometry3d::Identity(), {}, stats).points;
 }
 
 inline Matrix3X moved(const Eigen::Isometry3d& T, const Matrix3X& points) {

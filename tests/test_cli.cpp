@@ -308,6 +308,6 @@ TEST_CASE("a detector branch whose feature plugin the experiment does not list i
   const auto file = experiment(text);
   const auto c = test::run_flowcalib("validate " + file.string());
   CHECK(c.status != 0);
-  CHECK_THAT(last_line(c.output), Catch::Contains("detector 'flowcalib_net' needs the feature plugin 'flow_points'") &&
+  CHECK_THAT(last_line(c.output), Catch::Contains("detector 'flowcalib_net' needs the feature block 'flow_points'") &&
                                       Catch::Contains("it lists: geometric"));
 }

@@ -39,11 +39,11 @@ TEST_CASE("the paper's tables count by severity, combination and axis") {
   CHECK(m.combination[1].incorrect == 1);
   CHECK(m.combination[4].category == "roll+yaw");
   CHECK(m.combination[4].correct == 1);
-  CHECK(m.axes[kPitch].precision == Approx(0.0));
-  CHECK(m.axes[kPitch].recall == Approx(0.0));
-  CHECK(m.axes[kRoll].accuracy == Approx(100.0));
+  CHECK(m.axes[kPitch].precision().percent == Approx(0.0));
+  CHECK(m.axes[kPitch].recall().percent == Approx(0.0));
+  CHECK(m.axes[kRoll].accuracy().percent == Approx(100.0));
   const auto md = tables_markdown(m);
-  CHECK_THAT(md, Catch::Contains("| hard | (0.5, 1] | 0 | 1 | 0.00 |"));
+  CHECK_THAT(md, Catch::Contains("| hard | (0.5, 1] | 0 | 1 | 0.00 | [0.00, 79.35] |"));
   CHECK_THAT(metrics_json(m), Catch::Contains("\"accuracy\": 50.000000"));
   CHECK_THAT(tables_latex(m), Catch::Contains("\\toprule"));
 }

@@ -56,8 +56,8 @@ TEST_CASE("a library that is not a plugin, or of another ABI, is a clear error n
 
   const auto abi = drop_in("flowcalib_test_wrong_abi.so", "abi");
   CHECK_THROWS_WITH(PluginRegistry::load_library(abi / "flowcalib_test_wrong_abi.so"),
-                    Catch::Contains("flowcalib_test_wrong_abi.so: plugin ABI version 103") &&
-                        Catch::Contains("needs 3"));
+                    Catch::Contains("flowcalib_test_wrong_abi.so: plugin ABI version " + std::to_string(kPluginAbiVersion + 100)) &&
+                        Catch::Contains("needs " + std::to_string(kPluginAbiVersion)));
 }
 
 TEST_CASE("a plugin whose factory throws is reported with its name") {

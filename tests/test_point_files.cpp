@@ -94,7 +94,7 @@ TEST_CASE("box removal on the real keyframe removes exactly the points inside it
   o.min_range = 0, o.max_range = 1e4, o.box_margin = 0, o.voxel = 0;
   o.ego_box = {1e3, 1e3, 1e3, 1e3, 1e3, 1e3};  // crop nothing but the boxes
   PreprocessStats stats;
-  (void)preprocess_sweep(c, Eigen::Isometry3d::Identity(), boxes, Eigen::Matrix3d::Identity(), o, stats);
+  (void)preprocess_sweep(c, Eigen::Isometry3d::Identity(), boxes, Eigen::Isometry3d::Identity(), o, stats);
   CHECK(stats.boxes == inside);
   CHECK(stats.ego == 0);
   CHECK(stats.range == 0);

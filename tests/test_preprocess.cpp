@@ -57,7 +57,7 @@ TEST_CASE("preprocess_sweep crops, removes boxes and ground, and counts each") {
   o.voxel = 0;
   o.box_margin = 0;
   PreprocessStats stats;
-  const auto frame = preprocess_sweep(c, Eigen::Isometry3d::Identity(), {car}, Eigen::Matrix3d::Identity(), o, stats);
+  const auto frame = preprocess_sweep(c, Eigen::Isometry3d::Identity(), {car}, Eigen::Isometry3d::Identity(), o, stats);
   CHECK(stats.boxes == extra);
   CHECK(stats.range > 0);
   CHECK(stats.ground > 3000);
@@ -68,7 +68,7 @@ TEST_CASE("preprocess_sweep crops, removes boxes and ground, and counts each") {
 
 TEST_CASE("an empty cloud leaves an empty frame rather than a crash") {
   PreprocessStats stats;
-  const auto frame = preprocess_sweep(PointCloud{}, Eigen::Isometry3d::Identity(), {}, Eigen::Matrix3d::Identity(), {}, stats);
+  const auto frame = preprocess_sweep(PointCloud{}, Eigen::Isometry3d::Identity(), {}, Eigen::Isometry3d::Identity(), {}, stats);
   CHECK(frame.points.cols() == 0);
   CHECK(stats.output == 0);
 }

@@ -61,7 +61,7 @@ TEST_CASE("a sample whose sweep preprocessing leaves empty is skipped and counte
   CHECK(records[2].skip_reason.empty());
   CHECK(records[2].stats.invalid == 3);  // one NaN in each of its 3 frames
   CHECK(records[2].input.flow.steps.size() == 2);
-  CHECK(records[2].input.features.at("geometric").cols() == 21 + 3 * 72);
+  CHECK(records[2].input.features.at("geometric").cols() == 14 + 3 * 72);
 }
 
 TEST_CASE("the same seed gives the same samples on 1 or 2 threads") {

@@ -14,6 +14,7 @@ struct ModuleConfig {
   const PluginDescriptor* descriptor = nullptr;
   std::filesystem::path library;  // the file it was loaded from
   Params params;
+  std::string name;  // a feature module's block (`name:`, default the plugin's name)
 };
 
 struct Experiment {

@@ -1,6 +1,7 @@
 #pragma once
-// Fault injection (paper III-A, Eq. 1; DESIGN.md section 6): one rotation per sample about
-// the vehicle axes, R_e = Rz(yaw) Ry(pitch) Rx(roll), applied to every sweep of the sample.
+// Fault injection (paper III-A, Eq. 1; docs/PROTOCOL.md section 3): one rotation per sample,
+// R = Rz(yaw) Ry(pitch) Rx(roll) about the axes of the vehicle or of the LiDAR, applied to
+// every sweep of the sample.
 #include <array>
 #include <string>
 #include <vector>
@@ -15,6 +16,11 @@ namespace flowcalib {
 inline constexpr std::array<const char*, 8> kCombinations = {
     "aligned", "roll", "pitch", "yaw", "roll+pitch", "roll+yaw", "pitch+yaw", "roll+pitch+yaw"};
 
+// How a sample's perturbed axes draw their |angle| ~ U[min_deg, max_deg]: each its own
+// (per_axis), or one shared by all of them (per_sample, Eq. 1's single alpha_err), the
+// signs independent either way.
+enum class Magnitude { PerAxis, PerSample };
+
 struct InjectionOptions {
   // Relative weights of the combinations: the paper's evaluation set by default.
   std::vector<double> mix = {714, 112, 93, 117, 100, 109, 101, 321};
@@ -24,7 +30,19 @@ struct InjectionOptions {
   // false: each sample draws its combination from the weights; true: each split holds the
   // combinations in the weights' proportions exactly (exact_combinations).
   bool exact_mix = false;
+  AxisFrame frame = AxisFrame::Vehicle;  // the axes the angles are about
+  Magnitude magnitude = Magnitude::PerAxis;
 };
+
+// Where the injected rotation acts, in vehicle coordinates: about `axes` (column a: the
+// axis of angle a) through `pivot`.
+struct InjectionFrame {
+  Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d pivot = Eigen::Vector3d::Zero();
+};
+// vehicle: the vehicle's axes through its origin. lidar: the sensor's axes (the extrinsic's
+// rotation) through the sensor's origin, as Eq. 1 rotates the points in the sensor frame.
+InjectionFrame injection_frame(AxisFrame frame, const Eigen::Isometry3d& extrinsic);
 
 InjectionOptions injection_options(const Params& params);
 std::vector<ParamSpec> injection_param_specs();
@@ -36,7 +54,11 @@ SampleTruth draw_injection(const InjectionOptions& options, std::size_t combinat
 // n combinations in the mix's proportions (largest remainder: the weights themselves when
 // they sum to n), in an order shuffled by rng.
 std::vector<std::size_t> exact_combinations(const InjectionOptions& options, std::size_t n, Rng& rng);
+// R = Rz(yaw) Ry(pitch) Rx(roll) of the truth's angles, about the truth's own axes.
 Eigen::Matrix3d injection_rotation(const SampleTruth& truth);
+// The vehicle-frame points as the miscalibrated sensor perceives them:
+// p' = pivot + A R A^T (p - pivot), with A and pivot from `frame`.
+Eigen::Isometry3d injection_transform(const SampleTruth& truth, const InjectionFrame& frame);
 std::string combination_name(const SampleTruth& truth);  // one of kCombinations
 // aligned, or by the largest |angle|: hard (0.5, 1], medium (1, 2], easy (2, 5] degrees.
 std::string severity_name(const SampleTruth& truth);

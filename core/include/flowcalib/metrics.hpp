@@ -1,6 +1,7 @@
 #pragma once
 // Evaluation: the paper's three tables (severity, axis combination, per-axis) and what we
 // add beside them: ROC AUC, calibration error, angle error.
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -14,21 +15,35 @@ struct EvalRecord {
   Prediction prediction;
 };
 
+// A share with its 95 % Wilson score interval, in percent; NaN when there are no trials.
+struct Rate {
+  double percent = std::nan(""), low = std::nan(""), high = std::nan("");
+};
+Rate wilson_rate(long successes, long trials);
+// "75.88 [73.76, 77.88]", or "n/a".
+std::string format_rate(const Rate& rate);
+
 struct CountRow {
   std::string category;
   std::string range;  // the rotation error range, as in the paper's tables
   long correct = 0, incorrect = 0;
   [[nodiscard]] double percent() const;  // NaN when the row is empty
+  [[nodiscard]] Rate rate() const { return wilson_rate(correct, correct + incorrect); }
 };
 
 struct AxisRow {
   std::string axis;
-  double accuracy = 0, precision = 0, recall = 0, auc = 0;
+  long tp = 0, fp = 0, tn = 0, fn = 0;
+  double auc = 0;
   double angle_mae_deg = 0;  // |estimate - truth| over the samples, NaN if not estimated
+  [[nodiscard]] Rate accuracy() const { return wilson_rate(tp + tn, tp + tn + fp + fn); }
+  [[nodiscard]] Rate precision() const { return wilson_rate(tp, tp + fp); }
+  [[nodiscard]] Rate recall() const { return wilson_rate(tp, tp + fn); }
 };
 
 struct Metrics {
   long samples = 0;
+  AxisFrame axis_frame = AxisFrame::Vehicle;  // the axes of Table 2's and Table 3's roll, pitch, yaw
   std::vector<CountRow> severity;     // Table 1: aligned, hard, medium, easy, total
   std::vector<CountRow> combination;  // Table 2: misaligned samples detected, per combination
   std::vector<AxisRow> axes;          // Table 3
@@ -38,6 +53,9 @@ struct Metrics {
 Metrics evaluate(const std::vector<EvalRecord>& records, int calibration_bins = 10);
 // Area under the ROC curve of `scores` for binary `labels` (ties count half); NaN if one class.
 double roc_auc(const std::vector<double>& scores, const std::vector<bool>& labels);
+// The threshold on `scores` that classifies `labels` most accurately (score >= threshold
+// is positive); 0.5 when one class is missing.
+double best_threshold(const std::vector<double>& scores, const std::vector<bool>& labels);
 
 // A table as the writers take it; Markdown, CSV and LaTeX come from the same rows.
 struct Table {

@@ -14,7 +14,7 @@
 namespace flowcalib {
 
 // Bump when any type below or in types.hpp changes layout.
-inline constexpr int kPluginAbiVersion = 3;
+inline constexpr int kPluginAbiVersion = 4;
 
 enum class PluginKind { Flow, Features, Detector };
 const char* to_string(PluginKind kind);

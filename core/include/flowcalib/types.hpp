@@ -64,20 +64,32 @@ using FeatureSet = std::map<std::string, Eigen::MatrixXf>;
 enum Axis : int { kRoll = 0, kPitch = 1, kYaw = 2 };
 inline constexpr std::array<const char*, 3> kAxisNames = {"roll", "pitch", "yaw"};
 
-// What was injected into a sample (DESIGN.md section 6); degrees.
+// The frame whose axes a sample's roll, pitch and yaw are about (injection.frame,
+// docs/PROTOCOL.md section 3): the vehicle's (x forward, y left, z up) or the LiDAR's own
+// (nuScenes LIDAR_TOP: x right, y forward, z up), roll about x, pitch about y, yaw about z.
+enum class AxisFrame { Vehicle, Lidar };
+const char* to_string(AxisFrame frame);
+
+// What was injected into a sample (docs/PROTOCOL.md section 3); degrees.
 struct SampleTruth {
   Eigen::Vector3d angles_deg = Eigen::Vector3d::Zero();
   std::array<bool, 3> perturbed = {false, false, false};
+  AxisFrame frame = AxisFrame::Vehicle;
   [[nodiscard]] bool misaligned() const { return perturbed[0] || perturbed[1] || perturbed[2]; }
 };
 
 // What a detector sees of one sample: the flow, the features and the ground planes
-// preprocessing fitted on each selected frame (in time order, the keyframe last).
+// preprocessing fitted on each selected frame (in time order, the keyframe last), all in
+// the vehicle frame, and the axes its answer is about.
 struct DetectorSample {
   std::string id;
   FlowField flow;
   FeatureSet features;
   std::vector<Plane> ground;
+  // The run's axes in vehicle coordinates: column a is the axis of angle a (roll, pitch,
+  // yaw). The identity with injection.frame: vehicle, the LiDAR's mounting rotation with
+  // lidar. A detector that reasons in the vehicle frame converts (axis_frame.hpp).
+  Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();
 };
 
 // A detector's answer for one sample. Angles are estimates (degrees) where the detector

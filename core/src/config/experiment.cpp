@@ -42,14 +42,17 @@ const ConfigNode& section(const ConfigNode& root, const std::string& name) {
   return node ? *node : null;
 }
 
+// `{plugin, params}`; a feature module may also give its block a `name`, so that one plugin
+// can run twice with other params side by side.
 ModuleConfig resolve_module(const ConfigNode& node, const std::string& where, PluginKind kind,
                             const PluginRegistry& registry) {
+  const std::vector<std::string> keys =
+      kind == PluginKind::Features ? std::vector<std::string>{"plugin", "params", "name"} : std::vector<std::string>{"plugin", "params"};
   if (!node.is_map()) throw Error(node.origin.str() + ": " + where + ": expected {plugin: NAME, params: {...}}");
   for (const auto& [key, value] : node.keys)
-    if (key != "plugin" && key != "params") {
-      const auto near = closest_match(key, {"plugin", "params"});
-      throw Error(value.origin.str() + ": unknown key '" + where + "." + key + "'; did you mean '" + where + "." + near + "'?");
-    }
+    if (std::find(keys.begin(), keys.end(), key) == keys.end())
+      throw Error(value.origin.str() + ": unknown key '" + where + "." + key + "'; did you mean '" + where + "." +
+                  closest_match(key, keys) + "'?");
   const auto* plugin = node.find("plugin");
   if (plugin == nullptr || plugin->kind != ConfigNode::Kind::Scalar)
     throw Error(node.origin.str() + ": " + where + ".plugin: a plugin name is required");
@@ -62,12 +65,19 @@ ModuleConfig resolve_module(const ConfigNode& node, const std::string& where, Pl
   }
   const auto* params = node.find("params");
   m.params = Params(m.descriptor->params, params ? *params : ConfigNode(), where + ".params");
+  m.name = m.descriptor->name;
+  if (const auto* name = node.find("name")) {
+    if (name->kind != ConfigNode::Kind::Scalar || name->value.empty())
+      throw Error(name->origin.str() + ": " + where + ".name: expected the name of the feature block");
+    m.name = name->value;
+  }
   return m;
 }
 
 ConfigNode module_node(const ModuleConfig& m) {
   ConfigNode n = ConfigNode::map();
   n.child("plugin") = ConfigNode::scalar(m.descriptor->name);
+  if (m.name != m.descriptor->name) n.child("name") = ConfigNode::scalar(m.name);
   n.child("params") = m.params.node();
   return n;
 }
@@ -179,9 +189,14 @@ Experiment resolve_experiment(const ConfigNode& root, const std::string& variant
   if (features.kind != ConfigNode::Kind::Null) {
     if (features.kind != ConfigNode::Kind::List)
       throw Error(features.origin.str() + ": features: expected a list of {plugin: NAME, params: {...}}");
-    for (std::size_t i = 0; i < features.items.size(); ++i)
-      e.features.push_back(resolve_module(features.items[i], "features[" + std::to_string(i) + "]",
-                                          PluginKind::Features, registry));
+    for (std::size_t i = 0; i < features.items.size(); ++i) {
+      const std::string where = "features[" + std::to_string(i) + "]";
+      e.features.push_back(resolve_module(features.items[i], where, PluginKind::Features, registry));
+      for (std::size_t j = 0; j + 1 < e.features.size(); ++j)
+        if (e.features[j].name == e.features.back().name)
+          throw Error(features.items[i].origin.str() + ": " + where + ": a second block named '" + e.features.back().name +
+                      "'; give one of them its own `name:`");
+    }
   }
 
   e.resolved = ConfigNode::map();

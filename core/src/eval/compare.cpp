@@ -53,14 +53,18 @@ RunSummary read_run_summary(const fs::path& metrics_json, std::string label) {
     s.seconds_per_sample = number(doc["seconds_per_test_sample"]);
     const dom::element m = doc["metrics"];
     s.metrics.samples = m["samples"].get_int64().value();
+    const std::string_view frame = m["axis_frame"];
+    if (frame != "vehicle" && frame != "lidar") throw Error(metrics_json.string() + ": axis_frame '" + std::string(frame) + "' is not vehicle or lidar");
+    s.metrics.axis_frame = frame == "lidar" ? AxisFrame::Lidar : AxisFrame::Vehicle;
     s.metrics.accuracy = number(m["accuracy"]);
     s.metrics.auc = number(m["roc_auc"]);
     s.metrics.ece = number(m["ece"]);
     s.metrics.severity = count_rows(m["severity"]);
     s.metrics.combination = count_rows(m["combination"]);
     for (dom::element a : dom::array(m["axes"]))
-      s.metrics.axes.push_back({std::string(std::string_view(a["axis"])), number(a["accuracy"]), number(a["precision"]),
-                                number(a["recall"]), number(a["roc_auc"]), number(a["angle_mae_deg"])});
+      s.metrics.axes.push_back({std::string(std::string_view(a["axis"])), a["tp"].get_int64().value(), a["fp"].get_int64().value(),
+                                a["tn"].get_int64().value(), a["fn"].get_int64().value(), number(a["roc_auc"]),
+                                number(a["angle_mae_deg"])});
   } catch (const simdjson::simdjson_error& e) {
     throw Error(metrics_json.string() + ": not a run's metrics.json (" + e.what() + ")");
   }
@@ -98,16 +102,19 @@ Table comparison_table(const std::vector<RunSummary>& runs) {
     t.rows.push_back(std::move(cells));
   };
   const auto count = [](long v) { return std::to_string(v); };
+  row("axes of roll, pitch, yaw", [](const RunSummary& r) { return std::string(to_string(r.metrics.axis_frame)); });
   row("train samples", [&](const RunSummary& r) { return count(r.train_samples); });
   row("test samples", [&](const RunSummary& r) { return count(r.test_samples); });
   row("skipped samples", [&](const RunSummary& r) { return count(r.skipped); });
-  row("accuracy %", [](const RunSummary& r) { return format_number(r.metrics.accuracy); });
+  row("accuracy % [95 % CI]", [](const RunSummary& r) {
+    return format_rate(r.metrics.severity.empty() ? Rate{} : r.metrics.severity.back().rate());
+  });
   row("ROC AUC", [](const RunSummary& r) { return format_number(r.metrics.auc, 3); });
   row("calibration error (ECE)", [](const RunSummary& r) { return format_number(r.metrics.ece, 3); });
   const auto percent_of = [](const std::vector<CountRow>& rows, const std::string& category) {
     for (const auto& c : rows)
-      if (c.category == category) return format_number(c.percent());
-    return format_number(std::nan(""));
+      if (c.category == category) return format_rate(c.rate());
+    return format_rate({});
   };
   for (const char* sev : {"aligned", "hard", "medium", "easy"})
     row(std::string("correct %, ") + sev, [&](const RunSummary& r) { return percent_of(r.metrics.severity, sev); });
@@ -116,13 +123,13 @@ Table comparison_table(const std::vector<RunSummary>& runs) {
       row("detected %, " + c.category + " perturbed", [&](const RunSummary& r) { return percent_of(r.metrics.combination, c.category); });
   for (std::size_t a = 0; a < 3; ++a) {
     const std::string axis = kAxisNames[a];
-    const auto axis_cell = [&](auto field, int digits) {
-      return [=](const RunSummary& r) { return a < r.metrics.axes.size() ? format_number(r.metrics.axes[a].*field, digits) : "n/a"; };
+    const auto rate_cell = [&](Rate (AxisRow::*field)() const) {
+      return [=](const RunSummary& r) { return a < r.metrics.axes.size() ? format_rate((r.metrics.axes[a].*field)()) : "n/a"; };
     };
-    row(axis + " accuracy %", axis_cell(&AxisRow::accuracy, 2));
-    row(axis + " precision %", axis_cell(&AxisRow::precision, 2));
-    row(axis + " recall %", axis_cell(&AxisRow::recall, 2));
-    row(axis + " ROC AUC", axis_cell(&AxisRow::auc, 3));
+    row(axis + " accuracy %", rate_cell(&AxisRow::accuracy));
+    row(axis + " precision %", rate_cell(&AxisRow::precision));
+    row(axis + " recall %", rate_cell(&AxisRow::recall));
+    row(axis + " ROC AUC", [=](const RunSummary& r) { return a < r.metrics.axes.size() ? format_number(r.metrics.axes[a].auc, 3) : "n/a"; });
   }
   row("s / test sample", [](const RunSummary& r) { return format_number(r.seconds_per_sample, 3); });
   row("fit s", [](const RunSummary& r) { return format_number(r.fit_seconds, 1); });

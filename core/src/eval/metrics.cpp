@@ -13,6 +13,15 @@ double ratio(double a, double b) { return b > 0 ? a / b : std::nan(""); }
 
 }  // namespace
 
+Rate wilson_rate(long successes, long trials) {
+  if (trials <= 0) return {};
+  constexpr double z = 1.959963984540054;  // the normal's 97.5 % quantile
+  const double n = static_cast<double>(trials), p = static_cast<double>(successes) / n;
+  const double centre = (p + z * z / (2 * n)) / (1 + z * z / n);
+  const double half = z / (1 + z * z / n) * std::sqrt(p * (1 - p) / n + z * z / (4 * n * n));
+  return {100 * p, 100 * std::max(0.0, centre - half), 100 * std::min(1.0, centre + half)};
+}
+
 double CountRow::percent() const { return 100.0 * ratio(static_cast<double>(correct), static_cast<double>(correct + incorrect)); }
 
 double roc_auc(const std::vector<double>& scores, const std::vector<bool>& labels) {
@@ -35,9 +44,30 @@ double roc_auc(const std::vector<double>& scores, const std::vector<bool>& label
   return (rank_sum - p * (p + 1) / 2) / (p * static_cast<double>(negatives));
 }
 
+double best_threshold(const std::vector<double>& scores, const std::vector<bool>& labels) {
+  const long positives = std::count(labels.begin(), labels.end(), true);
+  if (positives == 0 || positives == static_cast<long>(labels.size())) return 0.5;
+  std::vector<std::size_t> order(scores.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return scores[a] < scores[b]; });
+  // Threshold below order[i]: samples before i are negative, the rest positive.
+  long correct = positives, best_correct = positives;
+  double best = scores[order[0]] - 1e-9;
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    correct += labels[order[i]] ? -1 : 1;
+    const bool tie = i + 1 < order.size() && scores[order[i + 1]] == scores[order[i]];
+    if (!tie && correct > best_correct) {
+      best_correct = correct;
+      best = i + 1 < order.size() ? 0.5 * (scores[order[i]] + scores[order[i + 1]]) : scores[order[i]] + 1e-9;
+    }
+  }
+  return best;
+}
+
 Metrics evaluate(const std::vector<EvalRecord>& records, int calibration_bins) {
   Metrics m;
   m.samples = static_cast<long>(records.size());
+  if (!records.empty()) m.axis_frame = records.front().truth.frame;
   const std::vector<std::pair<std::string, std::string>> severities = {
       {"aligned", "[-0.4, 0.4]"}, {"hard", "(0.5, 1]"}, {"medium", "(1, 2]"}, {"easy", "(2, 5]"}};
   for (const auto& [name, range] : severities) m.severity.push_back({name, range, 0, 0});
@@ -82,9 +112,7 @@ Metrics evaluate(const std::vector<EvalRecord>& records, int calibration_bins) {
     }
     AxisRow row;
     row.axis = kAxisNames[ua];
-    row.accuracy = 100.0 * ratio(static_cast<double>(tp + tn), static_cast<double>(tp + tn + fp + fn));
-    row.precision = 100.0 * ratio(static_cast<double>(tp), static_cast<double>(tp + fp));
-    row.recall = 100.0 * ratio(static_cast<double>(tp), static_cast<double>(tp + fn));
+    row.tp = tp, row.fp = fp, row.tn = tn, row.fn = fn;
     row.auc = roc_auc(scores, labels);
     row.angle_mae_deg = estimated ? abs_error / static_cast<double>(estimated) : std::nan("");
     m.axes.push_back(row);

@@ -15,22 +15,31 @@ std::string fmt(double v, int digits = 2) {
   return buf;
 }
 
+std::string interval(const Rate& r) { return std::isfinite(r.percent) ? "[" + fmt(r.low) + ", " + fmt(r.high) + "]" : "n/a"; }
+
 }  // namespace
 
 std::string format_number(double v, int digits) { return fmt(v, digits); }
 
+std::string format_rate(const Rate& r) { return std::isfinite(r.percent) ? fmt(r.percent) + " " + interval(r) : "n/a"; }
+
 std::vector<Table> metric_tables(const Metrics& m) {
-  Table severity{"Table 1: global detection by severity", {"Category", "Rot. error (deg)", "Correct", "Incorrect", "Correct %"}, {}};
+  const std::string axes_of = m.axis_frame == AxisFrame::Lidar ? " (axes of the LiDAR frame)" : " (axes of the vehicle frame)";
+  const std::string ci = "95 % CI";
+  Table severity{"Table 1: global detection by severity", {"Category", "Rot. error (deg)", "Correct", "Incorrect", "Correct %", ci}, {}};
   for (const auto& r : m.severity)
-    severity.rows.push_back({r.category, r.range, std::to_string(r.correct), std::to_string(r.incorrect), fmt(r.percent())});
-  Table comb{"Table 2: misaligned samples detected, by perturbed axes", {"Axes", "Correct", "Incorrect", "Share correct %"}, {}};
+    severity.rows.push_back({r.category, r.range, std::to_string(r.correct), std::to_string(r.incorrect), fmt(r.percent()), interval(r.rate())});
+  Table comb{"Table 2: misaligned samples detected, by perturbed axes" + axes_of, {"Axes", "Correct", "Incorrect", "Share correct %", ci}, {}};
   for (const auto& r : m.combination)
-    comb.rows.push_back({r.category, std::to_string(r.correct), std::to_string(r.incorrect), fmt(r.percent())});
-  Table axes{"Table 3: per-axis detection", {"Axis", "Accuracy", "Precision", "Recall", "ROC AUC", "Angle MAE (deg)"}, {}};
+    comb.rows.push_back({r.category, std::to_string(r.correct), std::to_string(r.incorrect), fmt(r.percent()), interval(r.rate())});
+  Table axes{"Table 3: per-axis detection" + axes_of,
+             {"Axis", "Accuracy", ci, "Precision", ci, "Recall", ci, "ROC AUC", "Angle MAE (deg)"}, {}};
   for (const auto& r : m.axes)
-    axes.rows.push_back({r.axis, fmt(r.accuracy), fmt(r.precision), fmt(r.recall), fmt(r.auc, 3), fmt(r.angle_mae_deg, 3)});
-  Table summary{"Summary", {"Samples", "Accuracy %", "ROC AUC", "ECE"}, {}};
-  summary.rows.push_back({std::to_string(m.samples), fmt(m.accuracy), fmt(m.auc, 3), fmt(m.ece, 3)});
+    axes.rows.push_back({r.axis, fmt(r.accuracy().percent), interval(r.accuracy()), fmt(r.precision().percent), interval(r.precision()),
+                         fmt(r.recall().percent), interval(r.recall()), fmt(r.auc, 3), fmt(r.angle_mae_deg, 3)});
+  Table summary{"Summary", {"Samples", "Accuracy %", ci, "ROC AUC", "ECE", "Axes"}, {}};
+  const Rate total = m.severity.empty() ? Rate{} : m.severity.back().rate();
+  summary.rows.push_back({std::to_string(m.samples), fmt(m.accuracy), interval(total), fmt(m.auc, 3), fmt(m.ece, 3), to_string(m.axis_frame)});
   return {severity, comb, axes, summary};
 }
 
@@ -56,11 +65,28 @@ std::string to_markdown(const std::vector<Table>& tables) {
   return out.str();
 }
 
+namespace {
+
+// RFC 4180: a cell holding a comma, quote or line break is quoted, its quotes doubled.
+std::string csv_cell(const std::string& cell) {
+  if (cell.find_first_of(",\"\r\n") == std::string::npos) return cell;
+  std::string out = "\"";
+  for (const char c : cell) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
+}  // namespace
+
 std::string to_csv(const std::vector<Table>& tables) {
   std::ostringstream out;
+  const auto line = [&](const std::string& first, const std::vector<std::string>& cells) {
+    out << csv_cell(first);
+    for (const auto& c : cells) out << ',' << csv_cell(c);
+    out << "\n";
+  };
   for (const auto& t : tables) {
-    out << "table," << join(t.header, ",") << "\n";
-    for (const auto& row : t.rows) out << '"' << t.title << "\"," << join(row, ",") << "\n";
+    line("table", t.header);
+    for (const auto& row : t.rows) line(t.title, row);
   }
   return out.str();
 }
@@ -91,23 +117,25 @@ std::string tables_latex(const Metrics& m) { return to_latex(metric_tables(m)); 
 
 std::string metrics_json(const Metrics& m) {
   const auto num = [](double v) { return std::isfinite(v) ? fmt(v, 6) : std::string("null"); };
+  const auto ci = [&](const Rate& r) { return "[" + num(r.low) + ", " + num(r.high) + "]"; };
   const auto rows = [&](const std::vector<CountRow>& rs) {
     std::string s = "[";
     for (std::size_t i = 0; i < rs.size(); ++i)
       s += std::string(i ? ", " : "") + "{\"category\": \"" + rs[i].category + "\", \"correct\": " +
            std::to_string(rs[i].correct) + ", \"incorrect\": " + std::to_string(rs[i].incorrect) +
-           ", \"percent\": " + num(rs[i].percent()) + "}";
+           ", \"percent\": " + num(rs[i].percent()) + ", \"ci95\": " + ci(rs[i].rate()) + "}";
     return s + "]";
   };
   std::ostringstream out;
-  out << "{\n  \"samples\": " << m.samples << ",\n  \"accuracy\": " << num(m.accuracy) << ",\n  \"roc_auc\": "
-      << num(m.auc) << ",\n  \"ece\": " << num(m.ece) << ",\n  \"severity\": " << rows(m.severity)
-      << ",\n  \"combination\": " << rows(m.combination) << ",\n  \"axes\": [";
+  out << "{\n  \"samples\": " << m.samples << ",\n  \"axis_frame\": \"" << to_string(m.axis_frame)
+      << "\",\n  \"accuracy\": " << num(m.accuracy) << ",\n  \"roc_auc\": " << num(m.auc) << ",\n  \"ece\": " << num(m.ece)
+      << ",\n  \"severity\": " << rows(m.severity) << ",\n  \"combination\": " << rows(m.combination) << ",\n  \"axes\": [";
   for (std::size_t i = 0; i < m.axes.size(); ++i) {
     const auto& a = m.axes[i];
-    out << (i ? ", " : "") << "{\"axis\": \"" << a.axis << "\", \"accuracy\": " << num(a.accuracy)
-        << ", \"precision\": " << num(a.precision) << ", \"recall\": " << num(a.recall) << ", \"roc_auc\": "
-        << num(a.auc) << ", \"angle_mae_deg\": " << num(a.angle_mae_deg) << "}";
+    out << (i ? ", " : "") << "{\"axis\": \"" << a.axis << "\", \"tp\": " << a.tp << ", \"fp\": " << a.fp << ", \"tn\": " << a.tn
+        << ", \"fn\": " << a.fn << ", \"accuracy\": " << num(a.accuracy().percent) << ", \"accuracy_ci95\": " << ci(a.accuracy())
+        << ", \"precision\": " << num(a.precision().percent) << ", \"recall\": " << num(a.recall().percent)
+        << ", \"roc_auc\": " << num(a.auc) << ", \"angle_mae_deg\": " << num(a.angle_mae_deg) << "}";
   }
   out << "]\n}\n";
   return out.str();

@@ -2,6 +2,8 @@
 
 namespace flowcalib {
 
+const char* to_string(AxisFrame frame) { return frame == AxisFrame::Lidar ? "lidar" : "vehicle"; }
+
 PointCloud PointCloud::select(const std::vector<Eigen::Index>& indices) const {
   PointCloud out;
   out.points.resize(3, static_cast<Eigen::Index>(indices.size()));

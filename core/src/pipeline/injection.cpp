@@ -21,7 +21,15 @@ const ParamTable<InjectionOptions>& table() {
         .add("aligned_max_deg", [](auto& o) -> auto& { return o.aligned_max_deg; }, "unperturbed axes draw U[-a, a] degrees")
         .add("exact_mix", [](auto& o) -> auto& { return o.exact_mix; },
              "each split holds the mix's proportions exactly (the mix itself when it sums to the split's size) "
-             "instead of each sample drawing its combination");
+             "instead of each sample drawing its combination")
+        .add_enum("frame", [](auto& o) -> auto& { return o.frame; },
+                  {{AxisFrame::Vehicle, "vehicle"}, {AxisFrame::Lidar, "lidar"}},
+                  "axes of roll, pitch, yaw: the vehicle's (x forward, y left, z up; ours), or the LiDAR's own "
+                  "through its origin (roll about its x, pitch about its y: the paper's naming, docs/PROTOCOL.md)")
+        .add_enum("magnitude", [](auto& o) -> auto& { return o.magnitude; },
+                  {{Magnitude::PerAxis, "per_axis"}, {Magnitude::PerSample, "per_sample"}},
+                  "per_axis: each perturbed axis draws its own |angle| (ours); per_sample: one |angle| shared by "
+                  "the sample's perturbed axes, signs independent (Eq. 1's single alpha_err)");
     return t;
   }();
   return instance;
@@ -85,10 +93,12 @@ SampleTruth draw_injection(const InjectionOptions& o, std::size_t combination, R
                                                                 {true, true, true}}};
   SampleTruth t;
   t.perturbed = kAxes[combination];
+  t.frame = o.frame;
+  const double shared = o.magnitude == Magnitude::PerSample ? rng.uniform(o.min_deg, o.max_deg) : 0.0;
   for (int a = 0; a < 3; ++a) {
     if (t.perturbed[static_cast<std::size_t>(a)]) {
       const double sign = rng.chance(0.5) ? 1.0 : -1.0;
-      t.angles_deg[a] = sign * rng.uniform(o.min_deg, o.max_deg);
+      t.angles_deg[a] = sign * (o.magnitude == Magnitude::PerSample ? shared : rng.uniform(o.min_deg, o.max_deg));
     } else {
       t.angles_deg[a] = rng.uniform(-o.aligned_max_deg, o.aligned_max_deg);
     }
@@ -97,6 +107,18 @@ SampleTruth draw_injection(const InjectionOptions& o, std::size_t combination, R
 }
 
 Eigen::Matrix3d injection_rotation(const SampleTruth& t) { return rotation_from_rpy(t.angles_deg * kDegToRad); }
+
+InjectionFrame injection_frame(AxisFrame frame, const Eigen::Isometry3d& extrinsic) {
+  if (frame == AxisFrame::Vehicle) return {};
+  return {extrinsic.linear(), extrinsic.translation()};
+}
+
+Eigen::Isometry3d injection_transform(const SampleTruth& t, const InjectionFrame& f) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = f.axes * injection_rotation(t) * f.axes.transpose();
+  T.translation() = f.pivot - T.linear() * f.pivot;
+  return T;
+}
 
 std::string combination_name(const SampleTruth& t) {
   std::string name;

@@ -25,10 +25,32 @@ const ParamTable<PreprocessOptions>& table() {
              "the car's own returns: min x, y, z, max x, y, z in the vehicle frame")
         .add("remove_boxes", [](auto& o) -> auto& { return o.remove_boxes; }, "remove the points inside the dataset's boxes")
         .add("box_margin", [](auto& o) -> auto& { return o.box_margin; }, "grow each box by this on every side, m")
-        .add("ground_threshold", [](auto& o) -> auto& { return o.ground_threshold; }, "RANSAC ground inlier distance, m")
-        .add("ground_iterations", [](auto& o) -> auto& { return o.ground_iterations; }, "RANSAC iterations")
+        .add_enum("ground", [](auto& o) -> auto& { return o.ground; },
+                  {{GroundMethod::RansacPlane, "ransac_plane"}, {GroundMethod::Union, "union"}},
+                  "ground removal: one RANSAC plane (ours), or UNION's ground disk, global plane and cone-wise "
+                  "planes (the paper's III-B)")
+        .add("ground_threshold", [](auto& o) -> auto& { return o.ground_threshold; }, "ransac_plane: ground inlier distance, m")
+        .add("ground_iterations", [](auto& o) -> auto& { return o.ground_iterations; }, "ransac_plane: RANSAC iterations")
         .add("ground_max_tilt_deg", [](auto& o) -> auto& { return o.ground_max_tilt_deg; },
-             "the ground normal lies within this angle of the vehicle z axis")
+             "ransac_plane: the ground normal lies within this angle of the vehicle z axis")
+        .add("union_disk_radius", [](auto& o) -> auto& { return o.union_ground.disk_radius; },
+             "union: the ground disk's radius about the sensor (xy), m")
+        .add("union_disk_z", [](auto& o) -> auto& { return o.union_ground.disk_z; },
+             "union: the ground disk's lowest and highest z, vehicle frame, m (KITTI's frame is the sensor's: [-2.73, -0.73])")
+        .add("union_sample_points", [](auto& o) -> auto& { return o.union_ground.sample_points; },
+             "union: points per RANSAC trial")
+        .add("union_trials", [](auto& o) -> auto& { return o.union_ground.trials; }, "union: RANSAC trials per plane")
+        .add("union_plane_residual", [](auto& o) -> auto& { return o.union_ground.plane_residual; },
+             "union: inlier |dz| of the global plane, m")
+        .add("union_cones", [](auto& o) -> auto& { return o.union_ground.cones; }, "union: azimuth sectors about the sensor")
+        .add("union_cone_min_points", [](auto& o) -> auto& { return o.union_ground.cone_min_points; },
+             "union: disk points a cone needs to fit its own plane (else the global plane)")
+        .add("union_cone_residual", [](auto& o) -> auto& { return o.union_ground.cone_residual; },
+             "union: inlier |dz| of a cone's plane, m")
+        .add("union_cone_max_rise", [](auto& o) -> auto& { return o.union_ground.cone_max_rise; },
+             "union: a cone plane higher than the global plane at the sensor by more than this is refused, m")
+        .add("union_cut", [](auto& o) -> auto& { return o.union_ground.cut; },
+             "union: a point at most this far above its cone's plane (or below it) is ground, m")
         .add("voxel", [](auto& o) -> auto& { return o.voxel; }, "voxel size of the downsampling, m (0: off)")
         .add("min_points", [](auto& o) -> auto& { return o.min_points; }, "a frame with fewer non-ground points skips its sample");
     return t;
@@ -47,7 +69,28 @@ PreprocessOptions preprocess_options(const Params& p) {
   if (o.ground_threshold <= 0) throw Error("preprocessing.ground_threshold must be > 0");
   if (o.ground_iterations < 1) throw Error("preprocessing.ground_iterations must be >= 1");
   if (o.voxel < 0) throw Error("preprocessing.voxel must be >= 0");
+  o.union_ground.validate();
   return o;
+}
+
+void UnionGroundOptions::validate() const {
+  const auto fail = [](const std::string& what) { throw Error("preprocessing.union_" + what); };
+  if (!(disk_radius > 0)) fail("disk_radius must be > 0");
+  if (disk_z.size() != 2 || !(disk_z[0] < disk_z[1])) fail("disk_z: expected [lowest, highest] with lowest < highest");
+  if (sample_points < 3) fail("sample_points must be >= 3 (a plane)");
+  if (trials < 1) fail("trials must be >= 1");
+  if (!(plane_residual > 0)) fail("plane_residual must be > 0");
+  if (!(cone_residual > 0)) fail("cone_residual must be > 0");
+  if (cones < 1) fail("cones must be >= 1");
+  if (cone_min_points < 3) fail("cone_min_points must be >= 3");
+  if (!std::isfinite(cone_max_rise)) fail("cone_max_rise must be a number");
+  if (!std::isfinite(cut)) fail("cut must be a number");
+}
+
+Plane remove_ground(const Matrix3X& points, const Eigen::Vector3d& sensor, const PreprocessOptions& o,
+                    std::vector<bool>& ground) {
+  if (o.ground == GroundMethod::Union) return fit_ground_union(points, sensor, o.union_ground, ground);
+  return fit_ground(points, o, ground);
 }
 
 long drop_invalid(PointCloud& cloud) {
@@ -95,7 +138,7 @@ Matrix3X voxel_downsample(const Matrix3X& points, double voxel, VoxelPoint keep)
 }
 
 PreprocessedFrame preprocess_sweep(PointCloud cloud, const Eigen::Isometry3d& extrinsic, const std::vector<Box>& boxes,
-                                   const Eigen::Matrix3d& injection, const PreprocessOptions& o,
+                                   const Eigen::Isometry3d& injection, const PreprocessOptions& o,
                                    PreprocessStats& stats) {
   PreprocessStats s;
   s.input = cloud.size();
@@ -126,7 +169,7 @@ PreprocessedFrame preprocess_sweep(PointCloud cloud, const Eigen::Isometry3d& ex
   PreprocessedFrame frame;
   if (points.cols() >= 3) {
     std::vector<bool> ground;
-    frame.ground = fit_ground(points, o, ground);
+    frame.ground = remove_ground(points, injection * extrinsic.translation(), o, ground);
     Matrix3X rest(3, points.cols());
     Eigen::Index n = 0;
     for (Eigen::Index i = 0; i < points.cols(); ++i)

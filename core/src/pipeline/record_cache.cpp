@@ -7,7 +7,7 @@ namespace flowcalib {
 namespace {
 
 constexpr std::uint32_t kMagic = 0x46435231;  // "FCR1"
-constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kVersion = 2;
 
 struct Writer {
   std::ostringstream out;
@@ -62,8 +62,10 @@ void save_record(const std::filesystem::path& file, const SampleRecord& r) {
   w.str(r.id), w.str(r.split), w.str(r.skip_reason), w.pod(r.seconds);
   w.matrix(r.truth.angles_deg);
   for (const bool p : r.truth.perturbed) w.pod(static_cast<std::uint8_t>(p));
+  w.pod(static_cast<std::uint8_t>(r.truth.frame));
   w.pod(r.stats);
   const auto& in = r.input;
+  w.matrix(in.axes);
   w.matrix(in.flow.anchor);
   w.pod(static_cast<std::uint64_t>(in.flow.steps.size()));
   for (std::size_t k = 0; k < in.flow.steps.size(); ++k) w.matrix(in.flow.steps[k]), w.pod(in.flow.dt[k]);
@@ -85,8 +87,12 @@ std::optional<SampleRecord> load_record(const std::filesystem::path& file) {
     s.id = r.str(), s.split = r.str(), s.skip_reason = r.str(), s.seconds = r.pod<double>();
     s.truth.angles_deg = r.matrix<Eigen::Vector3d>();
     for (auto& p : s.truth.perturbed) p = r.pod<std::uint8_t>() != 0;
+    const auto frame = r.pod<std::uint8_t>();
+    if (frame > static_cast<std::uint8_t>(AxisFrame::Lidar)) return std::nullopt;
+    s.truth.frame = static_cast<AxisFrame>(frame);
     s.stats = r.pod<PreprocessStats>();
     s.input.id = s.id;
+    s.input.axes = r.matrix<Eigen::Matrix3d>();
     s.input.flow.anchor = r.matrix<Matrix3X>();
     const auto steps = r.pod<std::uint64_t>();
     if (steps > 1000) return std::nullopt;

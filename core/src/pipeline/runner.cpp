@@ -93,14 +93,16 @@ SampleRecord process_sample(const Dataset& data, const SampleSpec& spec, const E
   r.split = spec.split;
   Rng rng(mix(static_cast<std::uint64_t>(e.run.get_int("seed")), hash_string(spec.id)));
   r.truth = combination ? draw_injection(inj, *combination, rng) : draw_injection(inj, rng);
-  const Eigen::Matrix3d R_e = injection_rotation(r.truth);
   const auto& scene = data.scenes()[spec.scene];
+  const InjectionFrame axes = injection_frame(inj.frame, scene.extrinsic);
+  const Eigen::Isometry3d injection = injection_transform(r.truth, axes);
+  r.input.axes = axes.axes;
   std::vector<Matrix3X> frames;
   for (const auto sweep : spec.frames) {
     const Eigen::Isometry3d world_to_vehicle = scene.sweeps[sweep].ego_pose.inverse();
     std::vector<Box> boxes;
     for (const auto& b : data.boxes(spec.scene, sweep)) boxes.push_back(b.transformed(world_to_vehicle));
-    auto frame = preprocess_sweep(data.load_sweep(spec.scene, sweep), scene.extrinsic, boxes, R_e, pre, r.stats);
+    auto frame = preprocess_sweep(data.load_sweep(spec.scene, sweep), scene.extrinsic, boxes, injection, pre, r.stats);
     if (frame.points.cols() < pre.min_points) {
       r.skip_reason = "fewer than " + std::to_string(pre.min_points) + " points after preprocessing";
       return r;
@@ -120,10 +122,10 @@ SampleRecord process_sample(const Dataset& data, const SampleSpec& spec, const E
   for (std::size_t f = 0; f < extractors.size(); ++f) {
     Eigen::MatrixXf block = extractors[f]->extract(r.input);
     if (!block.allFinite()) {
-      r.skip_reason = "non-finite features from " + e.features[f].descriptor->name;
+      r.skip_reason = "non-finite features from " + e.features[f].name;
       return r;
     }
-    r.input.features[e.features[f].descriptor->name] = std::move(block);
+    r.input.features[e.features[f].name] = std::move(block);
   }
   r.seconds = seconds_since(t0);
   return r;
@@ -255,7 +257,7 @@ RunSummary run_variant(const Experiment& e, const std::vector<SampleRecord>& rec
   result.fit_seconds = seconds_since(t_fit);
   std::vector<EvalRecord> evals;
   std::string csv =
-      "id,combination,severity,roll_true,pitch_true,yaw_true,misaligned_true,p_global,misaligned_pred,"
+      "id,combination,severity,axis_frame,roll_true,pitch_true,yaw_true,misaligned_true,p_global,misaligned_pred,"
       "p_roll,p_pitch,p_yaw,roll_pred,pitch_pred,yaw_pred,roll_pred_deg,pitch_pred_deg,yaw_pred_deg,"
       "roll_sigma_deg,pitch_sigma_deg,yaw_sigma_deg,seconds\n";
   const auto t_predict = Clock::now();
@@ -264,8 +266,8 @@ RunSummary run_variant(const Experiment& e, const std::vector<SampleRecord>& rec
     const auto& p = ev.prediction;
     char line[1024];
     std::snprintf(line, sizeof line,
-                  "%s,%s,%s,%.4f,%.4f,%.4f,%d,%.6f,%d,%.6f,%.6f,%.6f,%d,%d,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n",
-                  r->id.c_str(), combination_name(r->truth).c_str(), severity_name(r->truth).c_str(),
+                  "%s,%s,%s,%s,%.4f,%.4f,%.4f,%d,%.6f,%d,%.6f,%.6f,%.6f,%d,%d,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n",
+                  r->id.c_str(), combination_name(r->truth).c_str(), severity_name(r->truth).c_str(), to_string(r->truth.frame),
                   r->truth.angles_deg[0], r->truth.angles_deg[1], r->truth.angles_deg[2], r->truth.misaligned(),
                   p.p_global, p.misaligned, p.p_axis[0], p.p_axis[1], p.p_axis[2], p.axis_misaligned[0],
                   p.axis_misaligned[1], p.axis_misaligned[2], p.angle_deg[0], p.angle_deg[1], p.angle_deg[2],
@@ -324,9 +326,9 @@ std::vector<Experiment> load_experiment(const RunRequest& request) {
     const auto detector = make_detector(*e.detector.descriptor, e.detector.params);
     for (const auto& needed : detector->required_features()) {
       std::vector<std::string> listed;
-      for (const auto& f : e.features) listed.push_back(f.descriptor->name);
+      for (const auto& f : e.features) listed.push_back(f.name);
       if (std::find(listed.begin(), listed.end(), needed) == listed.end())
-        throw Error("variant '" + name + "': detector '" + e.detector.descriptor->name + "' needs the feature plugin '" +
+        throw Error("variant '" + name + "': detector '" + e.detector.descriptor->name + "' needs the feature block '" +
                     needed + "', which `features` does not list (it lists: " + (listed.empty() ? "none" : join(listed)) + ")");
     }
     (void)make_dataset(e.dataset);

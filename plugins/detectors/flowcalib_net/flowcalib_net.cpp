@@ -7,6 +7,7 @@
 #include "flowcalib/atomic_file.hpp"
 #include "flowcalib/config.hpp"
 #include "flowcalib/error.hpp"
+#include "flowcalib/metrics.hpp"
 #include "flowcalib/plugin.hpp"
 #include "training.hpp"
 
@@ -17,7 +18,8 @@ using namespace flowcalib::flowcalib_net;
 using nn::Tensor;
 
 constexpr const char* kModelKind = "flowcalib_net";
-constexpr int kModelVersion = 1;
+constexpr int kModelVersion = 2;  // 2: the header keeps the decision thresholds
+constexpr std::array<const char*, 4> kThresholdKeys = {"threshold_global", "threshold_roll", "threshold_pitch", "threshold_yaw"};
 
 struct Options {
   std::vector<std::string> branches = {"geometric", "learned"};
@@ -26,6 +28,7 @@ struct Options {
   TrainOptions train;
   double validation_fraction = 0.2;  // of the train scenes, when the dataset has no val split
   double threshold = 0.5;            // on each sigmoid output
+  bool fit_thresholds = false;       // instead, each output's most accurate threshold on the val split
   int threads = 0;                   // 0: run.threads
   std::string model;                 // a trained model.fcm to load instead of training
 };
@@ -71,24 +74,47 @@ class FlowCalibNet final : public Detector {
   }
 
   [[nodiscard]] Prediction predict(const DetectorSample& sample) const override {
-    Batch batch;
-    const Shape& shape = net_->shape();
-    if (shape.geometric) batch.geometric = scaling_.geometric.apply(geometric_input(sample, o_.features, shape));
-    if (shape.learned) batch.learned = scaling_.learned.apply(learned_input(sample, o_.features, shape));
-    std::lock_guard lock(mutex_);  // the network keeps its activations
-    const Tensor& z = net_->forward(batch, *pool_);
+    const auto p_out = probabilities(sample);
     Prediction p;
-    p.p_global = sigmoid(z(0, 0));
-    p.misaligned = p.p_global >= o_.threshold;
+    p.p_global = p_out[0];
+    p.misaligned = p.p_global >= thresholds_[0];
     for (std::size_t a = 0; a < 3; ++a) {
-      p.p_axis[a] = sigmoid(z(static_cast<Eigen::Index>(a) + 1, 0));
-      p.axis_misaligned[a] = p.p_axis[a] >= o_.threshold;
+      p.p_axis[a] = p_out[a + 1];
+      p.axis_misaligned[a] = p.p_axis[a] >= thresholds_[a + 1];
       p.angle_deg[a] = std::nan(""), p.sigma_deg[a] = std::nan("");  // it says which axes, not how much
     }
     return p;
   }
 
  private:
+  // The sigmoids of the global and the three axis outputs.
+  [[nodiscard]] std::array<double, 4> probabilities(const DetectorSample& sample) const {
+    Batch batch;
+    const Shape& shape = net_->shape();
+    if (shape.geometric) batch.geometric = scaling_.geometric.apply(geometric_input(sample, o_.features, shape));
+    if (shape.learned) batch.learned = scaling_.learned.apply(learned_input(sample, o_.features, shape));
+    std::lock_guard lock(mutex_);  // the network keeps its activations
+    const Tensor& z = net_->forward(batch, *pool_);
+    std::array<double, 4> p{};
+    for (std::size_t k = 0; k < 4; ++k) p[k] = sigmoid(z(static_cast<Eigen::Index>(k), 0));
+    return p;
+  }
+
+  // Each output's threshold: o_.threshold, or the most accurate one on the validation split.
+  void choose_thresholds(const LabelledSamples& validation) {
+    thresholds_.fill(o_.threshold);
+    if (!o_.fit_thresholds) return;
+    std::array<std::vector<double>, 4> scores;
+    std::array<std::vector<bool>, 4> labels;
+    for (std::size_t i = 0; i < validation.samples.size(); ++i) {
+      const auto p = probabilities(*validation.samples[i]);
+      const auto& t = validation.truths[i];
+      const std::array<bool, 4> truth = {t.misaligned(), t.perturbed[0], t.perturbed[1], t.perturbed[2]};
+      for (std::size_t k = 0; k < 4; ++k) scores[k].push_back(p[k]), labels[k].push_back(truth[k]);
+    }
+    for (std::size_t k = 0; k < 4; ++k) thresholds_[k] = best_threshold(scores[k], labels[k]);
+  }
+
   [[nodiscard]] Shape shape_of(const DetectorSample& s) const {
     Shape shape;
     shape.geometric = has(o_.branches, "geometric");
@@ -136,6 +162,7 @@ class FlowCalibNet final : public Detector {
                 std::to_string(validation.size()) + " (branches: " + join(o_.branches) + ")");
     report_ = train(*net_, train_set, validation, o_.train, *pool_, context.log);
     net_->set_training(false);
+    choose_thresholds(context.validation);
     write_file_atomic(context.output_dir / "training.csv", report_.curve_csv);
     context.log("  flowcalib_net: " + std::to_string(report_.epochs) + " epochs, best validation loss " +
                 std::to_string(report_.best_validation_loss) + " at epoch " + std::to_string(report_.best_epoch));
@@ -155,6 +182,7 @@ class FlowCalibNet final : public Detector {
     set("head_width", std::to_string(s.head_width));
     set("epochs", std::to_string(report_.epochs));
     set("best_epoch", std::to_string(report_.best_epoch));
+    for (std::size_t k = 0; k < thresholds_.size(); ++k) set(kThresholdKeys[k], param_text(thresholds_[k]));
     return h.to_yaml();
   }
 
@@ -211,6 +239,7 @@ class FlowCalibNet final : public Detector {
       throw Error(path.string() + ": " + e.what());
     }
     net_->set_training(false);
+    for (std::size_t k = 0; k < thresholds_.size(); ++k) thresholds_[k] = std::stod(get(kThresholdKeys[k]));
   }
 
   Options o_;
@@ -218,6 +247,7 @@ class FlowCalibNet final : public Detector {
   std::unique_ptr<Network> net_;
   Scaling scaling_;
   TrainReport report_;
+  std::array<double, 4> thresholds_ = {0.5, 0.5, 0.5, 0.5};  // global, roll, pitch, yaw
   mutable std::mutex mutex_;
 };
 
@@ -228,18 +258,21 @@ const ParamTable<Options>& table() {
           .add("geometric_features", [](auto& o) -> auto& { return o.features.geometric; }, "feature plugins of the geometric branch, their blocks side by side")
           .add("learned_features", [](auto& o) -> auto& { return o.features.learned; }, "feature plugin of the learned branch")
           .add("head_width", [](auto& o) -> auto& { return o.head_width; }, "hidden width of both heads")
-          .add("batch_size", [](auto& o) -> auto& { return o.train.batch_size; }, "samples per step")
-          .add("max_epochs", [](auto& o) -> auto& { return o.train.max_epochs; }, "epochs at most")
-          .add("patience", [](auto& o) -> auto& { return o.train.patience; }, "epochs without a better validation loss before stopping")
-          .add("min_delta", [](auto& o) -> auto& { return o.train.min_delta; }, "the drop that counts as better")
+          .add("batch_size", [](auto& o) -> auto& { return o.train.batch_size; }, "samples per step (ours: the paper gives no schedule)")
+          .add("max_epochs", [](auto& o) -> auto& { return o.train.max_epochs; }, "epochs at most (ours)")
+          .add("patience", [](auto& o) -> auto& { return o.train.patience; }, "early stopping: epochs without a better validation loss (ours)")
+          .add("min_delta", [](auto& o) -> auto& { return o.train.min_delta; }, "early stopping: the drop that counts as better (ours)")
           .add("lr", [](auto& o) -> auto& { return o.train.lr; }, "AdamW learning rate (paper: 8e-3)")
           .add("weight_decay", [](auto& o) -> auto& { return o.train.weight_decay; }, "AdamW weight decay (paper: 1e-4)")
-          .add("balance_classes", [](auto& o) -> auto& { return o.train.balance_classes; },
-               "BCE pos_weight = negatives / positives of each output on the train split")
+          .add_enum("pos_weight", [](auto& o) -> auto& { return o.train.balance_classes; }, {{false, "none"}, {true, "auto"}},
+                    "BCE pos_weight: none (plain BCE, the paper's), or auto: negatives / positives of each output "
+                    "on the train split (ours)")
           .add("seed", [](auto& o) -> auto& { return o.train.seed; }, "seed of the initialisation and the shuffles")
           .add("validation_fraction", [](auto& o) -> auto& { return o.validation_fraction; },
                "share of train scenes held out for early stopping when the dataset has no val split")
-          .add("threshold", [](auto& o) -> auto& { return o.threshold; }, "decision threshold on each probability")
+          .add("threshold", [](auto& o) -> auto& { return o.threshold; }, "decision threshold on each probability (0.5: paper-neutral)")
+          .add("fit_thresholds", [](auto& o) -> auto& { return o.fit_thresholds; },
+               "fit each output's threshold to the best accuracy on the validation split instead (ours)")
           .add("threads", [](auto& o) -> auto& { return o.threads; }, "training threads (0: run.threads)")
           .add("model", [](auto& o) -> auto& { return o.model; }, "a trained model.fcm to use instead of training");
   return t;

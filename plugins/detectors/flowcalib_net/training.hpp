@@ -1,6 +1,7 @@
 #pragma once
-// Training of the FlowCalib network: standardised inputs, mini-batches, AdamW on the two
-// heads' BCE losses, early stopping on the validation loss (paper IV, "Implementation").
+// Training of the FlowCalib network: AdamW on the two heads' BCE losses with logits (the
+// paper's III-E "Implementation Details"); standardised inputs, mini-batches and early
+// stopping on the validation loss are ours: the paper gives no training schedule.
 #include <functional>
 #include <string>
 #include <vector>
@@ -16,7 +17,7 @@ struct TrainOptions {
   int patience = 10;          // epochs without a validation loss lower by min_delta
   double min_delta = 1e-4;
   float lr = 8e-3F, weight_decay = 1e-4F;
-  bool balance_classes = true;  // pos_weight = negatives / positives per output
+  bool balance_classes = false;  // pos_weight = negatives / positives per output (ours; false is plain BCE)
   int seed = 0;
 };
 

@@ -2,10 +2,13 @@
 // the rigid motion in the flow and from the ground plane (flowcalib/motion_cues.hpp), fuses
 // the cues by their fitted noise (noise_model.hpp), and turns each estimate into
 // P(|angle| > threshold). Nothing is learned but biases, noise scales and decision
-// thresholds, all fit on the training split.
+// thresholds, all fit on the training split. It reasons about the vehicle's axes and answers
+// about the run's (axis_frame.hpp).
 #include <cmath>
 
+#include "flowcalib/axis_frame.hpp"
 #include "flowcalib/error.hpp"
+#include "flowcalib/metrics.hpp"
 #include "flowcalib/motion_cues.hpp"
 #include "flowcalib/plugin.hpp"
 #include "noise_model.hpp"
@@ -30,8 +33,10 @@ class MotionGeometry final : public Detector {
   explicit MotionGeometry(const Options& o) : o_(o) {}
 
   void fit(const FitContext& context) override {
-    const auto& [samples, truths] = context.train;
+    const auto& samples = context.train.samples;
     if (samples.empty()) throw Error("motion_geometry: no training samples");
+    std::vector<SampleTruth> truths;
+    for (std::size_t i = 0; i < samples.size(); ++i) truths.push_back(truth_in_vehicle_axes(context.train.truths[i], samples[i]->axes));
     std::vector<std::array<CueReading, 3>> readings;
     for (const auto* s : samples) readings.push_back(read_cues(*s, o_.cues));
     for (int c = 0; c < 3; ++c)
@@ -60,7 +65,7 @@ class MotionGeometry final : public Detector {
     Prediction p = fuse(read_cues(sample, o_.cues));
     for (std::size_t a = 0; a < 3; ++a) p.axis_misaligned[a] = p.p_axis[a] >= thresholds_[a];
     p.misaligned = p.p_global >= thresholds_[3];
-    return p;
+    return prediction_in_axes(p, sample.axes);
   }
 
  private:

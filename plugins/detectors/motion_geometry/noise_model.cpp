@@ -30,24 +30,4 @@ NoiseModel fit_noise_model(const std::vector<double>& residuals, const std::vect
   return m;
 }
 
-double best_threshold(const std::vector<double>& scores, const std::vector<bool>& labels) {
-  const long positives = std::count(labels.begin(), labels.end(), true);
-  if (positives == 0 || positives == static_cast<long>(labels.size())) return 0.5;
-  std::vector<std::size_t> order(scores.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return scores[a] < scores[b]; });
-  // Threshold below order[i]: samples before i are negative, the rest positive.
-  long correct = positives, best_correct = positives;
-  double best = scores[order[0]] - 1e-9;
-  for (std::size_t i = 0; i < order.size(); ++i) {
-    correct += labels[order[i]] ? -1 : 1;
-    const bool tie = i + 1 < order.size() && scores[order[i + 1]] == scores[order[i]];
-    if (!tie && correct > best_correct) {
-      best_correct = correct;
-      best = i + 1 < order.size() ? 0.5 * (scores[order[i]] + scores[order[i + 1]]) : scores[order[i]] + 1e-9;
-    }
-  }
-  return best;
-}
-
 }  // namespace flowcalib::motion_geometry

@@ -18,8 +18,4 @@ struct NoiseModel {
 // `residuals` are reading - truth (degrees), `weights` their evidence weights (> 0).
 NoiseModel fit_noise_model(const std::vector<double>& residuals, const std::vector<double>& weights);
 
-// The threshold on `scores` that classifies `labels` most accurately (score >= threshold
-// is positive); 0.5 when one class is missing.
-double best_threshold(const std::vector<double>& scores, const std::vector<bool>& labels);
-
 }  // namespace flowcalib::motion_geometry
