@@ -16,6 +16,7 @@ add_executable(flowcalib_tests
   test_config.cpp
   test_plugins.cpp
   test_injection.cpp
+  test_ground.cpp
   test_preprocess.cpp
   test_synthetic.cpp
   test_flow.cpp

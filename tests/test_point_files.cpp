@@ -5,41 +5,16 @@
 #include "flowcalib/geometry.hpp"
 #include "flowcalib/point_files.hpp"
 #include "flowcalib/preprocess.hpp"
+#include "keyframe.hpp"
 #include "test_helpers.hpp"
 
 using namespace flowcalib;
 namespace fs = std::filesystem;
 
-namespace {
-
-const fs::path kKeyframe = fs::path(FLOWCALIB_SOURCE_DIR) / "tests/data/nuscenes-keyframe";
-
-ConfigNode frame_json() {
-  std::ifstream in(kKeyframe / "frame.json");
-  return parse_yaml(std::string((std::istreambuf_iterator<char>(in)), {}), "frame.json");  // JSON is YAML
-}
-
-std::vector<double> numbers(const ConfigNode& list) {
-  std::vector<double> out;
-  for (const auto& item : list.items) out.push_back(std::stod(item.value));
-  return out;
-}
-
-// frame.json's boxes: mmdetection3d's LiDAR convention, centre of the bottom face, yaw about z.
-std::vector<std::array<double, 7>> keyframe_boxes() {
-  std::vector<std::array<double, 7>> out;
-  const auto frame = frame_json();
-  for (const auto& b : frame.find_path("boxes_lidar_frame.boxes")->items) {
-    const auto v = numbers(b);
-    out.push_back({v[0], v[1], v[2], v[3], v[4], v[5], v[6]});
-  }
-  return out;
-}
-
-}  // namespace
+using test::numbers;
 
 TEST_CASE("the real nuScenes keyframe parses to 34,688 points with intensity and ring") {
-  const auto c = read_point_file(kKeyframe / "n015-2018-07-24-11-22-45+0800__LIDAR_TOP__1532402927647951.pcd.bin");
+  const auto c = test::keyframe_cloud();
   CHECK(c.size() == 34688);
   CHECK(c.points.allFinite());
   CHECK(*std::max_element(c.ring.begin(), c.ring.end()) == 31);
@@ -47,7 +22,7 @@ TEST_CASE("the real nuScenes keyframe parses to 34,688 points with intensity and
 }
 
 TEST_CASE("the keyframe's LiDAR extrinsic is nuScenes' mounting: 1.84 m up, turned -90 degrees") {
-  const auto f = frame_json();
+  const auto f = test::keyframe_json();
   const auto q = quaternion_from_wxyz(numbers(*f.find_path("calibrated_sensor_LIDAR_TOP.rotation_wxyz")));
   const Eigen::Vector3d rpy = rpy_from_rotation(q.toRotationMatrix()) * kRadToDeg;
   CHECK(rpy.z() == Approx(-89.88).margin(0.05));
@@ -59,17 +34,10 @@ TEST_CASE("the keyframe's LiDAR extrinsic is nuScenes' mounting: 1.84 m up, turn
 }
 
 TEST_CASE("box removal on the real keyframe removes exactly the points inside its 69 boxes") {
-  const auto c = read_point_file(kKeyframe / "n015-2018-07-24-11-22-45+0800__LIDAR_TOP__1532402927647951.pcd.bin");
-  const auto raw = keyframe_boxes();
+  const auto c = test::keyframe_cloud();
+  const auto raw = test::keyframe_raw_boxes();
   REQUIRE(raw.size() == 69);
-  std::vector<Box> boxes;
-  for (const auto& [x, y, z, l, w, h, yaw] : raw) {
-    Box b;
-    b.center = {x, y, z + h / 2};
-    b.size = {l, w, h};
-    b.rotation = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ());
-    boxes.push_back(b);
-  }
+  const auto boxes = test::keyframe_boxes();
   // Independent count: each point rotated into each box's frame in 2-D; `swap` reads the
   // sizes the other way round (w along the heading).
   const auto count_inside = [&](bool swap) {
