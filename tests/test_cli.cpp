@@ -293,8 +293,21 @@ variants:
   CHECK(cmp.status == 0);
   CHECK_THAT(cmp.output, Catch::Contains("| Metric | run/both | run/geometric_only | run/motion_geometry | both |") &&
                              Catch::Contains("| pitch recall % |") && Catch::Contains("| correct %, hard |") &&
-                             Catch::Contains("| detected %, roll+pitch+yaw perturbed |") && Catch::Contains("| yaw ROC AUC |"));
+                             Catch::Contains("| detected %, roll+pitch+yaw perturbed |") && Catch::Contains("| yaw ROC AUC |") &&
+                             Catch::Contains("| axes of roll, pitch, yaw | vehicle | vehicle | vehicle | vehicle |") &&
+                             Catch::Contains("| accuracy % [95 % CI] |"));
   for (const auto* f : {"comparison.md", "comparison.csv", "comparison.tex"}) CHECK(fs::exists(file.parent_path() / "cmp" / f));
+  // Intervals hold commas: Python's csv reader must see every row as wide as its table's header.
+  const std::string check_widths =
+      "import csv, sys\n"
+      "for f in sys.argv[1:]:\n"
+      "    width = None\n"
+      "    for row in csv.reader(open(f, newline='')):\n"
+      "        if row[0] == 'table' or row[0] == 'Metric': width = len(row)\n"
+      "        elif len(row) != width: sys.exit(f + ': a row of ' + str(len(row)) + ' cells under a header of ' + str(width))\n";
+  test::write(file.parent_path() / "widths.py", check_widths);
+  const std::string csv_files = (out / "both" / "tables.csv").string() + " " + (file.parent_path() / "cmp" / "comparison.csv").string();
+  CHECK(std::system(("python3 " + (file.parent_path() / "widths.py").string() + " " + csv_files).c_str()) == 0);
   std::ifstream tex(file.parent_path() / "cmp" / "comparison.tex");
   CHECK_THAT(std::string((std::istreambuf_iterator<char>(tex)), {}), Catch::Contains("run/geometric\\_only"));
   CHECK_THAT(last_line(test::run_flowcalib("compare " + (file.parent_path() / "nothing").string()).output),

@@ -169,6 +169,23 @@ TEST_CASE("flowcalib_net learns to detect injected angles, the same for a seed, 
     }
     CHECK_FALSE(std::filesystem::exists(load_dir / "training.csv"));
   }
+  SECTION("fit_thresholds: each output's most accurate threshold on the validation split, kept in the model") {
+    const auto fitted_dir = test::temp_dir("net-thresholds");
+    context.output_dir = fitted_dir;
+    auto fitted = detector("{max_epochs: 30, patience: 8, head_width: 32, seed: 3, threads: 2, fit_thresholds: true}");
+    fitted->fit(context);
+    for (int i = 0; i < 20; ++i)  // the same network; only the decisions move
+      CHECK(fitted->predict(test.samples[static_cast<std::size_t>(i)]).p_global == net->predict(test.samples[static_cast<std::size_t>(i)]).p_global);
+    CHECK(accuracy(*fitted, val) >= accuracy(*net, val));
+    context.output_dir = test::temp_dir("net-thresholds-load");
+    auto loaded = detector("{model: " + (fitted_dir / "model.fcm").string() + "}");
+    loaded->fit(context);
+    for (const auto& s : test.samples) {
+      const auto a = loaded->predict(s), b = fitted->predict(s);
+      CHECK(a.misaligned == b.misaligned);
+      CHECK(a.axis_misaligned == b.axis_misaligned);
+    }
+  }
   SECTION("a model made for other features, or other branches, is refused") {
     Rng other(5);
     const SampleSet wider = make_set(4, "wide", other, 32);
@@ -199,4 +216,5 @@ TEST_CASE("flowcalib_net refuses a split of one class, missing features and bad 
   CHECK_THROWS_WITH(detector("{branches: [pointnet]}"), Catch::Contains("'pointnet' is not geometric or learned"));
   CHECK_THROWS_WITH(detector("{batch_size: 1}"), Catch::Contains("batch_size: 1 is below 2"));
   CHECK_THROWS_WITH(detector("{lr: 0}"), Catch::Contains("lr must be > 0"));
+  CHECK_THROWS_WITH(detector("{pos_weight: balanced}"), Catch::Contains("'balanced' is not one of: none, auto"));
 }

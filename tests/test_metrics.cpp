@@ -47,3 +47,19 @@ TEST_CASE("the paper's tables count by severity, combination and axis") {
   CHECK_THAT(metrics_json(m), Catch::Contains("\"accuracy\": 50.000000"));
   CHECK_THAT(tables_latex(m), Catch::Contains("\\toprule"));
 }
+
+TEST_CASE("Wilson score intervals: published values, the edges, and the writers") {
+  const Rate half = wilson_rate(5, 10);
+  CHECK(half.percent == Approx(50.0));
+  CHECK(half.low == Approx(23.66).margin(0.01));  // the textbook 95 % interval of 5 in 10
+  CHECK(half.high == Approx(76.34).margin(0.01));
+  const Rate none = wilson_rate(0, 10);
+  CHECK(none.low == 0.0);
+  CHECK(none.high == Approx(27.75).margin(0.01));
+  CHECK(wilson_rate(10, 10).high == Approx(100.0));
+  CHECK(std::isnan(wilson_rate(0, 0).percent));
+  CHECK(format_rate(wilson_rate(1353, 1667)) == "81.16 [79.22, 82.97]");  // the paper's total, n = 1667
+  CHECK(format_rate({}) == "n/a");
+  Table t{"T", {"a", "b"}, {{"x, y", "say \"hi\""}}};
+  CHECK(to_csv({t}) == "table,a,b\nT,\"x, y\",\"say \"\"hi\"\"\"\n");
+}

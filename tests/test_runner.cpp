@@ -158,3 +158,39 @@ TEST_CASE("every shipped flow plugin carries samples through the pipeline") {
     CHECK(records[3].input.flow.steps[0].allFinite());
   }
 }
+
+TEST_CASE("a feature plugin runs twice under block names of its own: the paper's 14 scalars lead the 21 of `all`") {
+  const auto e = tiny_experiment(
+      "run: {cache: false}\n", {"features=[{plugin: geometric}, {plugin: geometric, name: geometric_all, params: {scalars: all}}]"});
+  SyntheticOptions o;
+  o.train_scenes = 1, o.test_scenes = 1, o.seconds = 2;
+  const auto records = compute_records(e, SyntheticDataset(o), test::temp_dir("c-named"), [](const std::string&) {});
+  const auto& paper = records[2].input.features.at("geometric");
+  const auto& all = records[2].input.features.at("geometric_all");
+  REQUIRE(paper.cols() == 14 + 3 * 72);
+  REQUIRE(all.cols() == 21 + 3 * 72);
+  CHECK(paper.leftCols(14) == all.leftCols(14));
+  CHECK(paper.rightCols(3 * 72) == all.rightCols(3 * 72));
+  CHECK_THROWS_WITH(tiny_experiment("", {"features=[{plugin: geometric}, {plugin: geometric}]"}),
+                    Catch::Contains("a second block named 'geometric'"));
+  CHECK_THROWS_WITH(tiny_experiment("", {"flow={plugin: icp, name: x}"}), Catch::Contains("unknown key 'flow.name'"));
+}
+
+TEST_CASE("with injection.frame: lidar each sample carries the LiDAR's axes, in memory and through the cache") {
+  const auto e = tiny_experiment("run: {cache: true}\n", {"injection.frame=lidar", "injection.magnitude=per_sample",
+                                                          "preprocessing.ground=union"});
+  SyntheticOptions o;
+  o.train_scenes = 1, o.test_scenes = 1, o.seconds = 2;
+  const SyntheticDataset data(o);
+  const auto cache = test::temp_dir("c-lidar");
+  const auto fresh = compute_records(e, data, cache, [](const std::string&) {});
+  const auto resumed = compute_records(e, data, cache, [](const std::string&) {});
+  CHECK(count_skips(fresh).empty());
+  REQUIRE(resumed.size() == fresh.size());
+  for (const auto* records : {&fresh, &resumed})
+    for (const auto& r : *records) {
+      CHECK(r.truth.frame == AxisFrame::Lidar);
+      CHECK((r.input.axes - data.scenes()[0].extrinsic.linear()).norm() < 1e-12);
+    }
+  CHECK(resumed[3].truth.angles_deg == fresh[3].truth.angles_deg);
+}
