@@ -1,4 +1,4 @@
-# flowcalib_core: the library every plugin and the app link (DESIGN.md section 3).
+# flowcalib_core: the library every plugin and the app link (docs/ARCHITECTURE.md).
 # PCL stays private: only src/pipeline/ground_ransac.cpp includes it.
 add_library(flowcalib_core SHARED
   src/geometry/geometry.cpp

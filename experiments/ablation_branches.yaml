@@ -1,12 +1,12 @@
-# The paper's ablation (DESIGN.md section 7): the FlowCalib network with its geometric
-# branch only, its learned branch only and both, beside the analytic motion_geometry, all
-# on the same icp flows (computed once: the variants change only the detector). Beyond the
-# paper: both branches with the motion_cues beside the geometric features, and the
-# geometric branch over the motion_cues alone.
-# Synthetic data. About 8 minutes on 2 cores: `flowcalib run experiments/ablation_branches.yaml`.
-_base_: _base/synthetic.yaml
+# The paper's ablation (docs/PROTOCOL.md section 5) under its protocol (_base/paper.yaml):
+# the FlowCalib network with its geometric branch only, its learned branch only and both,
+# beside the analytic motion_geometry, all on the same icp flows (computed once: the
+# variants change only the detector). Beyond the paper: both branches with the
+# motion_cues beside the geometric features, and the geometric branch over the motion_cues
+# alone. Synthetic data. About 8 minutes on 2 cores: `flowcalib run experiments/ablation_branches.yaml`.
+_base_: _base/paper.yaml
 name: ablation_branches
-description: flowcalib_net geometric-only, learned-only and both, with and without motion_cues, beside motion_geometry, on icp flow
+description: flowcalib_net geometric-only, learned-only and both, with and without motion_cues, beside motion_geometry, on icp flow, paper protocol
 dataset:
   train_scenes: 64
   val_scenes: 16
@@ -15,12 +15,6 @@ dataset:
 flow:
   plugin: icp
   params: {threads: 1}   # run.threads already puts a sample on every core
-features:
-  - plugin: geometric
-  - plugin: flow_points
-  - plugin: motion_cues
-detector:
-  plugin: flowcalib_net
 variants:
   both: {}
   geometric_only:

@@ -154,6 +154,15 @@ TEST_CASE("flowcalib plugins lists the shipped plugins and describes their param
   const auto u = test::run_flowcalib("plugins describe nope");
   CHECK(u.status != 0);
   CHECK_THAT(u.output, Catch::Contains("available: "));
+  const auto sections = test::run_flowcalib("sections");
+  CHECK(sections.status == 0);
+  CHECK_THAT(sections.output, Catch::Contains("frame (string, default vehicle) one of: vehicle lidar") &&
+                                  Catch::Contains("magnitude (string, default per_axis) one of: per_axis per_sample") &&
+                                  Catch::Contains("ground (string, default ransac_plane) one of: ransac_plane union"));
+  CHECK_THAT(test::run_flowcalib("plugins describe geometric").output,
+             Catch::Contains("scalars (string, default paper) one of: paper all"));
+  CHECK_THAT(test::run_flowcalib("plugins describe flowcalib_net").output,
+             Catch::Contains("pos_weight (string, default none) one of: none auto") && Catch::Contains("fit_thresholds (bool, default false)"));
 }
 
 TEST_CASE("FLOWCALIB_PLUGIN_PATH adds a user's plugin folder") {
@@ -249,7 +258,8 @@ TEST_CASE("flowcalib flow writes float32 x3 per source point, and bad input is n
 }
 
 TEST_CASE("the shipped experiment files validate") {
-  for (const auto* f : {"experiments/quickstart.yaml", "experiments/ablation_branches.yaml", "experiments/paper_protocol.yaml"}) {
+  for (const auto* f : {"experiments/quickstart.yaml", "experiments/ablation_branches.yaml", "experiments/paper_protocol.yaml",
+                        "experiments/paper_protocol_vehicle_axes.yaml", "experiments/paper_nsfp.yaml"}) {
     const auto r = test::run_flowcalib(std::string("validate ") + FLOWCALIB_SOURCE_DIR + "/" + f);
     INFO(r.output);
     CHECK(r.status == 0);

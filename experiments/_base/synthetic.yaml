@@ -1,5 +1,6 @@
-# Shared defaults: the synthetic world, the paper's sample builder, preprocessing and
-# injection mix. Experiments include this with `_base_: _base/synthetic.yaml`.
+# Shared defaults: the synthetic world, the paper's sample builder and injection mix, our
+# preprocessing (docs/PROTOCOL.md section 6 says whose each setting is). Experiments include
+# this with `_base_: _base/synthetic.yaml`.
 run:
   threads: 0          # one per core
   seed: 7             # seed of the injected errors

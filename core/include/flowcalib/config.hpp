@@ -1,5 +1,5 @@
 #pragma once
-// Experiment files (DESIGN.md section 5): a YAML tree that remembers where each value
+// Experiment files (README: experiment files): a YAML tree that remembers where each value
 // came from, `_base_` includes, `--set` overrides and merging.
 #include <filesystem>
 #include <string>

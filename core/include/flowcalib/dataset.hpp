@@ -1,6 +1,6 @@
 #pragma once
 // A dataset is a list of scenes, each a chain of LiDAR sweeps with ego poses, the sensor
-// extrinsic and boxes (DESIGN.md section 2). Sources: synthetic (synthetic_world.hpp),
+// extrinsic and boxes (docs/ARCHITECTURE.md). Sources: synthetic (synthetic_world.hpp),
 // nuscenes (nuscenes.hpp), kitti_odometry (kitti.hpp).
 #include <memory>
 #include <string>

@@ -1,5 +1,5 @@
 #pragma once
-// The analytic cues of a miscalibrated sensor R_e in a sample's flow (DESIGN.md section 1).
+// The analytic cues of a miscalibrated sensor R_e in a sample's flow (docs/PROTOCOL.md section 1).
 // A static point's motion (R, t) is seen as R' = R_e R R_e^T, t' = R_e t. For a car on a
 // circular arc, t = -|t| R^(1/2) e_x, hence R_e e_x = -R'^(-1/2) t' / |t'|:
 //   translation cue -> yaw, pitch   (any motion; weight |t'|^2)

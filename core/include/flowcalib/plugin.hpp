@@ -1,5 +1,5 @@
 #pragma once
-// The three plugin kinds (DESIGN.md section 4) and the descriptor a plugin library exports.
+// The three plugin kinds (README: writing a plugin) and the descriptor a plugin library exports.
 #include <boost/dll/alias.hpp>
 #include <filesystem>
 #include <functional>

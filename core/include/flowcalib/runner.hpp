@@ -1,5 +1,5 @@
 #pragma once
-// Runs an experiment file end to end and writes its run folder (DESIGN.md section 5).
+// Runs an experiment file end to end and writes its run folder (README: experiment files).
 #include <filesystem>
 #include <functional>
 #include <map>

@@ -1,5 +1,5 @@
 #pragma once
-// The plain data types that flow between the pipeline's stages (DESIGN.md section 2).
+// The plain data types that flow between the pipeline's stages (docs/ARCHITECTURE.md).
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>

@@ -1,4 +1,4 @@
-// RANSAC ground plane with PCL (the paper follows UNION's RANSAC ground removal).
+// One RANSAC plane with PCL (`preprocessing.ground: ransac_plane`, ours); the paper's UNION scheme is ground_union.cpp.
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/sample_consensus/ransac.h>

@@ -1,5 +1,5 @@
 #pragma once
-// The FlowCalib detection network (paper III-D and IV-implementation; DESIGN.md section 7):
+// The FlowCalib detection network (paper III-D and III-E; docs/PROTOCOL.md section 6):
 //   learned branch:   flow vectors -> [1x1 conv 64, BN, ReLU] -> [1x1 conv 128, BN, ReLU]
 //                     -> max and mean over the sample's points (256)
 //   geometric branch: standardised `geometric` features -> [Linear, BN, ReLU] x (256, 128, 128)

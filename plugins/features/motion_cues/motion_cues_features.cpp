@@ -1,4 +1,4 @@
-// Feature plugin `motion_cues` (beyond the paper, DESIGN.md section 8): the angles the
+// Feature plugin `motion_cues` (beyond the paper, docs/PROTOCOL.md section 5): the angles the
 // sample's rigid motion and ground planes read (flowcalib/motion_cues.hpp), for a learned
 // detector to weigh. 9 values, in this order:
 //   0-2  translation cue: pitch, yaw (degrees), its weight sum |t'|^2 (m^2)
