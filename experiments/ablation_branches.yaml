@@ -3,7 +3,7 @@
 # beside the analytic motion_geometry, all on the same icp flows (computed once: the
 # variants change only the detector). Beyond the paper: both branches with the
 # motion_cues beside the geometric features, and the geometric branch over the motion_cues
-# alone. Synthetic data. About 8 minutes on 2 cores: `flowcalib run experiments/ablation_branches.yaml`.
+# alone. Synthetic data. About 7 minutes on 2 cores: `flowcalib run experiments/ablation_branches.yaml`.
 _base_: _base/paper.yaml
 name: ablation_branches
 description: flowcalib_net geometric-only, learned-only and both, with and without motion_cues, beside motion_geometry, on icp flow, paper protocol

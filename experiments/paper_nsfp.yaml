@@ -1,9 +1,11 @@
 # The paper's pipeline measured: NSFP flow (the reference's settings: the plugin's defaults)
 # into the paper's network, beside our icp flow on the identical samples, under the paper's
-# protocol (_base/paper.yaml). NSFP takes about 130 s a sample on one core here, so this is
-# the scale that fits in about 75 minutes on 2 cores: 14 scenes of 3 s, 40 training samples
+# protocol (_base/paper.yaml). NSFP takes 130-160 s a sample on one core here, so 70
+# samples took about 90 minutes on 2 cores: 14 scenes of 3 s, 40 training samples
 # (flowcalib_net holds 20 % of their scenes out for early stopping) and 30 test samples.
-# Every accuracy comes with its 95 % interval: at this size they are wide.
+# Every accuracy comes with its 95 % interval: at this size they are wide, and 40 samples
+# are too few to train the network (docs/RESULTS.md, "The paper's pipeline").
+# docs/RESULTS.md also applies networks trained on icp flow of other scenes to these flows.
 # `flowcalib run experiments/paper_nsfp.yaml`; docs/RESULTS.md has its tables.
 _base_: _base/paper.yaml
 name: paper_nsfp
