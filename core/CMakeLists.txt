@@ -10,6 +10,7 @@ add_library(flowcalib_core SHARED
   src/config/params.cpp
   src/config/experiment.cpp
   src/plugin/registry.cpp
+  src/plugin/library_identity.cpp
   src/data/synthetic_scene.cpp
   src/data/synthetic_lidar.cpp
   src/data/synthetic_dataset.cpp

@@ -27,6 +27,7 @@ add_executable(flowcalib_tests
   test_nuscenes.cpp
   test_kitti.cpp
   test_cli.cpp
+  test_shards.cpp
   test_nn.cpp
   test_nn_batch.cpp
   test_flowcalib_net.cpp
@@ -36,6 +37,7 @@ target_compile_definitions(flowcalib_tests PRIVATE
   FLOWCALIB_TEST_PLUGIN_DIR="${TEST_PLUGIN_DIR}"
   FLOWCALIB_PLUGIN_DIR="${FLOWCALIB_PLUGIN_OUTPUT_DIR}"
   FLOWCALIB_BIN="$<TARGET_FILE:flowcalib>"
+  FLOWCALIB_BUILD_DIR="${PROJECT_BINARY_DIR}"
   FLOWCALIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 flowcalib_set_warnings(flowcalib_tests)
 add_dependencies(flowcalib_tests flowcalib flowcalib_test_zero_flow flowcalib_test_throwing flowcalib_test_wrong_abi flowcalib_test_nan_features

@@ -22,6 +22,7 @@
 #include "flowcalib/nuscenes.hpp"
 #include "flowcalib/rng.hpp"
 #include "flowcalib/synthetic_world.hpp"
+#include "flowcalib/thread_pool.hpp"
 
 namespace flowcalib::cli {
 namespace {
@@ -32,7 +33,7 @@ int bench_synth(const BenchArgs& a) {
   const SyntheticDataset data(o);
   const int sweeps = int_flag("--sweeps", a.get("--sweeps", "200"));
   int threads = int_flag("--threads", a.get("--threads", "0"));
-  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  threads = threads_or_usable(threads);
   const auto count = static_cast<int>(data.scenes()[0].sweeps.size());
   std::atomic<int> next{0};
   std::atomic<long> points{0};

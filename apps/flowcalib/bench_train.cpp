@@ -9,13 +9,14 @@
 #include "flowcalib/injection.hpp"
 #include "flowcalib/perceived_sample.hpp"
 #include "flowcalib/registry.hpp"
+#include "flowcalib/thread_pool.hpp"
 
 namespace flowcalib::cli {
 
 int bench_train(const BenchArgs& a) {
   const int samples = int_flag("--samples", a.get("--samples", "5000"));
   int threads = int_flag("--threads", a.get("--threads", "0"));
-  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  threads = threads_or_usable(threads);
   if (samples < 20) throw Error("--samples: at least 20");
   const PluginRegistry registry(PluginRegistry::default_search_path());
   const auto plugin = [&](PluginKind kind, const std::string& name, const std::string& params) {

@@ -24,6 +24,7 @@ RunRequest parse_request(const Args& args, bool allow_run_options) {
     else if (a.starts_with("--set=")) r.overrides.push_back(a.substr(6));
     else if (allow_run_options && a == "--out") r.out_dir = value();
     else if (allow_run_options && a == "--variant") r.variant = value();
+    else if (allow_run_options && a == "--shard") r.shard = Shard::parse(value());
     else if (a.starts_with("-")) throw Error("unknown option '" + a + "'");
     else if (r.file.empty()) r.file = a;
     else throw Error("unexpected argument '" + a + "'");

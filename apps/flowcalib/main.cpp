@@ -9,8 +9,9 @@
 namespace {
 
 constexpr const char* kUsage = R"(usage: flowcalib COMMAND ...
-  run FILE [--set key.path=value ...] [--out DIR] [--variant NAME]
-                             run an experiment file and print its tables
+  run FILE [--set key.path=value ...] [--out DIR] [--variant NAME] [--shard K/N]
+                             run an experiment file and print its tables; with --shard,
+                             compute only shard K of N (0 <= K < N) into OUT/cache and stop
   validate FILE [--set key.path=value ...]
                              check an experiment file (keys, types, plugins) without running it
   flow SRC DST --plugin NAME [--set key=value ...] --out FLOW

@@ -3,13 +3,22 @@
 // that share a flow compute it once, and an interrupted run resumes where it stopped.
 #include <filesystem>
 #include <optional>
+#include <string>
 
 #include "flowcalib/runner.hpp"
 
 namespace flowcalib {
 
+// Written whole under a temporary name, then renamed: concurrent writers of one file leave
+// one intact copy, and a killed writer leaves no part of one.
 void save_record(const std::filesystem::path& file, const SampleRecord& record);
-// The record, or nothing when the file is absent, truncated or of another format version.
-std::optional<SampleRecord> load_record(const std::filesystem::path& file);
+
+// A record read back; `problem` names the file and what is wrong when one is there but
+// unusable (truncated, checksum mismatch, another format version). Absent: neither.
+struct CachedRecord {
+  std::optional<SampleRecord> record;
+  std::string problem;
+};
+CachedRecord load_record(const std::filesystem::path& file);
 
 }  // namespace flowcalib

@@ -16,11 +16,22 @@
 
 namespace flowcalib {
 
+// Shard `index` of `count` disjoint shares of a run's work units (a sample's flows and
+// features): sample i of an upstream configuration belongs to shard i % count, the same for
+// every variant, and a round-robin that mixes costly scenes with cheap ones.
+struct Shard {
+  int index = 0, count = 1;
+  static Shard parse(const std::string& text);  // "K/N" with 0 <= K < N; an Error naming the text
+  [[nodiscard]] bool owns(std::size_t unit) const { return static_cast<int>(unit % static_cast<std::size_t>(count)) == index; }
+  [[nodiscard]] std::string label() const;  // "K/N"
+};
+
 struct RunRequest {
   std::filesystem::path file;
   std::vector<std::string> overrides;  // "key.path=value"
   std::filesystem::path out_dir;       // empty: runs/<experiment name>
   std::optional<std::string> variant;  // run only this one
+  std::optional<Shard> shard;          // compute this shard's units into the cache, then stop
   bool print_tables = true;
 };
 
@@ -41,9 +52,12 @@ std::vector<Experiment> load_experiment(const RunRequest& request);
 std::vector<RunSummary> run_experiment(const RunRequest& request);
 
 // Preprocessing, injection, flow and features of every sample of `data`, in sample order,
-// on run.threads workers; with run.cache, each record is kept in `cache_dir` and reused.
+// on run.threads workers; with run.cache, each record is kept in `cache_dir` and reused (a
+// file there that does not read back whole is logged and computed again). With a shard,
+// only its units, into the cache alone: the result is empty.
 std::vector<SampleRecord> compute_records(const Experiment& e, const Dataset& data, const std::filesystem::path& cache_dir,
-                                          const std::function<void(const std::string&)>& log);
+                                          const std::function<void(const std::string&)>& log,
+                                          const std::optional<Shard>& shard = std::nullopt);
 // How many samples were skipped, by reason.
 std::map<std::string, long> count_skips(const std::vector<SampleRecord>& records);
 

@@ -11,9 +11,15 @@
 
 namespace flowcalib {
 
+// The CPUs this process may run on: its affinity mask (taskset, cgroups, Slurm's binding),
+// and no more than SLURM_CPUS_PER_TASK when Slurm sets it; at least 1.
+int usable_cpus();
+// `threads` when positive, else usable_cpus(): what `threads: 0` means everywhere.
+int threads_or_usable(int threads);
+
 class ThreadPool {
  public:
-  explicit ThreadPool(int threads);  // <= 0: one per core
+  explicit ThreadPool(int threads);  // <= 0: usable_cpus()
   ~ThreadPool();
   ThreadPool(const ThreadPool&) = delete;
   ThreadPool& operator=(const ThreadPool&) = delete;

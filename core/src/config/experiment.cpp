@@ -13,7 +13,7 @@ namespace {
 
 const std::vector<ParamSpec>& run_specs() {
   static const std::vector<ParamSpec> specs = {
-      {"threads", ParamType::Int, "0", "worker threads (0: one per core)", {}},
+      {"threads", ParamType::Int, "0", "worker threads (0: one per CPU this process may use: its affinity, SLURM_CPUS_PER_TASK)", {}},
       {"seed", ParamType::Int, "7", "seed of the injected errors", {}},
       {"cache", ParamType::Bool, "true", "keep per-sample flows and features under OUT/cache to resume and share", {}},
   };

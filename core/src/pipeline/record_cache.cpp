@@ -1,13 +1,19 @@
 #include "flowcalib/record_cache.hpp"
 
+#include <cstring>
 #include <fstream>
+#include <iterator>
 #include <sstream>
+
+#include "flowcalib/rng.hpp"
 
 namespace flowcalib {
 namespace {
 
 constexpr std::uint32_t kMagic = 0x46435231;  // "FCR1"
-constexpr std::uint32_t kVersion = 2;
+constexpr std::uint32_t kVersion = 3;
+// A file: magic, version, the payload's size and hash (u64 each), the payload.
+constexpr std::size_t kHeaderSize = 2 * sizeof(std::uint32_t) + 2 * sizeof(std::uint64_t);
 
 struct Writer {
   std::ostringstream out;
@@ -58,7 +64,6 @@ struct Reader {
 
 void save_record(const std::filesystem::path& file, const SampleRecord& r) {
   Writer w;
-  w.pod(kMagic), w.pod(kVersion);
   w.str(r.id), w.str(r.split), w.str(r.skip_reason), w.pod(r.seconds);
   w.matrix(r.truth.angles_deg);
   for (const bool p : r.truth.perturbed) w.pod(static_cast<std::uint8_t>(p));
@@ -73,39 +78,53 @@ void save_record(const std::filesystem::path& file, const SampleRecord& r) {
   for (const auto& [name, block] : in.features) w.str(name), w.matrix(block);
   w.pod(static_cast<std::uint64_t>(in.ground.size()));
   for (const auto& g : in.ground) w.matrix(g.normal), w.pod(g.offset), w.pod(g.inliers);
-  w.pod(kMagic);
-  write_file_atomic(file, w.out.str());
+  const std::string payload = w.out.str();
+  Writer header;
+  header.pod(kMagic), header.pod(kVersion), header.pod(static_cast<std::uint64_t>(payload.size())), header.pod(hash_string(payload));
+  write_file_atomic(file, header.out.str() + payload);
 }
 
-std::optional<SampleRecord> load_record(const std::filesystem::path& file) {
+CachedRecord load_record(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
-  if (!in) return std::nullopt;
+  if (!in) return {};
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto bad = [&](const std::string& why) { return CachedRecord{std::nullopt, file.string() + ": " + why}; };
+  std::uint32_t magic = 0, version = 0;
+  std::uint64_t size = 0, hash = 0;
+  if (bytes.size() < kHeaderSize) return bad("truncated (" + std::to_string(bytes.size()) + " bytes)");
+  std::memcpy(&magic, bytes.data(), 4), std::memcpy(&version, bytes.data() + 4, 4);
+  std::memcpy(&size, bytes.data() + 8, 8), std::memcpy(&hash, bytes.data() + 16, 8);
+  if (magic != kMagic) return bad("not a record file");
+  if (version != kVersion) return bad("record format " + std::to_string(version) + ", this build reads " + std::to_string(kVersion));
+  const std::string_view payload(bytes.data() + kHeaderSize, bytes.size() - kHeaderSize);
+  if (payload.size() != size) return bad("truncated: " + std::to_string(payload.size()) + " of " + std::to_string(size) + " bytes");
+  if (hash_string(payload) != hash) return bad("checksum mismatch");
+  std::istringstream stream{std::string(payload)};
   try {
-    Reader r{in};
-    if (r.pod<std::uint32_t>() != kMagic || r.pod<std::uint32_t>() != kVersion) return std::nullopt;
+    Reader r{stream};
     SampleRecord s;
     s.id = r.str(), s.split = r.str(), s.skip_reason = r.str(), s.seconds = r.pod<double>();
     s.truth.angles_deg = r.matrix<Eigen::Vector3d>();
     for (auto& p : s.truth.perturbed) p = r.pod<std::uint8_t>() != 0;
     const auto frame = r.pod<std::uint8_t>();
-    if (frame > static_cast<std::uint8_t>(AxisFrame::Lidar)) return std::nullopt;
+    if (frame > static_cast<std::uint8_t>(AxisFrame::Lidar)) throw std::runtime_error("bad axis frame");
     s.truth.frame = static_cast<AxisFrame>(frame);
     s.stats = r.pod<PreprocessStats>();
     s.input.id = s.id;
     s.input.axes = r.matrix<Eigen::Matrix3d>();
     s.input.flow.anchor = r.matrix<Matrix3X>();
     const auto steps = r.pod<std::uint64_t>();
-    if (steps > 1000) return std::nullopt;
+    if (steps > 1000) throw std::runtime_error("bad step count");
     for (std::uint64_t k = 0; k < steps; ++k)
       s.input.flow.steps.push_back(r.matrix<Matrix3X>()), s.input.flow.dt.push_back(r.pod<double>());
     const auto blocks = r.pod<std::uint64_t>();
-    if (blocks > 1000) return std::nullopt;
+    if (blocks > 1000) throw std::runtime_error("bad block count");
     for (std::uint64_t k = 0; k < blocks; ++k) {
       auto name = r.str();
       s.input.features[name] = r.matrix<Eigen::MatrixXf>();
     }
     const auto planes = r.pod<std::uint64_t>();
-    if (planes > 1000) return std::nullopt;
+    if (planes > 1000) throw std::runtime_error("bad plane count");
     for (std::uint64_t k = 0; k < planes; ++k) {
       Plane g;
       g.normal = r.matrix<Eigen::Vector3d>();
@@ -113,10 +132,10 @@ std::optional<SampleRecord> load_record(const std::filesystem::path& file) {
       g.inliers = r.pod<Eigen::Index>();
       s.input.ground.push_back(g);
     }
-    if (r.pod<std::uint32_t>() != kMagic) return std::nullopt;
-    return s;
-  } catch (const std::exception&) {
-    return std::nullopt;
+    if (stream.peek() != std::char_traits<char>::eof()) throw std::runtime_error("trailing bytes");
+    return {std::move(s), {}};
+  } catch (const std::exception& ex) {
+    return bad(ex.what());
   }
 }
 

@@ -18,8 +18,10 @@
 #include "flowcalib/error.hpp"
 #include "flowcalib/flow_chain.hpp"
 #include "flowcalib/injection.hpp"
+#include "flowcalib/library_identity.hpp"
 #include "flowcalib/record_cache.hpp"
 #include "flowcalib/samples.hpp"
+#include "flowcalib/thread_pool.hpp"
 
 namespace flowcalib {
 namespace fs = std::filesystem;
@@ -43,20 +45,14 @@ class Log {
   std::ofstream out_;
 };
 
-// A build of a library, as far as a cache needs to know: path, size and time.
-std::string build_stamp(const fs::path& library) {
-  std::error_code ec;
-  const auto size = fs::file_size(library, ec);
-  const auto time = fs::last_write_time(library, ec).time_since_epoch().count();
-  return library.string() + ":" + std::to_string(ec ? 0 : size) + ":" + std::to_string(ec ? 0 : time);
-}
-
-// Everything that decides a sample's flow and features, as text to hash: the settings and
-// the builds of the code that runs them (a rebuilt plugin does not reuse stale flows).
+// Everything that decides a sample's flow and features, as text to hash: the settings, the
+// plugin ABI and what each library that runs them is (library_identity: the same build
+// gives the same key wherever it lies; a rebuilt plugin does not reuse stale flows).
 std::string upstream_key(const Experiment& e) {
   ConfigNode key = ConfigNode::map();
-  std::vector<std::string> builds = {build_stamp(boost::dll::this_line_location()), build_stamp(e.flow.library)};
-  for (const auto& f : e.features) builds.push_back(build_stamp(f.library));
+  std::vector<std::string> builds = {"abi " + std::to_string(kPluginAbiVersion), library_identity(boost::dll::this_line_location()),
+                                     e.flow.descriptor->name + " " + library_identity(e.flow.library)};
+  for (const auto& f : e.features) builds.push_back(f.descriptor->name + " " + library_identity(f.library));
   key.child("code") = ConfigNode::scalar(join(builds, ";"));
   key.child("dataset") = e.dataset.node();
   key.child("sample") = e.sample.node();
@@ -75,8 +71,7 @@ std::string hex(std::uint64_t v) {
 }
 
 int resolved_threads(const Experiment& e) {
-  const int threads = e.run.get_int("threads");
-  return threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  return threads_or_usable(e.run.get_int("threads"));
 }
 
 struct Workers {
@@ -159,58 +154,127 @@ std::vector<std::optional<std::size_t>> assigned_combinations(const Experiment& 
   return out;
 }
 
+// A line every `interval` seconds at most, and one at the end: units done of the total,
+// the rate of those computed here (not found cached) and the time they leave.
+class Progress {
+ public:
+  Progress(std::size_t total, std::string prefix, const std::function<void(const std::string&)>& log, double interval)
+      : total_(total), prefix_(std::move(prefix)), log_(log), interval_(interval) {}
+
+  void unit_done(bool computed) {
+    const std::size_t n = ++done_, c = computed ? ++computed_ : computed_.load();
+    const double t = seconds_since(start_);
+    std::unique_lock lock(mutex_, std::try_to_lock);
+    if (!lock || (n < total_ && t - last_ < interval_)) return;
+    last_ = t;
+    const double rate = t > 0 ? static_cast<double>(c) / t : 0;  // units a second
+    const std::string eta = n == total_ ? "0 s"
+                            : rate > 0  ? std::to_string(std::lround(static_cast<double>(total_ - n) / rate)) + " s"
+                                        : "unknown";
+    char line[200];
+    std::snprintf(line, sizeof line, "  %ssamples %zu/%zu (%zu cached), %.0f s, %.2f/min, eta %s", prefix_.c_str(), n, total_,
+                  n - c, t, rate * 60, eta.c_str());
+    log_(line);
+  }
+
+ private:
+  std::size_t total_;
+  std::string prefix_;
+  const std::function<void(const std::string&)>& log_;
+  double interval_;
+  Clock::time_point start_ = Clock::now();
+  std::atomic<std::size_t> done_{0}, computed_{0};
+  std::mutex mutex_;
+  double last_ = 0;
+};
+
 }  // namespace
 
+Shard Shard::parse(const std::string& text) {
+  const auto slash = text.find('/');
+  const auto number = [&](const std::string& part) {
+    std::size_t used = 0;
+    int v = -1;
+    try {
+      v = std::stoi(part, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (part.empty() || used != part.size()) throw Error("--shard '" + text + "': expected K/N, two integers");
+    return v;
+  };
+  if (slash == std::string::npos) throw Error("--shard '" + text + "': expected K/N (shard K of N, 0 <= K < N)");
+  const Shard s{number(text.substr(0, slash)), number(text.substr(slash + 1))};
+  if (s.count < 1 || s.index < 0 || s.index >= s.count)
+    throw Error("--shard '" + text + "': need 0 <= K < N (shard K of N)");
+  return s;
+}
+
+std::string Shard::label() const { return std::to_string(index) + "/" + std::to_string(count); }
+
 std::vector<SampleRecord> compute_records(const Experiment& e, const Dataset& data, const fs::path& cache_dir,
-                                          const std::function<void(const std::string&)>& log) {
+                                          const std::function<void(const std::string&)>& log,
+                                          const std::optional<Shard>& shard) {
+  const bool cache = e.run.get_bool("cache");
+  if (shard && !cache) throw Error("--shard needs run.cache: true (a shard's work is kept only in the cache)");
   const auto specs = experiment_samples(e, data);
   const auto pre = preprocess_options(e.preprocessing);
   const auto inj = injection_options(e.injection);
   const auto combinations = assigned_combinations(e, inj, specs);
   const int threads = resolved_threads(e);
+  std::vector<std::size_t> units;  // this process's share of the samples
+  for (std::size_t i = 0; i < specs.size(); ++i)
+    if (!shard || shard->owns(i)) units.push_back(i);
   Workers workers;
   for (int t = 0; t < threads; ++t) {
     workers.flow.push_back(make_flow(*e.flow.descriptor, e.flow.params));
     workers.features.emplace_back();
     for (const auto& f : e.features) workers.features.back().push_back(make_features(*f.descriptor, f.params));
   }
-  const bool cache = e.run.get_bool("cache");
   if (cache) fs::create_directories(cache_dir);
-  std::vector<SampleRecord> records(specs.size());
-  std::atomic<std::size_t> next{0}, done{0}, resumed{0};
+  std::vector<SampleRecord> records(shard ? 0 : specs.size());  // a shard keeps nothing in memory
+  std::atomic<std::size_t> next{0}, resumed{0};
   std::mutex error_mutex;
   std::string first_error;
-  const auto t0 = Clock::now();
+  const std::string prefix = shard ? "shard " + shard->label() + ": " : "";
+  Progress progress(units.size(), prefix, log, 10.0);
   const auto work = [&](int w) {
-    for (std::size_t i; (i = next++) < specs.size();) {
+    for (std::size_t u; (u = next++) < units.size();) {
+      const std::size_t i = units[u];
       const fs::path file = cache_dir / (std::to_string(i) + ".rec");
+      bool computed = false;
       try {
-        if (auto cached = cache ? load_record(file) : std::nullopt; cached && cached->id == specs[i].id) {
-          records[i] = std::move(*cached);
+        auto cached = cache ? load_record(file) : CachedRecord{};
+        if (!cached.problem.empty()) log("  cache: " + cached.problem + "; computing it again");
+        if (cached.record && cached.record->id != specs[i].id)
+          log("  cache: " + file.string() + " holds " + cached.record->id + ", not " + specs[i].id + "; computing it again");
+        SampleRecord record;
+        if (cached.record && cached.record->id == specs[i].id) {
+          record = std::move(*cached.record);
           ++resumed;
         } else {
-          records[i] = process_sample(data, specs[i], e, pre, inj, combinations[i], *workers.flow[static_cast<std::size_t>(w)],
-                                      workers.features[static_cast<std::size_t>(w)]);
-          if (cache) save_record(file, records[i]);
+          record = process_sample(data, specs[i], e, pre, inj, combinations[i], *workers.flow[static_cast<std::size_t>(w)],
+                                  workers.features[static_cast<std::size_t>(w)]);
+          if (cache) save_record(file, record);
+          computed = true;
         }
+        if (!shard) records[i] = std::move(record);
       } catch (const std::exception& ex) {
         std::lock_guard lock(error_mutex);
         if (first_error.empty()) first_error = specs[i].id + ": " + ex.what();
-        next = specs.size();
+        next = units.size();
       }
-      const auto n = ++done;
-      if (n % 50 == 0 || n == specs.size())
-        log("  samples " + std::to_string(n) + "/" + std::to_string(specs.size()) + " (" +
-            std::to_string(static_cast<int>(seconds_since(t0))) + " s)");
+      progress.unit_done(computed);
     }
   };
-  log("computing " + std::to_string(specs.size()) + " samples on " + std::to_string(threads) + " threads (flow: " +
-      e.flow.descriptor->name + ")");
+  log(std::string(shard ? "shard " + shard->label() + ": computing " : "computing ") + std::to_string(units.size()) +
+      (shard ? " of " + std::to_string(specs.size()) : std::string()) + " samples on " + std::to_string(threads) +
+      " threads (flow: " + e.flow.descriptor->name + ")");
   std::vector<std::thread> pool;
   for (int t = 0; t < threads; ++t) pool.emplace_back(work, t);
   for (auto& t : pool) t.join();
   if (!first_error.empty()) throw Error(first_error);
-  if (resumed > 0) log("  " + std::to_string(resumed.load()) + " samples resumed from " + cache_dir.string());
+  if (resumed > 0) log("  " + prefix + std::to_string(resumed.load()) + " samples resumed from " + cache_dir.string());
   return records;
 }
 
@@ -259,19 +323,19 @@ RunSummary run_variant(const Experiment& e, const std::vector<SampleRecord>& rec
   std::string csv =
       "id,combination,severity,axis_frame,roll_true,pitch_true,yaw_true,misaligned_true,p_global,misaligned_pred,"
       "p_roll,p_pitch,p_yaw,roll_pred,pitch_pred,yaw_pred,roll_pred_deg,pitch_pred_deg,yaw_pred_deg,"
-      "roll_sigma_deg,pitch_sigma_deg,yaw_sigma_deg,seconds\n";
+      "roll_sigma_deg,pitch_sigma_deg,yaw_sigma_deg\n";
   const auto t_predict = Clock::now();
   for (const auto* r : test) {
     EvalRecord ev{r->id, r->truth, detector->predict(r->input)};
     const auto& p = ev.prediction;
     char line[1024];
     std::snprintf(line, sizeof line,
-                  "%s,%s,%s,%s,%.4f,%.4f,%.4f,%d,%.6f,%d,%.6f,%.6f,%.6f,%d,%d,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n",
+                  "%s,%s,%s,%s,%.4f,%.4f,%.4f,%d,%.6f,%d,%.6f,%.6f,%.6f,%d,%d,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n",
                   r->id.c_str(), combination_name(r->truth).c_str(), severity_name(r->truth).c_str(), to_string(r->truth.frame),
                   r->truth.angles_deg[0], r->truth.angles_deg[1], r->truth.angles_deg[2], r->truth.misaligned(),
                   p.p_global, p.misaligned, p.p_axis[0], p.p_axis[1], p.p_axis[2], p.axis_misaligned[0],
                   p.axis_misaligned[1], p.axis_misaligned[2], p.angle_deg[0], p.angle_deg[1], p.angle_deg[2],
-                  p.sigma_deg[0], p.sigma_deg[1], p.sigma_deg[2], r->seconds);
+                  p.sigma_deg[0], p.sigma_deg[1], p.sigma_deg[2]);
     csv += line;
     evals.push_back(std::move(ev));
   }
@@ -337,30 +401,67 @@ std::vector<Experiment> load_experiment(const RunRequest& request) {
   return out;
 }
 
+namespace {
+
+// The cache folder's manifest, for `flowcalib status`: which variants its units serve, how
+// many there are and, when shards write them, in how many shards.
+void write_manifest(const fs::path& dir, const std::string& experiment, const std::vector<std::string>& variants,
+                    std::size_t samples, int shards) {
+  std::string names;
+  for (const auto& v : variants) names += (names.empty() ? "\"" : ", \"") + v + "\"";
+  fs::create_directories(dir);
+  write_file_atomic(dir / "manifest.json", "{\"experiment\": \"" + experiment + "\", \"variants\": [" + names +
+                                               "], \"samples\": " + std::to_string(samples) +
+                                               ", \"shards\": " + std::to_string(shards) + "}\n");
+}
+
+}  // namespace
+
 std::vector<RunSummary> run_experiment(const RunRequest& request) {
   const auto t0 = Clock::now();
   const auto experiments = load_experiment(request);
   const fs::path out = request.out_dir.empty() ? fs::path("runs") / experiments.front().name : request.out_dir;
   fs::create_directories(out);
-  Log log(out / "log.txt");
-  log("experiment " + experiments.front().name + " -> " + out.string());
+  const auto& shard = request.shard;
+  Log log(out / (shard ? "log.shard-" + std::to_string(shard->index) + "-of-" + std::to_string(shard->count) + ".txt" : "log.txt"));
+  log("experiment " + experiments.front().name + " -> " + out.string() + (shard ? ", shard " + shard->label() : ""));
   std::string resolved;
   for (const auto& e : experiments) resolved += "---\n" + e.resolved.to_yaml();
   write_file_atomic(out / "config.resolved.yaml", resolved);
 
-  std::map<std::string, std::vector<SampleRecord>> computed;  // by upstream hash
+  std::vector<std::string> keys;  // each variant's upstream hash: variants that share one share the units
+  std::map<std::string, std::vector<std::string>> variants_of;
+  for (const auto& e : experiments) {
+    keys.push_back(hex(hash_string(upstream_key(e))));
+    variants_of[keys.back()].push_back(e.variant);
+  }
+  std::map<std::string, std::vector<SampleRecord>> computed;
   std::vector<RunSummary> results;
   std::string tables;
   std::set<std::string> noted;
-  for (const auto& e : experiments) {
+  for (std::size_t v = 0; v < experiments.size(); ++v) {
+    const auto& e = experiments[v];
+    const auto& key = keys[v];
     for (const auto& note : e.notes)
       if (noted.insert(note).second) log("note: " + note);
-    const std::string key = hex(hash_string(upstream_key(e)));
-    if (!computed.count(key))
-      computed[key] = compute_records(e, *make_dataset(e.dataset), out / "cache" / key, [&](const std::string& l) { log(l); });
-    else log("variant " + e.variant + " reuses the flows of " + key);
+    const fs::path cache = out / "cache" / key;
+    if (!computed.count(key)) {
+      const auto data = make_dataset(e.dataset);
+      if (e.run.get_bool("cache") && (shard || !fs::exists(cache / "manifest.json")))
+        write_manifest(cache, e.name, variants_of[key], experiment_samples(e, *data).size(), shard ? shard->count : 1);
+      computed[key] = compute_records(e, *data, cache, [&](const std::string& l) { log(l); }, shard);
+    } else if (!shard) {
+      log("variant " + e.variant + " reuses the flows of " + key);
+    }
+    if (shard) continue;
     results.push_back(run_variant(e, computed[key], out / e.variant, log));
     tables += "## Variant " + e.variant + "\n\n" + tables_markdown(results.back().metrics);
+    if (std::count(keys.begin() + static_cast<long>(v) + 1, keys.end(), key) == 0) computed.erase(key);  // no later variant needs them
+  }
+  if (shard) {
+    log("shard " + shard->label() + " done in " + std::to_string(static_cast<int>(seconds_since(t0))) +
+        " s; once every shard is done, the same command without --shard fits and writes the tables");
+    return {};
   }
   if (results.size() > 1) tables += "## Variants side by side\n\n" + to_markdown({comparison_table(results)});
   write_file_atomic(out / "tables.md", "# " + experiments.front().name + "\n\n" + tables);

@@ -1,7 +1,10 @@
 #include "flowcalib/thread_pool.hpp"
 
+#include <sched.h>
+
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <utility>
 
 namespace flowcalib {
@@ -26,8 +29,22 @@ bool spin_until(Ready ready) {
 
 }  // namespace
 
-ThreadPool::ThreadPool(int threads)
-    : threads_(threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()))) {
+int usable_cpus() {
+  int cpus = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) == 0) cpus = std::max(1, CPU_COUNT(&set));
+  if (const char* slurm = std::getenv("SLURM_CPUS_PER_TASK")) {
+    char* end = nullptr;
+    const long n = std::strtol(slurm, &end, 10);
+    if (end != slurm && *end == '\0' && n > 0) cpus = std::min(cpus, static_cast<int>(n));
+  }
+  return cpus;
+}
+
+int threads_or_usable(int threads) { return threads > 0 ? threads : usable_cpus(); }
+
+ThreadPool::ThreadPool(int threads) : threads_(threads_or_usable(threads)) {
   for (int w = 1; w < threads_; ++w) workers_.emplace_back([this, w] { work(w); });
 }
 

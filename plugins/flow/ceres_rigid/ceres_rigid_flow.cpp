@@ -31,7 +31,7 @@ struct Options {
   double source_voxel = 0.2;           // m: the fine rounds use one source point per voxel (0: all)
   bool use_hint = true;
   int min_points = 20;
-  int threads = 0;                     // <= 0: one per core
+  int threads = 0;                     // <= 0: one per usable CPU
 };
 
 // The point-to-plane residual of one source point, linearised about the round's motion T:
@@ -153,7 +153,7 @@ const ParamTable<Options>& table() {
         .add("source_voxel", [](auto& o) -> auto& { return o.source_voxel; },
              "the fine rounds use one source point per voxel of this size, m (0: every point)")
         .add("use_hint", [](auto& o) -> auto& { return o.use_hint; }, "start from the previous step's motion when there is one")
-        .add("threads", [](auto& o) -> auto& { return o.threads; }, "threads of the normals and correspondences (<= 0: one per core; 1 when run.threads fills the cores)")
+        .add("threads", [](auto& o) -> auto& { return o.threads; }, "threads of the normals and correspondences (<= 0: one per usable CPU; 1 when run.threads fills the cores)")
         .add("min_points", [](auto& o) -> auto& { return o.min_points; }, "fewer points in either cloud is an error");
     return t;
   }();

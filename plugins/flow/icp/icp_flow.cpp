@@ -52,7 +52,7 @@ const ParamTable<Options>& table() {
         .add("source_voxel", [](auto& o) -> auto& { return o.source_voxel; },
              "the fine stage aligns one source point per voxel of this size, m (0: every point)")
         .add("threads", [](auto& o) -> auto& { return o.threads; },
-             "threads per estimate (<= 0: one per core; 1 when run.threads already fills the cores)")
+             "threads per estimate (<= 0: one per usable CPU; 1 when run.threads already fills the cores)")
         .add("use_hint", [](auto& o) -> auto& { return o.use_hint; }, "start from the previous step's motion when there is one");
     return t;
   }();

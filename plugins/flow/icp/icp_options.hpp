@@ -19,7 +19,7 @@ struct Options {
   double source_voxel = 0.0;           // m: the fine stage aligns one source point per voxel (0: all)
   bool use_hint = true;
   int min_points = 20;
-  int threads = 0;                     // <= 0: one per core
+  int threads = 0;                     // <= 0: one per usable CPU
 };
 
 struct Alignment {

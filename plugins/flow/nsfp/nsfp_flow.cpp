@@ -133,7 +133,7 @@ const ParamTable<Options>& table() {
         .add("warm_start", [](auto& o) -> auto& { return o.warm_start; },
              "start from the previous pair's networks when the flow chain continues (changes results)")
         .add("threads", [](auto& o) -> auto& { return o.threads; },
-             "threads of the fit (<= 0: one per core; 1 when run.threads already fills the cores)")
+             "threads of the fit (<= 0: one per usable CPU; 1 when run.threads already fills the cores)")
         .add("seed", [](auto& o) -> auto& { return o.seed; }, "seed of the initialisation and the point draw")
         .add("min_points", [](auto& o) -> auto& { return o.min_points; }, "fewer points in either cloud is an error");
     return t;

@@ -20,7 +20,7 @@ struct Options {
   Loss loss = Loss::Chamfer;
   double dt_cell = 0.2;      // distance-transform grid cell, m (loss: distance_transform)
   bool warm_start = false;   // start from the previous pair's networks when the chain continues
-  int threads = 0;           // <= 0: one per core
+  int threads = 0;           // <= 0: one per usable CPU
   int seed = 1;
   int min_points = 32;       // fewer points in either cloud is an error
 };
