@@ -30,6 +30,7 @@ add_library(flowcalib_core SHARED
   src/pipeline/perceived_sample.cpp
   src/pipeline/record_cache.cpp
   src/pipeline/runner.cpp
+  src/pipeline/run_status.cpp
   src/eval/metrics.cpp
   src/eval/tables.cpp
   src/eval/compare.cpp

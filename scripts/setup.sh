@@ -1,12 +1,22 @@
 #!/usr/bin/env bash
 # Installs the Debian packages FlowCalib needs (only those missing), configures and builds.
-# Idempotent; quick when everything is present. Usage: scripts/setup.sh [--no-build]
+# Idempotent; quick when everything is present. Usage: scripts/setup.sh [--tests] [--no-build]
+# --tests adds what only the tests need: Slurm and munge, for the one-node cluster test.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+with_tests=false; build=true
+for arg in "$@"; do
+  case $arg in
+    --tests) with_tests=true ;;
+    --no-build) build=false ;;
+    *) echo "setup: unknown option '$arg' (--tests, --no-build)" >&2; exit 2 ;;
+  esac
+done
 
 packages=(cmake ninja-build g++ libeigen3-dev libpcl-dev libboost-dev
           libyaml-cpp-dev libnanoflann-dev libsimdjson-dev libcairo2-dev pkg-config catch2
           libopenblas-dev libceres-dev)
+$with_tests && packages+=(slurm-wlm munge)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -19,6 +29,6 @@ if ((${#missing[@]})); then
   "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-[ "${1:-}" = "--no-build" ] && exit 0
+$build || exit 0
 cmake --preset release >/dev/null
 cmake --build --preset release

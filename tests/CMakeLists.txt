@@ -53,3 +53,9 @@ endif()
 
 add_test(NAME install_and_build_example
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_and_build_example.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+# A real one-node Slurm cluster: 3 shards and a merge job against one process (skips, exit
+# 77, where no cluster can start).
+add_test(NAME "slurm: three shards and a merge job on a one-node cluster give one process's tables"
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/three_shards.sh $<TARGET_FILE:flowcalib>)
+set_tests_properties("slurm: three shards and a merge job on a one-node cluster give one process's tables"
+                     PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 RUN_SERIAL TRUE)

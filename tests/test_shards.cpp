@@ -188,3 +188,40 @@ TEST_CASE("threads: 0 means the CPUs this process may use, not the machine's cor
   INFO(slurm.output);
   CHECK_THAT(slurm.output, Catch::Contains("samples on 1 threads"));
 }
+
+TEST_CASE("flowcalib slurm writes an array job and a merge job, and says so when sbatch is missing") {
+  const auto out = test::temp_dir("slurm") / "run";
+  const auto c = test::run_flowcalib("slurm " + experiment_file().string() + " --shards 3 --cpus-per-task 1 --mem 2G --time 30 --out " +
+                                         out.string() + " --set run.seed=9 --submit",
+                                     "PATH=/nonexistent");
+  INFO(c.output);
+  CHECK(c.status == 1);
+  CHECK_THAT(c.output, Catch::Contains("sbatch is not on the PATH; the scripts were still written"));
+  const auto shards = test::read(out / "slurm" / "shards.sbatch");
+  CHECK_THAT(shards, Catch::Contains("#SBATCH --array=0-2") && Catch::Contains("#SBATCH --cpus-per-task=1") &&
+                         Catch::Contains("#SBATCH --mem=2G") && Catch::Contains("--shard \"${SLURM_ARRAY_TASK_ID}/3\"") &&
+                         Catch::Contains("--set 'run.seed=9'"));
+  const auto merge = test::read(out / "slurm" / "merge.sbatch");
+  CHECK_THAT(merge, Catch::Contains(" run '" + experiment_file().string() + "' --out '" + out.string() + "'"));
+  CHECK_THAT(merge, !Catch::Contains("--shard"));
+  CHECK_THAT(test::read(out / "slurm" / "submit.sh"), Catch::Contains("--dependency=afterok:"));
+  for (const auto* bad : {"--shards 0", "--cpus-per-task 0", "--shards x", "--shard 0/2"}) {
+    const auto b = test::run_flowcalib("slurm " + experiment_file().string() + " " + bad + " --out " + out.string());
+    INFO(b.output);
+    CHECK(b.status == 1);
+    CHECK(std::count(b.output.begin(), b.output.end(), '\n') == 1);
+  }
+}
+
+TEST_CASE("flowcalib status counts the samples done and missing per shard") {
+  const auto out = test::temp_dir("status") / "run";
+  REQUIRE(run(out, "--shard 1/3").status == 0);
+  const auto s = test::run_flowcalib("status " + out.string());
+  INFO(s.output);
+  REQUIRE(s.status == 0);
+  CHECK_THAT(s.output, Catch::Contains("(with_ground, motion_only): 4/12 samples done") && Catch::Contains("shard 0/3: 0/4 done; missing samples 0 3 6 9") &&
+                           Catch::Contains("shard 1/3: 4/4 done\n") && Catch::Contains("shard 2/3: 0/4 done; missing samples 2 5 8 11"));
+  const auto none = test::run_flowcalib("status " + (out / "nope").string());
+  CHECK(none.status == 1);
+  CHECK_THAT(none.output, Catch::Contains("no run cache here"));
+}

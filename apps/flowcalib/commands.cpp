@@ -6,6 +6,7 @@
 
 #include "flowcalib/error.hpp"
 #include "flowcalib/nuscenes_writer.hpp"
+#include "flowcalib/run_status.hpp"
 #include "flowcalib/runner.hpp"
 #include "flowcalib/synthetic_world.hpp"
 
@@ -51,8 +52,16 @@ int int_flag(const std::string& flag, const std::string& text) {
   return value;
 }
 
+RunRequest parse_run_request(const Args& args) { return parse_request(args, true); }
+
 int run(const Args& args) {
   run_experiment(parse_request(args, true));
+  return 0;
+}
+
+int status(const Args& args) {
+  if (args.size() != 1) throw Error("usage: flowcalib status RUN_DIR");
+  std::cout << run_status(args[0]);
   return 0;
 }
 

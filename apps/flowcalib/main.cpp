@@ -12,6 +12,12 @@ constexpr const char* kUsage = R"(usage: flowcalib COMMAND ...
   run FILE [--set key.path=value ...] [--out DIR] [--variant NAME] [--shard K/N]
                              run an experiment file and print its tables; with --shard,
                              compute only shard K of N (0 <= K < N) into OUT/cache and stop
+  slurm FILE [--set ...] [--variant NAME] [--out DIR] [--shards N] [--cpus-per-task C]
+        [--mem M] [--time T] [--partition P] [--account A] [--submit]
+                             write OUT/slurm/: an array job of N shards (default 4, 2 CPUs,
+                             4G, 24:00:00 each) and a merge job after them; --submit
+                             submits both (sbatch) and prints their ids
+  status RUN_DIR             samples done and missing per cache and shard, rate and ETA
   validate FILE [--set key.path=value ...]
                              check an experiment file (keys, types, plugins) without running it
   flow SRC DST --plugin NAME [--set key=value ...] --out FLOW
@@ -51,6 +57,8 @@ int main(int argc, char** argv) {
   try {
     if (args[0] == "run") return flowcalib::cli::run(rest);
     if (args[0] == "validate") return flowcalib::cli::validate(rest);
+    if (args[0] == "slurm") return flowcalib::cli::slurm(rest);
+    if (args[0] == "status") return flowcalib::cli::status(rest);
     if (args[0] == "plugins") return flowcalib::cli::plugins(rest);
     if (args[0] == "sections") return flowcalib::cli::sections(rest);
     if (args[0] == "flow") return flowcalib::cli::flow(rest);
@@ -58,7 +66,7 @@ int main(int argc, char** argv) {
     if (args[0] == "synth") return flowcalib::cli::synth(rest);
     if (args[0] == "picture") return flowcalib::cli::picture(rest);
     if (args[0] == "bench") return flowcalib::cli::bench(rest);
-    std::cerr << "flowcalib: unknown command '" << args[0] << "' (run, validate, flow, compare, synth, picture, bench, sections, plugins)\n";
+    std::cerr << "flowcalib: unknown command '" << args[0] << "' (run, validate, slurm, status, flow, compare, synth, picture, bench, sections, plugins)\n";
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "flowcalib: error: " << e.what() << "\n";

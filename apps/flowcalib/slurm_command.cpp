@@ -1,0 +1,134 @@
+// `flowcalib slurm`: an experiment as a Slurm array job (one task a shard, each
+// `flowcalib run --shard K/N` into the run's cache) and a merge job that runs after all of
+// them (afterok) and fits and writes the tables (docs/CLUSTER.md).
+#include <boost/dll/runtime_symbol_info.hpp>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+#include "commands.hpp"
+#include "flowcalib/error.hpp"
+
+namespace flowcalib::cli {
+namespace {
+namespace fs = std::filesystem;
+
+struct SlurmOptions {
+  int shards = 4;
+  int cpus_per_task = 2;
+  std::string mem = "4G", time = "24:00:00", partition, account;
+  bool submit = false;
+};
+
+// A word the shell reads back as itself.
+std::string quoted(const std::string& word) {
+  std::string out = "'";
+  for (const char c : word) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+std::string header(const SlurmOptions& o, const std::string& name, const fs::path& log) {
+  std::ostringstream s;
+  s << "#!/bin/bash\n#SBATCH --job-name=" << name << "\n#SBATCH --cpus-per-task=" << o.cpus_per_task << "\n#SBATCH --mem=" << o.mem
+    << "\n#SBATCH --time=" << o.time << "\n#SBATCH --output=" << log.string() << "\n";
+  if (!o.partition.empty()) s << "#SBATCH --partition=" << o.partition << "\n";
+  if (!o.account.empty()) s << "#SBATCH --account=" << o.account << "\n";
+  return s.str();
+}
+
+// The `flowcalib run` command of every job: absolute paths, the same --set and --variant.
+std::string run_command(const RunRequest& r, const fs::path& out) {
+  std::string cmd = quoted(boost::dll::program_location().string()) + " run " + quoted(fs::absolute(r.file).string()) +
+                    " --out " + quoted(out.string());
+  for (const auto& o : r.overrides) cmd += " --set " + quoted(o);
+  if (r.variant) cmd += " --variant " + quoted(*r.variant);
+  return cmd;
+}
+
+bool on_path(const std::string& tool) {
+  const char* path = std::getenv("PATH");
+  std::istringstream dirs(path ? path : "");
+  for (std::string dir; std::getline(dirs, dir, ':');)
+    if (!dir.empty() && access((fs::path(dir) / tool).c_str(), X_OK) == 0) return true;
+  return false;
+}
+
+// Runs a command; its output, or an Error with it when it fails.
+std::string output_of(const std::string& command) {
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  if (!pipe) throw Error("slurm: cannot run " + command);
+  std::string output;
+  char buffer[256];
+  while (fgets(buffer, sizeof buffer, pipe)) output += buffer;
+  const int status = pclose(pipe);
+  while (!output.empty() && (output.back() == '\n' || output.back() == '\r')) output.pop_back();
+  if (status != 0) throw Error("slurm: `" + command + "` failed: " + output);
+  return output;
+}
+
+SlurmOptions parse_options(const Args& args, Args& rest) {
+  SlurmOptions o;
+  const std::map<std::string, std::string*> text = {{"--mem", &o.mem}, {"--time", &o.time}, {"--partition", &o.partition}, {"--account", &o.account}};
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const auto& a = args[i];
+    const auto value = [&]() -> const std::string& {
+      if (i + 1 >= args.size()) throw Error(a + ": expects a value");
+      return args[++i];
+    };
+    if (a == "--shards") o.shards = int_flag(a, value());
+    else if (a == "--cpus-per-task") o.cpus_per_task = int_flag(a, value());
+    else if (a == "--submit") o.submit = true;
+    else if (const auto t = text.find(a); t != text.end()) *t->second = value();
+    else rest.push_back(a);
+  }
+  if (o.shards < 1) throw Error("--shards: " + std::to_string(o.shards) + " (at least 1)");
+  if (o.cpus_per_task < 1) throw Error("--cpus-per-task: " + std::to_string(o.cpus_per_task) + " (at least 1)");
+  return o;
+}
+
+}  // namespace
+
+int slurm(const Args& args) {
+  Args rest;
+  const auto o = parse_options(args, rest);
+  auto request = parse_run_request(rest);
+  if (request.shard) throw Error("slurm: --shard is the array job's; give --shards N");
+  const auto experiments = load_experiment(request);  // every error now, not on the cluster
+  const fs::path out = fs::absolute(request.out_dir.empty() ? fs::path("runs") / experiments.front().name : request.out_dir);
+  const fs::path dir = out / "slurm";
+  fs::create_directories(dir);
+  const std::string name = "flowcalib-" + experiments.front().name;
+  const std::string shards = header(o, name + "-shards", dir / "shard-%a.out") + "#SBATCH --array=0-" +
+                             std::to_string(o.shards - 1) + "\nexec " + run_command(request, out) +
+                             " --shard \"${SLURM_ARRAY_TASK_ID}/" + std::to_string(o.shards) + "\"\n";
+  const std::string merge = header(o, name + "-merge", dir / "merge.out") + "exec " + run_command(request, out) + "\n";
+  const std::string submit =
+      "#!/bin/bash\n# Submits the shards, then the merge once they all end well. To run some shards again (those\n"
+      "# `flowcalib status` reports missing): " + dir.string() + "/submit.sh K[,K...]\n"
+      "set -euo pipefail\ncd " + quoted(dir.string()) + "\narray=()\n[[ $# -gt 0 ]] && array=(--array=\"$1\")\n"
+      "shards=$(sbatch --parsable \"${array[@]}\" shards.sbatch)\nshards=${shards%%;*}\n"
+      "merge=$(sbatch --parsable --dependency=afterok:\"$shards\" merge.sbatch)\necho \"shards $shards merge ${merge%%;*}\"\n";
+  write_file_atomic(dir / "shards.sbatch", shards);
+  write_file_atomic(dir / "merge.sbatch", merge);
+  write_file_atomic(dir / "submit.sh", submit);
+  fs::permissions(dir / "submit.sh", fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec, fs::perm_options::add);
+  std::cout << "slurm: " << o.shards << " shards of " << experiments.front().name << " (" << o.cpus_per_task << " CPUs, " << o.mem
+            << " each) and a merge job written to " << dir.string() << "\n";
+  if (!o.submit) {
+    std::cout << "submit with " << (dir / "submit.sh").string() << "\n";
+    return 0;
+  }
+  if (!on_path("sbatch"))
+    throw Error("slurm: sbatch is not on the PATH; the scripts were still written: submit them with " + (dir / "submit.sh").string() +
+                " where Slurm is");
+  const auto jobs = output_of(quoted((dir / "submit.sh").string()));
+  write_file_atomic(dir / "jobs.txt", jobs + "\n");
+  std::cout << "submitted: " << jobs << " (array 0-" << o.shards - 1 << "; the merge runs afterok)\n";
+  return 0;
+}
+
+}  // namespace flowcalib::cli

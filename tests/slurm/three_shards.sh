@@ -1,0 +1,55 @@
+#!/usr/bin/env bash
+# ctest: `flowcalib slurm --submit` with 3 shards on a one-node Slurm cluster started here
+# (scripts/slurm_local_cluster.sh); the merge job's tables must be those of one process,
+# byte for byte. Installs slurm-wlm and munge when they are missing; exits 77 (a ctest skip)
+# with the reason where no cluster can start.
+set -euo pipefail
+flowcalib=${1:?usage: three_shards.sh FLOWCALIB_BINARY}
+repo=$(cd "$(dirname "$0")/../.." && pwd)
+skip() { echo "SKIP: $*"; exit 77; }
+
+if ! command -v sbatch > /dev/null || ! command -v munged > /dev/null; then
+  [[ $(id -u) == 0 ]] && command -v apt-get > /dev/null || skip "slurm-wlm and munge are missing and cannot be installed (not root)"
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -q slurm-wlm munge > /dev/null || skip "apt-get install slurm-wlm munge failed"
+fi
+work=$(mktemp -d /tmp/flowcalib-slurm-test.XXXXXX)
+cluster=$work/cluster
+trap '"$repo/scripts/slurm_local_cluster.sh" stop "$cluster"; rm -rf "$work"' EXIT
+"$repo/scripts/slurm_local_cluster.sh" start "$cluster" > "$work/start.txt" || {
+  [[ $? == 3 ]] && skip "no one-node cluster here (see the line above)"; exit 1; }
+export SLURM_CONF=$cluster/slurm.conf
+
+cat > "$work/exp.yaml" <<'YAML'
+name: slurm_test
+dataset: {source: synthetic, train_scenes: 2, test_scenes: 1, seconds: 2.5}
+sample: {frames: 3}
+flow: {plugin: icp, params: {threads: 1}}
+features: [{plugin: geometric}]
+detector: {plugin: motion_geometry}
+variants:
+  with_ground: {}
+  motion_only: {detector.params.use_ground: false}
+YAML
+# The merge job has 1 CPU, so 1 thread: the one-process run below fits with 1 as well.
+"$flowcalib" slurm "$work/exp.yaml" --shards 3 --cpus-per-task 1 --mem 1G --time 10 --out "$work/run" --submit
+merge=$(awk '{print $4}' "$work/run/slurm/jobs.txt")
+for _ in $(seq 600); do
+  state=$(scontrol show job "$merge" 2>/dev/null | grep -o 'JobState=[A-Z_]*' | cut -d= -f2)
+  case $state in
+    COMPLETED) break ;;
+    FAILED|CANCELLED|TIMEOUT|NODE_FAIL|OUT_OF_MEMORY)
+      echo "merge job $merge: $state"; tail -5 "$work"/run/slurm/*.out; exit 1 ;;
+  esac
+  sleep 0.5
+done
+[[ $state == COMPLETED ]] || { echo "merge job $merge still $state after 300 s"; squeue; exit 1; }
+for k in 0 1 2; do grep -q "shard $k/3 done" "$work/run/log.shard-$k-of-3.txt" || { echo "shard $k/3 did not finish"; exit 1; }; done
+"$flowcalib" status "$work/run" | tee "$work/status.txt"
+grep -q "12/12 samples done" "$work/status.txt"
+
+"$flowcalib" run "$work/exp.yaml" --set run.threads=1 --out "$work/one" > /dev/null 2>&1
+for variant in with_ground motion_only; do
+  cmp "$work/one/$variant/predictions.csv" "$work/run/$variant/predictions.csv"
+  diff <(sed -n '/"metrics": /,$p' "$work/one/$variant/metrics.json") <(sed -n '/"metrics": /,$p' "$work/run/$variant/metrics.json")
+done
+echo "slurm: 3 shards and the merge give the tables of one process"
