@@ -157,6 +157,21 @@ TEST_CASE("flowcalib_net learns to detect injected angles, the same for a seed, 
     again->fit(context);
     for (int i = 0; i < 20; ++i) CHECK(again->predict(test.samples[static_cast<std::size_t>(i)]).p_global == net->predict(test.samples[static_cast<std::size_t>(i)]).p_global);
   }
+  SECTION("it reads its feature blocks only: without the flows it fits and predicts the same (reads_flow false)") {
+    CHECK_FALSE(net->reads_flow());
+    const auto strip = [](SampleSet set) {
+      for (auto& s : set.samples) s.flow = FlowField{};
+      return set;
+    };
+    const SampleSet bare_train = strip(train), bare_val = strip(val), bare_test = strip(test);
+    FitContext bare;
+    bare.train = bare_train.labelled();
+    bare.validation = bare_val.labelled();
+    bare.output_dir = test::temp_dir("net-bare");
+    auto without = detector(params);
+    without->fit(bare);
+    for (std::size_t i = 0; i < 20; ++i) CHECK(without->predict(bare_test.samples[i]).p_global == net->predict(test.samples[i]).p_global);
+  }
   SECTION("model: PATH loads the trained network instead of training") {
     const auto load_dir = test::temp_dir("net-load");
     context.output_dir = load_dir;

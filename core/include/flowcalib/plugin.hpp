@@ -14,7 +14,7 @@
 namespace flowcalib {
 
 // Bump when any type below or in types.hpp changes layout.
-inline constexpr int kPluginAbiVersion = 4;
+inline constexpr int kPluginAbiVersion = 5;
 
 enum class PluginKind { Flow, Features, Detector };
 const char* to_string(PluginKind kind);
@@ -64,6 +64,10 @@ class Detector {
   virtual ~Detector() = default;
   // The feature plugins the detector reads (by name), checked before a run starts.
   [[nodiscard]] virtual std::vector<std::string> required_features() const { return {}; }
+  // Whether fit() or predict() read DetectorSample::flow. A run keeps every sample's flow in
+  // memory only for detectors that do (about 0.7 MB a sample); say false when the features,
+  // ground planes and axes are all yours reads.
+  [[nodiscard]] virtual bool reads_flow() const { return true; }
   // Fits whatever the detector learns.
   virtual void fit(const FitContext& context) = 0;
   [[nodiscard]] virtual Prediction predict(const DetectorSample& sample) const = 0;

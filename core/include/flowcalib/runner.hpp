@@ -51,13 +51,17 @@ struct SampleRecord {
 std::vector<Experiment> load_experiment(const RunRequest& request);
 std::vector<RunSummary> run_experiment(const RunRequest& request);
 
+// How compute_records works through a run's samples.
+struct ComputeOptions {
+  std::optional<Shard> shard;  // only this shard's units, into the cache alone: the result is empty
+  bool keep_flows = true;      // false: records keep features, planes and axes, not the flow
+};
+
 // Preprocessing, injection, flow and features of every sample of `data`, in sample order,
 // on run.threads workers; with run.cache, each record is kept in `cache_dir` and reused (a
-// file there that does not read back whole is logged and computed again). With a shard,
-// only its units, into the cache alone: the result is empty.
+// file there that does not read back whole is logged and computed again).
 std::vector<SampleRecord> compute_records(const Experiment& e, const Dataset& data, const std::filesystem::path& cache_dir,
-                                          const std::function<void(const std::string&)>& log,
-                                          const std::optional<Shard>& shard = std::nullopt);
+                                          const std::function<void(const std::string&)>& log, const ComputeOptions& options = {});
 // How many samples were skipped, by reason.
 std::map<std::string, long> count_skips(const std::vector<SampleRecord>& records);
 

@@ -213,8 +213,8 @@ Shard Shard::parse(const std::string& text) {
 std::string Shard::label() const { return std::to_string(index) + "/" + std::to_string(count); }
 
 std::vector<SampleRecord> compute_records(const Experiment& e, const Dataset& data, const fs::path& cache_dir,
-                                          const std::function<void(const std::string&)>& log,
-                                          const std::optional<Shard>& shard) {
+                                          const std::function<void(const std::string&)>& log, const ComputeOptions& options) {
+  const auto& shard = options.shard;
   const bool cache = e.run.get_bool("cache");
   if (shard && !cache) throw Error("--shard needs run.cache: true (a shard's work is kept only in the cache)");
   const auto specs = experiment_samples(e, data);
@@ -258,6 +258,7 @@ std::vector<SampleRecord> compute_records(const Experiment& e, const Dataset& da
           if (cache) save_record(file, record);
           computed = true;
         }
+        if (!options.keep_flows) record.input.flow = FlowField{};
         if (!shard) records[i] = std::move(record);
       } catch (const std::exception& ex) {
         std::lock_guard lock(error_mutex);
@@ -431,9 +432,11 @@ std::vector<RunSummary> run_experiment(const RunRequest& request) {
 
   std::vector<std::string> keys;  // each variant's upstream hash: variants that share one share the units
   std::map<std::string, std::vector<std::string>> variants_of;
+  std::map<std::string, bool> flows_read;  // by a detector of a variant of that hash
   for (const auto& e : experiments) {
     keys.push_back(hex(hash_string(upstream_key(e))));
     variants_of[keys.back()].push_back(e.variant);
+    flows_read[keys.back()] |= make_detector(*e.detector.descriptor, e.detector.params)->reads_flow();
   }
   std::map<std::string, std::vector<SampleRecord>> computed;
   std::vector<RunSummary> results;
@@ -449,7 +452,7 @@ std::vector<RunSummary> run_experiment(const RunRequest& request) {
       const auto data = make_dataset(e.dataset);
       if (e.run.get_bool("cache") && (shard || !fs::exists(cache / "manifest.json")))
         write_manifest(cache, e.name, variants_of[key], experiment_samples(e, *data).size(), shard ? shard->count : 1);
-      computed[key] = compute_records(e, *data, cache, [&](const std::string& l) { log(l); }, shard);
+      computed[key] = compute_records(e, *data, cache, [&](const std::string& l) { log(l); }, {shard, flows_read[key]});
     } else if (!shard) {
       log("variant " + e.variant + " reuses the flows of " + key);
     }

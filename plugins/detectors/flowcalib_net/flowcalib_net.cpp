@@ -54,6 +54,7 @@ void split_validation(FitContext& c, double fraction) {
 class FlowCalibNet final : public Detector {
  public:
   explicit FlowCalibNet(Options o) : o_(std::move(o)) {}
+  [[nodiscard]] bool reads_flow() const override { return false; }  // its feature blocks only
 
   [[nodiscard]] std::vector<std::string> required_features() const override {
     std::vector<std::string> out;
