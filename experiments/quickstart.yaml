@@ -12,6 +12,7 @@ flow:
   params: {threads: 1}   # run.threads already puts a sample on every core
 features:
   - plugin: geometric
+  - plugin: motion_cues   # what motion_geometry reads: the flow's rigid motion and the ground planes
 detector:
   plugin: motion_geometry
 variants:

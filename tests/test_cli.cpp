@@ -17,7 +17,7 @@ run: {threads: 2}
 dataset: {source: synthetic, train_scenes: 2, test_scenes: 1, seconds: 2.5}
 sample: {frames: 3}
 flow: {plugin: icp}
-features: [{plugin: geometric}]
+features: [{plugin: geometric}, {plugin: motion_cues}]
 detector: {plugin: motion_geometry}
 )";
 
@@ -92,7 +92,7 @@ run: {threads: 2}
 dataset: {source: synthetic, train_scenes: 2, test_scenes: 2, seconds: 2.5}
 sample: {frames: 3}
 flow: {plugin: icp}
-features: [{plugin: geometric}, {plugin: test_nan_features}]
+features: [{plugin: geometric}, {plugin: motion_cues}, {plugin: test_nan_features}]
 detector: {plugin: motion_geometry}
 )");
   const auto out = file.parent_path() / "run";
@@ -272,7 +272,7 @@ run: {threads: 2}
 dataset: {source: synthetic, train_scenes: 3, val_scenes: 1, test_scenes: 1, seconds: 2.5}
 sample: {frames: 3}
 flow: {plugin: icp}
-features: [{plugin: geometric}, {plugin: flow_points, params: {points: 32}}]
+features: [{plugin: geometric}, {plugin: flow_points, params: {points: 32}}, {plugin: motion_cues}]
 detector: {plugin: motion_geometry}
 variants:
   both: {detector: {plugin: flowcalib_net, params: {max_epochs: 3, head_width: 16}}}

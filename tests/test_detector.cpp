@@ -2,12 +2,21 @@
 
 #include "flowcalib/geometry.hpp"
 #include "flowcalib/injection.hpp"
-#include "flowcalib/registry.hpp"
+#include "flowcalib/motion_cues.hpp"
 #include "flowcalib/perceived_sample.hpp"
+#include "flowcalib/registry.hpp"
 
 using namespace flowcalib;
 
 namespace {
+
+// A perceived sample with the motion_cues block motion_geometry reads, and without its flow:
+// the detector must not need one.
+DetectorSample with_cues(DetectorSample s) {
+  s.features["motion_cues"] = cue_block(read_cues(s, CueOptions{}));
+  s.flow = FlowField{};
+  return s;
+}
 
 std::unique_ptr<Detector> fitted_detector(bool turning, bool with_ground, Rng& rng, const std::string& params = "{}") {
   static const PluginRegistry registry({FLOWCALIB_PLUGIN_DIR});
@@ -18,7 +27,7 @@ std::unique_ptr<Detector> fitted_detector(bool turning, bool with_ground, Rng& r
   const InjectionOptions o;
   for (int i = 0; i < 300; ++i) {
     truths.push_back(draw_injection(o, rng));
-    samples.push_back(perceived_sample(truths.back(), turning ? rng.uniform(1.0, 4.0) : 0.0, rng, with_ground));
+    samples.push_back(with_cues(perceived_sample(truths.back(), turning ? rng.uniform(1.0, 4.0) : 0.0, rng, with_ground)));
   }
   FitContext context;
   for (const auto& s : samples) context.train.samples.push_back(&s);
@@ -38,7 +47,7 @@ TEST_CASE("motion_geometry detects pitch-only errors from the direction of trave
   double worst_error = 0;
   for (int i = 0; i < 100; ++i) {
     const auto truth = draw_injection(pitch_only, rng);
-    const Prediction p = detector->predict(perceived_sample(truth, 0.0, rng, false));
+    const Prediction p = detector->predict(with_cues(perceived_sample(truth, 0.0, rng, false)));
     detected += p.misaligned;
     axis += p.axis_misaligned[kPitch];
     worst_error = std::max(worst_error, std::abs(p.angle_deg[kPitch] - truth.angles_deg[kPitch]));
@@ -56,17 +65,17 @@ TEST_CASE("a straight drive cannot observe roll from motion; turning or the grou
   roll.perturbed = {true, false, false};
   roll.angles_deg = {2.0, 0.1, -0.1};
   const auto straight = fitted_detector(false, false, rng);
-  const Prediction blind = straight->predict(perceived_sample(roll, 0.0, rng, false));
+  const Prediction blind = straight->predict(with_cues(perceived_sample(roll, 0.0, rng, false)));
   CHECK_FALSE(blind.observable[kRoll]);
   CHECK(std::isnan(blind.sigma_deg[kRoll]));
 
   const auto turning = fitted_detector(true, false, rng);
-  const Prediction turned = turning->predict(perceived_sample(roll, 3.0, rng, false));
+  const Prediction turned = turning->predict(with_cues(perceived_sample(roll, 3.0, rng, false)));
   CHECK(turned.angle_deg[kRoll] == Approx(2.0).margin(0.3));
   CHECK(turned.axis_misaligned[kRoll]);
 
   const auto ground = fitted_detector(false, true, rng);
-  const Prediction seen = ground->predict(perceived_sample(roll, 0.0, rng, true));
+  const Prediction seen = ground->predict(with_cues(perceived_sample(roll, 0.0, rng, true)));
   CHECK(seen.angle_deg[kRoll] == Approx(2.0).margin(0.05));
   CHECK(seen.axis_misaligned[kRoll]);
   CHECK(seen.misaligned);
@@ -79,6 +88,19 @@ TEST_CASE("motion_geometry keeps aligned samples aligned") {
   aligned.mix = {1, 0, 0, 0, 0, 0, 0, 0};
   int false_alarms = 0;
   for (int i = 0; i < 100; ++i)
-    false_alarms += detector->predict(perceived_sample(draw_injection(aligned, rng), 2.0, rng, true)).misaligned;
+    false_alarms += detector->predict(with_cues(perceived_sample(draw_injection(aligned, rng), 2.0, rng, true))).misaligned;
   CHECK(false_alarms <= 5);
+}
+
+TEST_CASE("motion_geometry names a sample without its motion_cues block, or with a block of the wrong shape") {
+  Rng rng(5);
+  const auto detector = fitted_detector(true, true, rng);
+  const InjectionOptions o;
+  auto bare = perceived_sample(draw_injection(o, rng), 1.0, rng, true);
+  bare.id = "s-1/2";
+  CHECK_THROWS_WITH(detector->predict(bare), Catch::Contains("sample s-1/2 has no 'motion_cues' features"));
+  bare.features["motion_cues"] = Eigen::MatrixXf::Zero(1, 8);
+  CHECK_THROWS_WITH(detector->predict(bare), Catch::Contains("s-1/2: a motion_cues block is 1 x 9, not 1 x 8"));
+  CHECK(detector->required_features() == std::vector<std::string>{"motion_cues"});
+  CHECK_FALSE(detector->reads_flow());
 }

@@ -35,7 +35,7 @@ class BlankedSweep final : public Dataset {
 Experiment tiny_experiment(const std::string& extra = "", const std::vector<std::string>& overrides = {}) {
   const auto dir = test::temp_dir("runner");
   test::write(dir / "exp.yaml", "dataset: {train_scenes: 1, test_scenes: 1, seconds: 2}\nsample: {frames: 3}\n"
-                                "flow: {plugin: icp}\nfeatures: [{plugin: geometric}]\n"
+                                "flow: {plugin: icp}\nfeatures: [{plugin: geometric}, {plugin: motion_cues}]\n"
                                 "detector: {plugin: motion_geometry}\n" + (extra.empty() ? "run: {cache: false}\n" : extra));
   RunRequest r;
   r.file = dir / "exp.yaml";
@@ -161,7 +161,7 @@ TEST_CASE("every shipped flow plugin carries samples through the pipeline") {
 
 TEST_CASE("a feature plugin runs twice under block names of its own: the paper's 14 scalars lead the 21 of `all`") {
   const auto e = tiny_experiment(
-      "run: {cache: false}\n", {"features=[{plugin: geometric}, {plugin: geometric, name: geometric_all, params: {scalars: all}}]"});
+      "run: {cache: false}\n", {"features=[{plugin: geometric}, {plugin: geometric, name: geometric_all, params: {scalars: all}}, {plugin: motion_cues}]"});
   SyntheticOptions o;
   o.train_scenes = 1, o.test_scenes = 1, o.seconds = 2;
   const auto records = compute_records(e, SyntheticDataset(o), test::temp_dir("c-named"), [](const std::string&) {});

@@ -19,7 +19,7 @@ run: {threads: 2}
 dataset: {source: synthetic, train_scenes: 2, test_scenes: 1, seconds: 2.5}
 sample: {frames: 3}
 flow: {plugin: icp, params: {threads: 1}}
-features: [{plugin: geometric}]
+features: [{plugin: geometric}, {plugin: motion_cues}]
 detector: {plugin: motion_geometry}
 variants:
   with_ground: {}

@@ -35,6 +35,14 @@ struct CueOptions {
 
 std::array<CueReading, 3> read_cues(const DetectorSample& sample, const CueOptions& options);
 
+// The cues as the `motion_cues` feature block (1 x 9) and back: per cue its two angles
+// (translation: pitch, yaw; rotation axis and ground: roll, pitch) and its weight. A
+// detector that reads the block needs no flow in memory.
+inline constexpr int kCueBlockSize = 9;
+Eigen::RowVectorXf cue_block(const std::array<CueReading, 3>& cues);
+// An Error naming the block's shape unless it is 1 x 9.
+std::array<CueReading, 3> cues_from_block(const Eigen::MatrixXf& block);
+
 // CueOptions as plugin parameters of any options struct that holds one (`cues` returns it).
 template <class Options, class Get>
 void add_cue_params(ParamTable<Options>& t, Get cues) {

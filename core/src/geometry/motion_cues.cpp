@@ -76,4 +76,33 @@ std::array<CueReading, 3> read_cues(const DetectorSample& s, const CueOptions& o
   return cues;
 }
 
+namespace {
+constexpr std::array<std::array<std::size_t, 2>, 3> kBlockAngles = {{{kPitch, kYaw}, {kRoll, kPitch}, {kRoll, kPitch}}};
+}  // namespace
+
+Eigen::RowVectorXf cue_block(const std::array<CueReading, 3>& cues) {
+  Eigen::RowVectorXf f(kCueBlockSize);
+  for (std::size_t c = 0; c < 3; ++c) {
+    const auto i = static_cast<Eigen::Index>(3 * c);
+    f[i] = static_cast<float>(cues[c].angle_deg[kBlockAngles[c][0]]);
+    f[i + 1] = static_cast<float>(cues[c].angle_deg[kBlockAngles[c][1]]);
+    f[i + 2] = static_cast<float>(cues[c].weight);
+  }
+  return f;
+}
+
+std::array<CueReading, 3> cues_from_block(const Eigen::MatrixXf& block) {
+  if (block.rows() != 1 || block.cols() != kCueBlockSize)
+    throw Error("a motion_cues block is 1 x " + std::to_string(kCueBlockSize) + ", not " + std::to_string(block.rows()) + " x " +
+                std::to_string(block.cols()));
+  std::array<CueReading, 3> cues;
+  for (std::size_t c = 0; c < 3; ++c) {
+    const auto i = static_cast<Eigen::Index>(3 * c);
+    cues[c].angle_deg[kBlockAngles[c][0]] = block(0, i);
+    cues[c].angle_deg[kBlockAngles[c][1]] = block(0, i + 1);
+    cues[c].weight = block(0, i + 2);
+  }
+  return cues;
+}
+
 }  // namespace flowcalib

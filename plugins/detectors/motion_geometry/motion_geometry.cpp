@@ -1,5 +1,6 @@
 // Detector plugin `motion_geometry`: the analytic baseline. Reads roll, pitch and yaw from
-// the rigid motion in the flow and from the ground plane (flowcalib/motion_cues.hpp), fuses
+// the rigid motion in the flow and from the ground plane (flowcalib/motion_cues.hpp), as the
+// `motion_cues` feature block holds them (so a run need not keep the flows), fuses
 // the cues by their fitted noise (noise_model.hpp), and turns each estimate into
 // P(|angle| > threshold). Nothing is learned but biases, noise scales and decision
 // thresholds, all fit on the training split. It reasons about the vehicle's axes and answers
@@ -23,14 +24,17 @@ constexpr bool kSees[3][3] = {{false, true, true}, {true, true, false}, {true, t
 
 struct Options {
   std::array<bool, 3> use_cue = {true, true, true};
-  CueOptions cues;
+  std::string cue_block = "motion_cues";
   double threshold_deg = 0.45;
   double observable_sigma_deg = 0.3;
 };
 
 class MotionGeometry final : public Detector {
  public:
-  explicit MotionGeometry(const Options& o) : o_(o) {}
+  explicit MotionGeometry(Options o) : o_(std::move(o)) {}
+
+  [[nodiscard]] std::vector<std::string> required_features() const override { return {o_.cue_block}; }
+  [[nodiscard]] bool reads_flow() const override { return false; }
 
   void fit(const FitContext& context) override {
     const auto& samples = context.train.samples;
@@ -38,7 +42,7 @@ class MotionGeometry final : public Detector {
     std::vector<SampleTruth> truths;
     for (std::size_t i = 0; i < samples.size(); ++i) truths.push_back(truth_in_vehicle_axes(context.train.truths[i], samples[i]->axes));
     std::vector<std::array<CueReading, 3>> readings;
-    for (const auto* s : samples) readings.push_back(read_cues(*s, o_.cues));
+    for (const auto* s : samples) readings.push_back(cues_of(*s));
     for (int c = 0; c < 3; ++c)
       for (int a = 0; a < 3; ++a) {
         if (!kSees[c][a]) continue;
@@ -62,13 +66,23 @@ class MotionGeometry final : public Detector {
   }
 
   [[nodiscard]] Prediction predict(const DetectorSample& sample) const override {
-    Prediction p = fuse(read_cues(sample, o_.cues));
+    Prediction p = fuse(cues_of(sample));
     for (std::size_t a = 0; a < 3; ++a) p.axis_misaligned[a] = p.p_axis[a] >= thresholds_[a];
     p.misaligned = p.p_global >= thresholds_[3];
     return prediction_in_axes(p, sample.axes);
   }
 
  private:
+  [[nodiscard]] std::array<CueReading, 3> cues_of(const DetectorSample& s) const {
+    const auto block = s.features.find(o_.cue_block);
+    if (block == s.features.end()) throw Error("motion_geometry: sample " + s.id + " has no '" + o_.cue_block + "' features");
+    try {
+      return cues_from_block(block->second);
+    } catch (const Error& e) {
+      throw Error("motion_geometry: sample " + s.id + ": " + e.what());
+    }
+  }
+
   [[nodiscard]] Prediction fuse(const std::array<CueReading, 3>& cues) const {
     Prediction p;
     double p_aligned = 1.0;
@@ -117,8 +131,9 @@ const ParamTable<Options>& table() {
         .add("threshold_deg", [](auto& o) -> auto& { return o.threshold_deg; },
              "an axis counts as misaligned above this |angle|, degrees")
         .add("observable_sigma_deg", [](auto& o) -> auto& { return o.observable_sigma_deg; },
-             "an axis is observable when its sigma is below this");
-    add_cue_params(t, [](Options& o) -> CueOptions& { return o.cues; });
+             "an axis is observable when its sigma is below this")
+        .add("cue_block", [](auto& o) -> auto& { return o.cue_block; },
+             "the feature block (plugin motion_cues) to read the cues from; the cues' own settings are its");
     return t;
   }();
   return instance;
@@ -133,10 +148,9 @@ PluginDescriptor describe() {
       "ground plane, fused by fitted noise; roll is seen only when turning or from the ground";
   p.params = table().specs();
   p.make_detector = [](const Params& params) -> std::unique_ptr<Detector> {
-    const auto o = table().read(params);
+    auto o = table().read(params);
     if (o.threshold_deg <= 0) throw Error(params.context() + ".threshold_deg must be > 0");
-    o.cues.validate(params.context());
-    return std::make_unique<MotionGeometry>(o);
+    return std::make_unique<MotionGeometry>(std::move(o));
   };
   return p;
 }

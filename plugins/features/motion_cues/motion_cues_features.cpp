@@ -4,7 +4,8 @@
 //   0-2  translation cue: pitch, yaw (degrees), its weight sum |t'|^2 (m^2)
 //   3-5  rotation-axis cue: roll, pitch (degrees), its weight sum theta^2 (rad^2)
 //   6-8  ground cue: roll, pitch (degrees), the frames with a ground plane
-// A cue without evidence (weight 0) reads 0 degrees.
+// A cue without evidence (weight 0) reads 0 degrees. motion_geometry reads its cues from
+// this block (cues_from_block).
 #include "flowcalib/motion_cues.hpp"
 #include "flowcalib/plugin.hpp"
 
@@ -12,23 +13,11 @@ namespace {
 
 using namespace flowcalib;
 
-constexpr std::array<std::array<int, 2>, 3> kAngles = {{{kPitch, kYaw}, {kRoll, kPitch}, {kRoll, kPitch}}};
-
 class MotionCueFeatures final : public FeatureExtractor {
  public:
   explicit MotionCueFeatures(const CueOptions& o) : o_(o) {}
 
-  [[nodiscard]] Eigen::MatrixXf extract(const DetectorSample& sample) const override {
-    const auto cues = read_cues(sample, o_);
-    Eigen::RowVectorXf f(9);
-    for (std::size_t c = 0; c < 3; ++c) {
-      const auto i = static_cast<Eigen::Index>(3 * c);
-      f[i] = static_cast<float>(cues[c].angle_deg[static_cast<std::size_t>(kAngles[c][0])]);
-      f[i + 1] = static_cast<float>(cues[c].angle_deg[static_cast<std::size_t>(kAngles[c][1])]);
-      f[i + 2] = static_cast<float>(cues[c].weight);
-    }
-    return f;
-  }
+  [[nodiscard]] Eigen::MatrixXf extract(const DetectorSample& sample) const override { return cue_block(read_cues(sample, o_)); }
 
  private:
   CueOptions o_;
