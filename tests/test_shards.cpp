@@ -225,3 +225,15 @@ TEST_CASE("flowcalib status counts the samples done and missing per shard") {
   CHECK(none.status == 1);
   CHECK_THAT(none.output, Catch::Contains("no run cache here"));
 }
+
+TEST_CASE("a shard killed mid-run leaves no cache file half written") {
+  const auto out = test::temp_dir("killed") / "run";
+  const std::string shard = std::string(FLOWCALIB_BIN) + " run " + experiment_file().string() + " --out " + out.string() +
+                            " --shard 0/1 > /dev/null 2>&1";
+  for (const auto* after : {"0.4", "0.8", "1.2"}) std::system(("timeout -s KILL " + std::string(after) + " " + shard).c_str());
+  const auto merge = run(out);
+  INFO(merge.output);
+  REQUIRE(merge.status == 0);
+  CHECK_THAT(merge.output, !Catch::Contains("cache: "));  // every file there read back whole
+  CHECK(test::read(out / "with_ground" / "predictions.csv") == test::read(one_process_run() / "with_ground" / "predictions.csv"));
+}
