@@ -13,31 +13,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Two variants on one flow, so a shard serves both; 3 scenes of 2.5 s: 12 samples.
-const std::string kExperiment = R"(name: sharded
-run: {threads: 2}
-dataset: {source: synthetic, train_scenes: 2, test_scenes: 1, seconds: 2.5}
-sample: {frames: 3}
-flow: {plugin: icp, params: {threads: 1}}
-features: [{plugin: geometric}, {plugin: motion_cues}]
-detector: {plugin: motion_geometry}
-variants:
-  with_ground: {}
-  motion_only: {detector.params.use_ground: false}
-)";
-constexpr int kSamples = 12;
+constexpr int kSamples = 12;  // of tests/data/two_variants.yaml
 
-fs::path experiment_file() {
-  static const fs::path file = [] {
-    const auto f = test::temp_dir("shards") / "exp.yaml";
-    test::write(f, kExperiment);
-    return f;
-  }();
-  return file;
-}
+fs::path experiment_file() { return fs::path(FLOWCALIB_SOURCE_DIR) / "tests" / "data" / "two_variants.yaml"; }
 
 test::Command run(const fs::path& out, const std::string& extra = "", const std::string& environment = "") {
-  return test::run_flowcalib("run " + experiment_file().string() + " --out " + out.string() + " " + extra, environment);
+  return test::run_flowcalib("run " + experiment_file().string() + " --out " + out.string() + " --set run.threads=2 " + extra,
+                             environment);
 }
 
 // The "metrics" object of a variant's metrics.json: what must not depend on how the run was cut.

@@ -19,19 +19,9 @@ trap '"$repo/scripts/slurm_local_cluster.sh" stop "$cluster"; rm -rf "$work"' EX
   [[ $? == 3 ]] && skip "no one-node cluster here (see the line above)"; exit 1; }
 export SLURM_CONF=$cluster/slurm.conf
 
-cat > "$work/exp.yaml" <<'YAML'
-name: slurm_test
-dataset: {source: synthetic, train_scenes: 2, test_scenes: 1, seconds: 2.5}
-sample: {frames: 3}
-flow: {plugin: icp, params: {threads: 1}}
-features: [{plugin: geometric}, {plugin: motion_cues}]
-detector: {plugin: motion_geometry}
-variants:
-  with_ground: {}
-  motion_only: {detector.params.use_ground: false}
-YAML
+experiment=$repo/tests/data/two_variants.yaml
 # The merge job has 1 CPU, so 1 thread: the one-process run below fits with 1 as well.
-"$flowcalib" slurm "$work/exp.yaml" --shards 3 --cpus-per-task 1 --mem 1G --time 10 --out "$work/run" --submit
+"$flowcalib" slurm "$experiment" --shards 3 --cpus-per-task 1 --mem 1G --time 10 --out "$work/run" --submit
 wait_for() {  # a job id: returns once it COMPLETED, fails on any other end
   local job=$1 state=
   for _ in $(seq 600); do
@@ -50,7 +40,7 @@ for k in 0 1 2; do grep -q "shard $k/3 done" "$work/run/log.shard-$k-of-3.txt" |
 "$flowcalib" status "$work/run" | tee "$work/status.txt"
 grep -q "12/12 samples done" "$work/status.txt"
 
-"$flowcalib" run "$work/exp.yaml" --set run.threads=1 --out "$work/one" > /dev/null 2>&1
+"$flowcalib" run "$experiment" --set run.threads=1 --out "$work/one" > /dev/null 2>&1
 compare_with_one_process() {
   for variant in with_ground motion_only; do
     cmp "$work/one/$variant/predictions.csv" "$work/run/$variant/predictions.csv"
