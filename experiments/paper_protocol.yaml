@@ -5,7 +5,7 @@
 # network; the same with our 7 scalars (what they add); with the motion_cues beside its
 # features (beyond the paper); the analytic motion_geometry; all on the same icp flows.
 # paper_protocol_vehicle_axes.yaml is the other axis reading; docs/RESULTS.md sets both
-# beside the paper. About 28 minutes on 2 cores: `flowcalib run experiments/paper_protocol.yaml`.
+# beside the paper. 23-28 minutes on 2 cores: `flowcalib run experiments/paper_protocol.yaml`.
 _base_: _base/paper.yaml
 name: paper_protocol
 description: the paper's protocol (LiDAR axes, one |angle| per sample, UNION ground) on synthetic nuScenes-like scenes, flowcalib_net variants and motion_geometry on icp flow
