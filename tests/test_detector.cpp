@@ -5,6 +5,7 @@
 #include "flowcalib/motion_cues.hpp"
 #include "flowcalib/perceived_sample.hpp"
 #include "flowcalib/registry.hpp"
+#include "test_helpers.hpp"
 
 using namespace flowcalib;
 
@@ -18,10 +19,16 @@ DetectorSample with_cues(DetectorSample s) {
   return s;
 }
 
-std::unique_ptr<Detector> fitted_detector(bool turning, bool with_ground, Rng& rng, const std::string& params = "{}") {
+std::unique_ptr<Detector> motion_geometry(const std::string& params) {
   static const PluginRegistry registry({FLOWCALIB_PLUGIN_DIR});
   const auto& d = registry.find(PluginKind::Detector, "motion_geometry");
-  auto detector = make_detector(d, Params(d.params, parse_yaml(params, "test"), "detector.params"));
+  return make_detector(d, Params(d.params, parse_yaml(params, "test"), "detector.params"));
+}
+
+// Fitted on 300 samples; what it fitted is in `dir`/model.fcm.
+std::unique_ptr<Detector> fitted_detector(bool turning, bool with_ground, Rng& rng, const std::string& params = "{}",
+                                          const std::filesystem::path& dir = test::temp_dir("mg")) {
+  auto detector = motion_geometry(params);
   std::vector<DetectorSample> samples;
   std::vector<SampleTruth> truths;
   const InjectionOptions o;
@@ -32,6 +39,7 @@ std::unique_ptr<Detector> fitted_detector(bool turning, bool with_ground, Rng& r
   FitContext context;
   for (const auto& s : samples) context.train.samples.push_back(&s);
   context.train.truths = truths;
+  context.output_dir = dir;
   detector->fit(context);
   return detector;
 }
@@ -103,4 +111,31 @@ TEST_CASE("motion_geometry names a sample without its motion_cues block, or with
   CHECK_THROWS_WITH(detector->predict(bare), Catch::Contains("s-1/2: a motion_cues block is 1 x 9, not 1 x 8"));
   CHECK(detector->required_features() == std::vector<std::string>{"motion_cues"});
   CHECK_FALSE(detector->reads_flow());
+}
+
+TEST_CASE("motion_geometry keeps what it fitted; model: PATH predicts the same with no training sample") {
+  Rng rng(8);
+  const auto dir = test::temp_dir("mg-model");
+  const auto fitted = fitted_detector(true, true, rng, "{}", dir);
+  REQUIRE(std::filesystem::exists(dir / "model.fcm"));
+  const auto loaded = motion_geometry("{model: " + (dir / "model.fcm").string() + "}");
+  FitContext none;  // no sample at all: a dataset with a test split only
+  none.output_dir = test::temp_dir("mg-loaded");
+  loaded->fit(none);
+  const InjectionOptions o;
+  for (int i = 0; i < 30; ++i) {
+    const auto s = with_cues(perceived_sample(draw_injection(o, rng), 2.0, rng, true));
+    const auto a = fitted->predict(s), b = loaded->predict(s);
+    CHECK(a.p_global == b.p_global);
+    CHECK(a.misaligned == b.misaligned);
+    for (std::size_t k = 0; k < 3; ++k) CHECK(a.angle_deg[k] == b.angle_deg[k]);
+  }
+  CHECK(test::read(none.output_dir / "model.fcm") == test::read(dir / "model.fcm"));
+
+  const auto other_cues = motion_geometry("{use_ground: false, model: " + (dir / "model.fcm").string() + "}");
+  CHECK_THROWS_WITH(other_cues->fit(none), Catch::Contains("fitted with other cues"));
+  const auto file = dir / "model.fcm";
+  std::filesystem::resize_file(file, std::filesystem::file_size(file) / 2);
+  CHECK_THROWS_WITH(motion_geometry("{model: " + file.string() + "}")->fit(none), Catch::Contains(file.string()));
+  CHECK_THROWS_WITH(motion_geometry("{}")->fit(none), Catch::Contains("no training samples (to test on a dataset without any, give model: PATH"));
 }

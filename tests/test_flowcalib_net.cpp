@@ -183,6 +183,16 @@ TEST_CASE("flowcalib_net learns to detect injected angles, the same for a seed, 
       CHECK(a.p_axis == b.p_axis);
     }
     CHECK_FALSE(std::filesystem::exists(load_dir / "training.csv"));
+    FitContext none;  // a dataset with a test split only: the test samples are checked as they come
+    none.output_dir = test::temp_dir("net-load-none");
+    auto bare = detector("{model: " + (dir / "model.fcm").string() + "}");
+    bare->fit(none);
+    CHECK(bare->predict(test.samples[0]).p_global == net->predict(test.samples[0]).p_global);
+    Rng other(6);
+    const SampleSet wider = make_set(1, "wide", other, 32);
+    CHECK_THROWS_WITH(bare->predict(wider.samples[0]), Catch::Contains("the model takes"));
+    CHECK_THROWS_WITH(detector("{branches: [geometric], model: " + (dir / "model.fcm").string() + "}")->fit(none),
+                      Catch::Contains("the model was made for branches geometric learned"));
   }
   SECTION("fit_thresholds: each output's most accurate threshold on the validation split, kept in the model") {
     const auto fitted_dir = test::temp_dir("net-thresholds");

@@ -13,8 +13,10 @@ namespace flowcalib {
 
 enum class ParamType { Bool, Int, Double, String, DoubleList, StringList };
 const char* to_string(ParamType type);
-// A number as a parameter default: shortest text that reads back the same ("0.6", "1e-09").
+// A number as text: the shortest that reads back as the same value of its type ("0.6",
+// "1e-09"; a float 0.008F is "0.008"), so a model header or a default round-trips exactly.
 std::string param_text(double value);
+std::string param_text(float value);
 
 struct ParamSpec {
   std::string name;
@@ -111,7 +113,7 @@ class ParamTable {
   static std::string text(const T& v) {
     if constexpr (std::is_same_v<T, bool>) return v ? "true" : "false";
     else if constexpr (std::is_integral_v<T>) return std::to_string(v);
-    else if constexpr (std::is_floating_point_v<T>) return param_text(static_cast<double>(v));
+    else if constexpr (std::is_floating_point_v<T>) return param_text(v);
     else if constexpr (std::is_same_v<T, std::string>) return v.empty() ? "\"\"" : v;  // YAML's empty string, not null
     else {
       std::string out = "[";

@@ -67,11 +67,17 @@ void check_value(const ParamSpec& spec, const ConfigNode& value, const std::stri
 
 }  // namespace
 
-std::string param_text(double value) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.12g", value);
-  return buf;
+namespace {
+template <class T>
+std::string shortest_text(T value) {
+  char buf[64];
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, value);
+  return ec == std::errc() ? std::string(buf, end) : std::string("nan");
 }
+}  // namespace
+
+std::string param_text(double value) { return shortest_text(value); }
+std::string param_text(float value) { return shortest_text(value); }
 
 const char* to_string(ParamType type) {
   switch (type) {

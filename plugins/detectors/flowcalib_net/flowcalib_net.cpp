@@ -206,10 +206,6 @@ class FlowCalibNet final : public Detector {
       if (!n) throw Error(path.string() + ": the model's header has no '" + key + "'");
       return n->value;
     };
-    if (context.train.samples.empty() && context.validation.samples.empty())
-      throw Error("flowcalib_net: no sample to check the model " + path.string() + " against");
-    const auto* probe = context.train.samples.empty() ? context.validation.samples.front() : context.train.samples.front();
-    const Shape want = shape_of(*probe);
     Shape got;
     got.geometric = get("geometric_branch") == "true";
     got.learned = get("learned_branch") == "true";
@@ -217,6 +213,12 @@ class FlowCalibNet final : public Detector {
     got.points = std::stoi(get("points"));
     got.channels = std::stoi(get("channels"));
     got.head_width = std::stoi(get("head_width"));
+    // Checked against a train or validation sample here; without one (a dataset with a test
+    // split only), each test sample's features are checked against the model as it comes.
+    const bool any = !context.train.samples.empty() || !context.validation.samples.empty();
+    const auto* probe = !any ? nullptr : context.train.samples.empty() ? context.validation.samples.front() : context.train.samples.front();
+    Shape want = probe ? shape_of(*probe) : got;
+    want.geometric = has(o_.branches, "geometric"), want.learned = has(o_.branches, "learned");
     const auto mismatch = [&](const std::string& what, const std::string& model, const std::string& here) {
       throw Error(path.string() + ": the model was made for " + what + " " + model + ", this experiment has " + here);
     };

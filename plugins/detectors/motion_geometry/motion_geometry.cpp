@@ -3,7 +3,7 @@
 // `motion_cues` feature block holds them (so a run need not keep the flows), fuses
 // the cues by their fitted noise (noise_model.hpp), and turns each estimate into
 // P(|angle| > threshold). Nothing is learned but biases, noise scales and decision
-// thresholds, all fit on the training split. It reasons about the vehicle's axes and answers
+// thresholds, all fit on the training split and kept as the variant's model.fcm (fitted.hpp). It reasons about the vehicle's axes and answers
 // about the run's (axis_frame.hpp).
 #include <cmath>
 
@@ -12,7 +12,7 @@
 #include "flowcalib/metrics.hpp"
 #include "flowcalib/motion_cues.hpp"
 #include "flowcalib/plugin.hpp"
-#include "noise_model.hpp"
+#include "fitted.hpp"
 
 namespace {
 
@@ -27,6 +27,7 @@ struct Options {
   std::string cue_block = "motion_cues";
   double threshold_deg = 0.45;
   double observable_sigma_deg = 0.3;
+  std::string model;  // a fitted model.fcm to use instead of fitting
 };
 
 class MotionGeometry final : public Detector {
@@ -37,10 +38,31 @@ class MotionGeometry final : public Detector {
   [[nodiscard]] bool reads_flow() const override { return false; }
 
   void fit(const FitContext& context) override {
-    const auto& samples = context.train.samples;
-    if (samples.empty()) throw Error("motion_geometry: no training samples");
+    if (o_.model.empty()) {
+      fit_noise_and_thresholds(context.train);
+    } else {
+      fitted_ = load_fitted(o_.model);
+      if (fitted_.use_cue != o_.use_cue)
+        throw Error(o_.model + ": the model was fitted with other cues (use_translation, use_rotation_axis, use_ground) than this variant's");
+      context.log("  motion_geometry: loaded " + o_.model + "; nothing fitted");
+    }
+    save_fitted(context.output_dir / "model.fcm", fitted_);
+  }
+
+  [[nodiscard]] Prediction predict(const DetectorSample& sample) const override {
+    Prediction p = fuse(cues_of(sample));
+    for (std::size_t a = 0; a < 3; ++a) p.axis_misaligned[a] = p.p_axis[a] >= fitted_.thresholds[a];
+    p.misaligned = p.p_global >= fitted_.thresholds[3];
+    return prediction_in_axes(p, sample.axes);
+  }
+
+ private:
+  void fit_noise_and_thresholds(const LabelledSamples& train) {
+    const auto& samples = train.samples;
+    if (samples.empty()) throw Error("motion_geometry: no training samples (to test on a dataset without any, give model: PATH of a fitted variant)");
+    fitted_.use_cue = o_.use_cue;
     std::vector<SampleTruth> truths;
-    for (std::size_t i = 0; i < samples.size(); ++i) truths.push_back(truth_in_vehicle_axes(context.train.truths[i], samples[i]->axes));
+    for (std::size_t i = 0; i < samples.size(); ++i) truths.push_back(truth_in_vehicle_axes(train.truths[i], samples[i]->axes));
     std::vector<std::array<CueReading, 3>> readings;
     for (const auto* s : samples) readings.push_back(cues_of(*s));
     for (int c = 0; c < 3; ++c)
@@ -53,7 +75,7 @@ class MotionGeometry final : public Detector {
           residuals.push_back(r.angle_deg[static_cast<std::size_t>(a)] - truths[i].angles_deg[a]);
           weights.push_back(r.weight);
         }
-        noise_[c][a] = fit_noise_model(residuals, weights);
+        fitted_.noise[c][a] = fit_noise_model(residuals, weights);
       }
     std::array<std::vector<double>, 4> scores;
     std::array<std::vector<bool>, 4> labels;
@@ -62,17 +84,9 @@ class MotionGeometry final : public Detector {
       for (std::size_t a = 0; a < 3; ++a) scores[a].push_back(p.p_axis[a]), labels[a].push_back(truths[i].perturbed[a]);
       scores[3].push_back(p.p_global), labels[3].push_back(truths[i].misaligned());
     }
-    for (std::size_t k = 0; k < 4; ++k) thresholds_[k] = best_threshold(scores[k], labels[k]);
+    for (std::size_t k = 0; k < 4; ++k) fitted_.thresholds[k] = best_threshold(scores[k], labels[k]);
   }
 
-  [[nodiscard]] Prediction predict(const DetectorSample& sample) const override {
-    Prediction p = fuse(cues_of(sample));
-    for (std::size_t a = 0; a < 3; ++a) p.axis_misaligned[a] = p.p_axis[a] >= thresholds_[a];
-    p.misaligned = p.p_global >= thresholds_[3];
-    return prediction_in_axes(p, sample.axes);
-  }
-
- private:
   [[nodiscard]] std::array<CueReading, 3> cues_of(const DetectorSample& s) const {
     const auto block = s.features.find(o_.cue_block);
     if (block == s.features.end()) throw Error("motion_geometry: sample " + s.id + " has no '" + o_.cue_block + "' features");
@@ -91,7 +105,7 @@ class MotionGeometry final : public Detector {
       double information = 0, weighted = 0;
       for (int c = 0; c < 3; ++c) {
         const auto& r = cues[static_cast<std::size_t>(c)];
-        const auto& n = noise_[c][a];
+        const auto& n = fitted_.noise[c][a];
         if (!o_.use_cue[static_cast<std::size_t>(c)] || !kSees[c][a] || !n.fitted || r.weight <= 0) continue;
         const double inv = 1.0 / n.variance(r.weight);
         information += inv;
@@ -115,8 +129,7 @@ class MotionGeometry final : public Detector {
   }
 
   Options o_;
-  NoiseModel noise_[3][3];
-  std::array<double, 4> thresholds_ = {0.5, 0.5, 0.5, 0.5};  // roll, pitch, yaw, global
+  Fitted fitted_;
 };
 
 const ParamTable<Options>& table() {
@@ -132,6 +145,7 @@ const ParamTable<Options>& table() {
              "an axis counts as misaligned above this |angle|, degrees")
         .add("observable_sigma_deg", [](auto& o) -> auto& { return o.observable_sigma_deg; },
              "an axis is observable when its sigma is below this")
+        .add("model", [](auto& o) -> auto& { return o.model; }, "a fitted model.fcm (a variant's) to use instead of fitting")
         .add("cue_block", [](auto& o) -> auto& { return o.cue_block; },
              "the feature block (plugin motion_cues) to read the cues from; the cues' own settings are its");
     return t;

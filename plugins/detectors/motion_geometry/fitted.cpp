@@ -1,0 +1,72 @@
+#include "fitted.hpp"
+
+#include "flowcalib/error.hpp"
+#include "flowcalib/nn.hpp"
+#include "flowcalib/params.hpp"
+
+namespace flowcalib::motion_geometry {
+namespace {
+
+constexpr const char* kKind = "motion_geometry";
+constexpr int kVersion = 1;
+constexpr const char* kCueNames[3] = {"translation", "rotation_axis", "ground"};
+constexpr const char* kAxisNames[3] = {"roll", "pitch", "yaw"};
+constexpr const char* kThresholdNames[4] = {"roll", "pitch", "yaw", "global"};
+
+}  // namespace
+
+void save_fitted(const std::filesystem::path& file, const Fitted& f) {
+  ConfigNode h = ConfigNode::map();
+  for (int c = 0; c < 3; ++c) {
+    auto& cue = h.child("noise").child(kCueNames[c]);
+    cue.child("used") = ConfigNode::scalar(f.use_cue[static_cast<std::size_t>(c)] ? "true" : "false");
+    for (int a = 0; a < 3; ++a) {
+      const auto& n = f.noise[c][a];
+      auto& axis = cue.child(kAxisNames[a]);
+      axis.child("fitted") = ConfigNode::scalar(n.fitted ? "true" : "false");
+      axis.child("bias") = ConfigNode::scalar(param_text(n.bias));
+      axis.child("s") = ConfigNode::scalar(param_text(n.s));
+      axis.child("floor") = ConfigNode::scalar(param_text(n.floor));
+    }
+  }
+  for (std::size_t k = 0; k < 4; ++k) h.child("thresholds").child(kThresholdNames[k]) = ConfigNode::scalar(param_text(f.thresholds[k]));
+  nn::save_model(file, {kKind, kVersion, h.to_yaml(), {}});
+}
+
+Fitted load_fitted(const std::filesystem::path& file) {
+  const auto m = nn::load_model(file, kKind, kVersion);
+  const ConfigNode h = parse_yaml(m.header, file.string());
+  const auto value = [&](const std::string& path) -> const std::string& {
+    const auto* n = h.find_path(path);
+    if (!n || n->kind != ConfigNode::Kind::Scalar) throw Error(file.string() + ": the model's header has no '" + path + "'");
+    return n->value;
+  };
+  const auto number = [&](const std::string& path) {
+    try {
+      std::size_t used = 0;
+      const double v = std::stod(value(path), &used);
+      if (used == value(path).size()) return v;
+    } catch (const std::exception&) {
+    }
+    throw Error(file.string() + ": " + path + " '" + value(path) + "' is not a number");
+  };
+  const auto flag = [&](const std::string& path) {
+    if (value(path) != "true" && value(path) != "false") throw Error(file.string() + ": " + path + " '" + value(path) + "' is not true or false");
+    return value(path) == "true";
+  };
+  Fitted f;
+  for (int c = 0; c < 3; ++c) {
+    const std::string cue = std::string("noise.") + kCueNames[c] + ".";
+    f.use_cue[static_cast<std::size_t>(c)] = flag(cue + "used");
+    for (int a = 0; a < 3; ++a) {
+      const std::string axis = cue + kAxisNames[a] + ".";
+      auto& n = f.noise[c][a];
+      n.fitted = flag(axis + "fitted");
+      n.bias = number(axis + "bias"), n.s = number(axis + "s"), n.floor = number(axis + "floor");
+    }
+  }
+  for (std::size_t k = 0; k < 4; ++k) f.thresholds[k] = number(std::string("thresholds.") + kThresholdNames[k]);
+  return f;
+}
+
+}  // namespace flowcalib::motion_geometry
