@@ -2,7 +2,7 @@
 # preprocessing (docs/PROTOCOL.md section 6 says whose each setting is). Experiments include
 # this with `_base_: _base/synthetic.yaml`.
 run:
-  threads: 0          # one per core
+  threads: 0          # one per CPU this process may use
   seed: 7             # seed of the injected errors
 dataset:
   source: synthetic
