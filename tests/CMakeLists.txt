@@ -31,8 +31,10 @@ add_executable(flowcalib_tests
   test_nn.cpp
   test_nn_batch.cpp
   test_flowcalib_net.cpp
-  test_nsfp.cpp)
+  test_nsfp.cpp
+  ${PROJECT_SOURCE_DIR}/plugins/detectors/motion_geometry/calibration.cpp)  # its fits, tested alone
 target_link_libraries(flowcalib_tests PRIVATE flowcalib_core Catch2::Catch2)
+target_include_directories(flowcalib_tests PRIVATE ${PROJECT_SOURCE_DIR}/plugins/detectors/motion_geometry)
 target_compile_definitions(flowcalib_tests PRIVATE
   FLOWCALIB_TEST_PLUGIN_DIR="${TEST_PLUGIN_DIR}"
   FLOWCALIB_PLUGIN_DIR="${FLOWCALIB_PLUGIN_OUTPUT_DIR}"

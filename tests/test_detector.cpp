@@ -5,6 +5,7 @@
 #include "flowcalib/motion_cues.hpp"
 #include "flowcalib/perceived_sample.hpp"
 #include "flowcalib/registry.hpp"
+#include "calibration.hpp"
 #include "test_helpers.hpp"
 
 using namespace flowcalib;
@@ -19,7 +20,7 @@ DetectorSample with_cues(DetectorSample s) {
   return s;
 }
 
-std::unique_ptr<Detector> motion_geometry(const std::string& params) {
+std::unique_ptr<Detector> make_motion_geometry(const std::string& params) {
   static const PluginRegistry registry({FLOWCALIB_PLUGIN_DIR});
   const auto& d = registry.find(PluginKind::Detector, "motion_geometry");
   return make_detector(d, Params(d.params, parse_yaml(params, "test"), "detector.params"));
@@ -28,7 +29,7 @@ std::unique_ptr<Detector> motion_geometry(const std::string& params) {
 // Fitted on 300 samples; what it fitted is in `dir`/model.fcm.
 std::unique_ptr<Detector> fitted_detector(bool turning, bool with_ground, Rng& rng, const std::string& params = "{}",
                                           const std::filesystem::path& dir = test::temp_dir("mg")) {
-  auto detector = motion_geometry(params);
+  auto detector = make_motion_geometry(params);
   std::vector<DetectorSample> samples;
   std::vector<SampleTruth> truths;
   const InjectionOptions o;
@@ -118,7 +119,7 @@ TEST_CASE("motion_geometry keeps what it fitted; model: PATH predicts the same w
   const auto dir = test::temp_dir("mg-model");
   const auto fitted = fitted_detector(true, true, rng, "{}", dir);
   REQUIRE(std::filesystem::exists(dir / "model.fcm"));
-  const auto loaded = motion_geometry("{model: " + (dir / "model.fcm").string() + "}");
+  const auto loaded = make_motion_geometry("{model: " + (dir / "model.fcm").string() + "}");
   FitContext none;  // no sample at all: a dataset with a test split only
   none.output_dir = test::temp_dir("mg-loaded");
   loaded->fit(none);
@@ -132,10 +133,56 @@ TEST_CASE("motion_geometry keeps what it fitted; model: PATH predicts the same w
   }
   CHECK(test::read(none.output_dir / "model.fcm") == test::read(dir / "model.fcm"));
 
-  const auto other_cues = motion_geometry("{use_ground: false, model: " + (dir / "model.fcm").string() + "}");
+  const auto other_cues = make_motion_geometry("{use_ground: false, model: " + (dir / "model.fcm").string() + "}");
   CHECK_THROWS_WITH(other_cues->fit(none), Catch::Contains("fitted with other cues"));
   const auto file = dir / "model.fcm";
   std::filesystem::resize_file(file, std::filesystem::file_size(file) / 2);
-  CHECK_THROWS_WITH(motion_geometry("{model: " + file.string() + "}")->fit(none), Catch::Contains(file.string()));
-  CHECK_THROWS_WITH(motion_geometry("{}")->fit(none), Catch::Contains("no training samples (to test on a dataset without any, give model: PATH"));
+  CHECK_THROWS_WITH(make_motion_geometry("{model: " + file.string() + "}")->fit(none), Catch::Contains(file.string()));
+  CHECK_THROWS_WITH(make_motion_geometry("{}")->fit(none), Catch::Contains("no training samples (to test on a dataset without any, give model: PATH"));
+}
+
+TEST_CASE("Platt scaling recovers a known logistic map; the sigma scale is the errors' standard deviation") {
+  namespace mg = flowcalib::motion_geometry;
+  Rng rng(12);
+  std::vector<double> p;
+  std::vector<bool> y;
+  for (int i = 0; i < 20000; ++i) {
+    const double x = rng.normal() * 2;
+    p.push_back(1 / (1 + std::exp(-x)));
+    y.push_back(rng.uniform() < 1 / (1 + std::exp(-(2 * x - 1))));  // truth: a = 2, b = -1
+  }
+  const mg::Platt m = mg::fit_platt(p, y);
+  CHECK(m.a == Approx(2).margin(0.1));
+  CHECK(m.b == Approx(-1).margin(0.1));
+  CHECK(m.apply(0.5) == Approx(1 / (1 + std::exp(1.0))).margin(0.03));
+  std::vector<bool> separable;
+  for (const double v : p) separable.push_back(v > 0.5);
+  const mg::Platt steep = mg::fit_platt(p, separable);  // the ridge keeps it finite
+  CHECK(std::isfinite(steep.a));
+  CHECK(steep.a > 2);
+  CHECK(mg::fit_platt({0.2, 0.7}, {false, true}).a == 1);  // too few: the identity
+  CHECK(mg::Platt{}.apply(0.123456789) == 0.123456789);   // the identity exactly
+  std::vector<double> z;
+  for (int i = 0; i < 20000; ++i) z.push_back(0.5 + 3 * rng.normal());
+  CHECK(mg::fit_sigma_scale(z) == Approx(3).margin(0.05));
+  CHECK(mg::fit_sigma_scale({1, 2, 3}) == 1);
+}
+
+TEST_CASE("motion_geometry's calibrate is kept in its model, and a reloaded model predicts the same") {
+  Rng rng(31);
+  const auto dir = test::temp_dir("mg-calibrated");
+  const auto calibrated = fitted_detector(true, false, rng, "{calibrate: true}", dir);
+  const auto text = test::read(dir / "model.fcm");
+  CHECK_THAT(text, Catch::Contains("sigma_scale:") && Catch::Contains("platt:"));
+  CHECK_THAT(text, !Catch::Contains("global:\n    a: 1\n    b: 0\n"));  // fitted, not the identity
+  const auto loaded = make_motion_geometry("{calibrate: true, model: " + (dir / "model.fcm").string() + "}");
+  FitContext none;
+  none.output_dir = test::temp_dir("mg-calibrated-loaded");
+  loaded->fit(none);
+  const InjectionOptions o;
+  for (int i = 0; i < 20; ++i) {
+    const auto s = with_cues(perceived_sample(draw_injection(o, rng), 1.0, rng, false));
+    CHECK(loaded->predict(s).p_global == calibrated->predict(s).p_global);
+    CHECK(loaded->predict(s).sigma_deg[1] == calibrated->predict(s).sigma_deg[1]);
+  }
 }

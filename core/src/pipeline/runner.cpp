@@ -164,8 +164,9 @@ class Progress {
   void unit_done(bool computed) {
     const std::size_t n = ++done_, c = computed ? ++computed_ : computed_.load();
     const double t = seconds_since(start_);
-    std::unique_lock lock(mutex_, std::try_to_lock);
-    if (!lock || (n < total_ && t - last_ < interval_)) return;
+    std::unique_lock lock(mutex_, std::defer_lock);
+    if (n == total_) lock.lock();  // the last line is never skipped
+    else if (!lock.try_lock() || t - last_ < interval_) return;
     last_ = t;
     const double rate = t > 0 ? static_cast<double>(c) / t : 0;  // units a second
     const std::string eta = n == total_ ? "0 s"

@@ -8,7 +8,7 @@ namespace flowcalib::motion_geometry {
 namespace {
 
 constexpr const char* kKind = "motion_geometry";
-constexpr int kVersion = 1;
+constexpr int kVersion = 2;
 constexpr const char* kCueNames[3] = {"translation", "rotation_axis", "ground"};
 constexpr const char* kAxisNames[3] = {"roll", "pitch", "yaw"};
 constexpr const char* kThresholdNames[4] = {"roll", "pitch", "yaw", "global"};
@@ -29,7 +29,12 @@ void save_fitted(const std::filesystem::path& file, const Fitted& f) {
       axis.child("floor") = ConfigNode::scalar(param_text(n.floor));
     }
   }
-  for (std::size_t k = 0; k < 4; ++k) h.child("thresholds").child(kThresholdNames[k]) = ConfigNode::scalar(param_text(f.thresholds[k]));
+  for (std::size_t k = 0; k < 4; ++k) {
+    h.child("thresholds").child(kThresholdNames[k]) = ConfigNode::scalar(param_text(f.thresholds[k]));
+    h.child("platt").child(kThresholdNames[k]).child("a") = ConfigNode::scalar(param_text(f.platt[k].a));
+    h.child("platt").child(kThresholdNames[k]).child("b") = ConfigNode::scalar(param_text(f.platt[k].b));
+  }
+  for (std::size_t a = 0; a < 3; ++a) h.child("sigma_scale").child(kAxisNames[a]) = ConfigNode::scalar(param_text(f.sigma_scale[a]));
   nn::save_model(file, {kKind, kVersion, h.to_yaml(), {}});
 }
 
@@ -65,7 +70,11 @@ Fitted load_fitted(const std::filesystem::path& file) {
       n.bias = number(axis + "bias"), n.s = number(axis + "s"), n.floor = number(axis + "floor");
     }
   }
-  for (std::size_t k = 0; k < 4; ++k) f.thresholds[k] = number(std::string("thresholds.") + kThresholdNames[k]);
+  for (std::size_t k = 0; k < 4; ++k) {
+    f.thresholds[k] = number(std::string("thresholds.") + kThresholdNames[k]);
+    f.platt[k] = {number(std::string("platt.") + kThresholdNames[k] + ".a"), number(std::string("platt.") + kThresholdNames[k] + ".b")};
+  }
+  for (std::size_t a = 0; a < 3; ++a) f.sigma_scale[a] = number(std::string("sigma_scale.") + kAxisNames[a]);
   return f;
 }
 

@@ -5,6 +5,7 @@
 #include <array>
 #include <filesystem>
 
+#include "calibration.hpp"
 #include "noise_model.hpp"
 
 namespace flowcalib::motion_geometry {
@@ -13,6 +14,8 @@ struct Fitted {
   NoiseModel noise[3][3];                                    // [cue][axis]
   std::array<double, 4> thresholds = {0.5, 0.5, 0.5, 0.5};  // roll, pitch, yaw, global
   std::array<bool, 3> use_cue = {true, true, true};          // the cues it was fitted with
+  std::array<double, 3> sigma_scale = {1, 1, 1};             // per axis (calibrate; else 1)
+  std::array<Platt, 4> platt;                                // roll, pitch, yaw, global (calibrate; else identity)
 };
 
 void save_fitted(const std::filesystem::path& file, const Fitted& fitted);

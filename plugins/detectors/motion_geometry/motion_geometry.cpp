@@ -28,6 +28,7 @@ struct Options {
   double threshold_deg = 0.45;
   double observable_sigma_deg = 0.3;
   std::string model;  // a fitted model.fcm to use instead of fitting
+  bool calibrate = false;
 };
 
 class MotionGeometry final : public Detector {
@@ -39,7 +40,7 @@ class MotionGeometry final : public Detector {
 
   void fit(const FitContext& context) override {
     if (o_.model.empty()) {
-      fit_noise_and_thresholds(context.train);
+      fit_noise_and_thresholds(context.train, context.validation);
     } else {
       fitted_ = load_fitted(o_.model);
       if (fitted_.use_cue != o_.use_cue)
@@ -57,7 +58,7 @@ class MotionGeometry final : public Detector {
   }
 
  private:
-  void fit_noise_and_thresholds(const LabelledSamples& train) {
+  void fit_noise_and_thresholds(const LabelledSamples& train, const LabelledSamples& validation) {
     const auto& samples = train.samples;
     if (samples.empty()) throw Error("motion_geometry: no training samples (to test on a dataset without any, give model: PATH of a fitted variant)");
     fitted_.use_cue = o_.use_cue;
@@ -77,14 +78,39 @@ class MotionGeometry final : public Detector {
         }
         fitted_.noise[c][a] = fit_noise_model(residuals, weights);
       }
+    if (o_.calibrate) calibrate(validation.samples.empty() ? train : validation);
+    const auto [scores, labels] = outputs(train);
+    for (std::size_t k = 0; k < 4; ++k) fitted_.thresholds[k] = best_threshold(scores[k], labels[k]);
+  }
+
+  // Each output's probability and label over `set`: roll, pitch, yaw, global.
+  [[nodiscard]] std::pair<std::array<std::vector<double>, 4>, std::array<std::vector<bool>, 4>> outputs(const LabelledSamples& set) const {
     std::array<std::vector<double>, 4> scores;
     std::array<std::vector<bool>, 4> labels;
-    for (std::size_t i = 0; i < samples.size(); ++i) {
-      const Prediction p = fuse(readings[i]);
-      for (std::size_t a = 0; a < 3; ++a) scores[a].push_back(p.p_axis[a]), labels[a].push_back(truths[i].perturbed[a]);
-      scores[3].push_back(p.p_global), labels[3].push_back(truths[i].misaligned());
+    for (std::size_t i = 0; i < set.samples.size(); ++i) {
+      const Prediction p = fuse(cues_of(*set.samples[i]));
+      const SampleTruth t = truth_in_vehicle_axes(set.truths[i], set.samples[i]->axes);
+      for (std::size_t a = 0; a < 3; ++a) scores[a].push_back(p.p_axis[a]), labels[a].push_back(t.perturbed[a]);
+      scores[3].push_back(p.p_global), labels[3].push_back(t.misaligned());
     }
-    for (std::size_t k = 0; k < 4; ++k) fitted_.thresholds[k] = best_threshold(scores[k], labels[k]);
+    return {scores, labels};
+  }
+
+  // Sigma scales so that error / sigma has a standard deviation of 1 per axis, then Platt
+  // scaling of the axes' probabilities, then of the global one, each on `set`.
+  void calibrate(const LabelledSamples& set) {
+    std::array<std::vector<double>, 3> z;
+    for (std::size_t i = 0; i < set.samples.size(); ++i) {
+      const Prediction p = fuse(cues_of(*set.samples[i]));
+      const SampleTruth t = truth_in_vehicle_axes(set.truths[i], set.samples[i]->axes);
+      for (std::size_t a = 0; a < 3; ++a)
+        if (std::isfinite(p.sigma_deg[a])) z[a].push_back((p.angle_deg[a] - t.angles_deg[static_cast<Eigen::Index>(a)]) / p.sigma_deg[a]);
+    }
+    for (std::size_t a = 0; a < 3; ++a) fitted_.sigma_scale[a] = fit_sigma_scale(z[a]);
+    const auto [axis_scores, axis_labels] = outputs(set);
+    for (std::size_t a = 0; a < 3; ++a) fitted_.platt[a] = fit_platt(axis_scores[a], axis_labels[a]);
+    const auto [scores, labels] = outputs(set);  // the global probability is made from the calibrated axes'
+    fitted_.platt[3] = fit_platt(scores[3], labels[3]);
   }
 
   [[nodiscard]] std::array<CueReading, 3> cues_of(const DetectorSample& s) const {
@@ -116,15 +142,15 @@ class MotionGeometry final : public Detector {
         p_aligned *= 0.5;
         continue;
       }
-      const double mean = weighted / information, sigma = std::sqrt(1.0 / information);
+      const double mean = weighted / information, sigma = std::sqrt(1.0 / information) * fitted_.sigma_scale[ua];
       const auto cdf = [&](double x) { return 0.5 * std::erfc(-(x - mean) / (sigma * M_SQRT2)); };
       p.angle_deg[ua] = mean;
       p.sigma_deg[ua] = sigma;
       p.observable[ua] = sigma <= o_.observable_sigma_deg;
-      p.p_axis[ua] = std::clamp(1.0 - (cdf(o_.threshold_deg) - cdf(-o_.threshold_deg)), 0.0, 1.0);
+      p.p_axis[ua] = fitted_.platt[ua].apply(std::clamp(1.0 - (cdf(o_.threshold_deg) - cdf(-o_.threshold_deg)), 0.0, 1.0));
       p_aligned *= 1.0 - p.p_axis[ua];
     }
-    p.p_global = 1.0 - p_aligned;
+    p.p_global = fitted_.platt[3].apply(1.0 - p_aligned);
     return p;
   }
 
@@ -146,6 +172,9 @@ const ParamTable<Options>& table() {
         .add("observable_sigma_deg", [](auto& o) -> auto& { return o.observable_sigma_deg; },
              "an axis is observable when its sigma is below this")
         .add("model", [](auto& o) -> auto& { return o.model; }, "a fitted model.fcm (a variant's) to use instead of fitting")
+        .add("calibrate", [](auto& o) -> auto& { return o.calibrate; },
+             "scale each axis's sigma so that error / sigma has a standard deviation of 1, then Platt-scale each "
+             "probability, on the validation split (else the training split); ours, off by default")
         .add("cue_block", [](auto& o) -> auto& { return o.cue_block; },
              "the feature block (plugin motion_cues) to read the cues from; the cues' own settings are its");
     return t;
