@@ -3,6 +3,7 @@
 #include "flowcalib/geometry.hpp"
 #include "flowcalib/injection.hpp"
 #include "flowcalib/motion_cues.hpp"
+#include "flowcalib/nn.hpp"
 #include "flowcalib/perceived_sample.hpp"
 #include "flowcalib/registry.hpp"
 #include "calibration.hpp"
@@ -139,6 +140,11 @@ TEST_CASE("motion_geometry keeps what it fitted; model: PATH predicts the same w
   std::filesystem::resize_file(file, std::filesystem::file_size(file) / 2);
   CHECK_THROWS_WITH(make_motion_geometry("{model: " + file.string() + "}")->fit(none), Catch::Contains(file.string()));
   CHECK_THROWS_WITH(make_motion_geometry("{}")->fit(none), Catch::Contains("no training samples (to test on a dataset without any, give model: PATH"));
+  nn::save_model(dir / "other.fcm", {"flowcalib_net", 2, "{}", {}});  // another detector's model
+  CHECK_THROWS_WITH(make_motion_geometry("{model: " + (dir / "other.fcm").string() + "}")->fit(none),
+                    Catch::Contains("other.fcm: a model of kind 'flowcalib_net', not 'motion_geometry'"));
+  nn::save_model(dir / "old.fcm", {"motion_geometry", 1, "{}", {}});  // an older version
+  CHECK_THROWS_WITH(make_motion_geometry("{model: " + (dir / "old.fcm").string() + "}")->fit(none), Catch::Contains("old.fcm: model file version 1, this build reads version 2"));
 }
 
 TEST_CASE("Platt scaling recovers a known logistic map; the sigma scale is the errors' standard deviation") {
