@@ -1,6 +1,6 @@
 # The paper's pipeline measured: NSFP flow (the reference's settings: the plugin's defaults)
 # into the paper's network, beside our icp flow on the identical samples, under the paper's
-# protocol (_base/paper.yaml). NSFP takes 130-160 s a sample on one core here, so 70
+# protocol (_base/paper.yaml). NSFP takes 150-165 s a sample on one core here, so 70
 # samples took about 90 minutes on 2 cores: 14 scenes of 3 s, 40 training samples
 # (flowcalib_net holds 20 % of their scenes out for early stopping) and 30 test samples.
 # Every accuracy comes with its 95 % interval: at this size they are wide, and 40 samples

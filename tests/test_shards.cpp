@@ -201,7 +201,7 @@ TEST_CASE("flowcalib status counts the samples done and missing per shard") {
   const auto s = test::run_flowcalib("status " + out.string());
   INFO(s.output);
   REQUIRE(s.status == 0);
-  CHECK_THAT(s.output, Catch::Contains("(with_ground, motion_only): 4/12 samples done") && Catch::Contains("shard 0/3: 0/4 done; missing samples 0 3 6 9") &&
+  CHECK_THAT(s.output, Catch::Contains("(with_ground, motion_only): 4/12 samples done") && Catch::Contains("shard 0/3: 0/4 done; missing samples 0 3 6 9, rate unknown") &&
                            Catch::Contains("shard 1/3: 4/4 done\n") && Catch::Contains("shard 2/3: 0/4 done; missing samples 2 5 8 11"));
   const auto none = test::run_flowcalib("status " + (out / "nope").string());
   CHECK(none.status == 1);

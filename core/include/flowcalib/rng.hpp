@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <numeric>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -21,6 +22,12 @@ constexpr std::uint64_t hash_string(std::string_view s) {
   std::uint64_t h = 1469598103934665603ULL;
   for (const char c : s) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ULL;
   return h;
+}
+// A hash as 16 lowercase hex digits (cache folder names, library identities).
+inline std::string hash_hex(std::uint64_t h) {
+  std::string out(16, '0');
+  for (int i = 15; i >= 0; --i, h >>= 4) out[static_cast<std::size_t>(i)] = "0123456789abcdef"[h & 15];
+  return out;
 }
 
 class Rng {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <optional>
 #include <sstream>
 #include <vector>
 
@@ -55,31 +56,42 @@ std::string ranges(const std::vector<std::size_t>& units) {
   return units.size() > 20 ? out + " ..." : out;
 }
 
-void report(std::ostream& s, const fs::path& cache, const Manifest& m) {
-  std::vector<bool> done(m.samples, false);
-  std::vector<fs::file_time_type> times;
-  for (std::size_t i = 0; i < m.samples; ++i) {
-    const auto file = cache / (std::to_string(i) + ".rec");
-    std::error_code ec;
-    const auto time = fs::last_write_time(file, ec);
-    if (ec) continue;
-    done[i] = true;
-    times.push_back(time);
-  }
-  const auto total_done = static_cast<std::size_t>(std::count(done.begin(), done.end(), true));
-  s << "cache " << cache.filename().string() << " (" << join(m.variants) << "): " << total_done << "/" << m.samples << " samples done";
+// ", R/min lately, eta T s" from the finished units' times, "" when none is missing.
+std::string pace(const std::vector<fs::file_time_type>& times, std::size_t missing) {
+  if (missing == 0) return "";
   const double rate = recent_rate(times);
+  if (!(rate > 0)) return ", rate unknown";
   char line[96];
-  if (total_done == m.samples) s << "\n";
-  else if (rate > 0) std::snprintf(line, sizeof line, ", %.2f/min lately, eta %.0f s\n", rate, static_cast<double>(m.samples - total_done) / rate * 60), s << line;
-  else s << ", rate unknown\n";
+  std::snprintf(line, sizeof line, ", %.2f/min lately, eta %.0f s", rate, static_cast<double>(missing) / rate * 60);
+  return line;
+}
+
+void report(std::ostream& s, const fs::path& cache, const Manifest& m) {
+  std::vector<std::optional<fs::file_time_type>> finished(m.samples);
+  for (std::size_t i = 0; i < m.samples; ++i) {
+    std::error_code ec;
+    const auto time = fs::last_write_time(cache / (std::to_string(i) + ".rec"), ec);
+    if (!ec) finished[i] = time;
+  }
+  // The samples done, their times and those missing, of every stride-th sample from `first`.
+  const auto tally = [&](std::size_t first, std::size_t stride, std::vector<fs::file_time_type>& times, std::vector<std::size_t>& missing) {
+    for (std::size_t i = first; i < m.samples; i += stride) {
+      if (finished[i]) times.push_back(*finished[i]);
+      else missing.push_back(i);
+    }
+  };
+  std::vector<fs::file_time_type> times;
+  std::vector<std::size_t> missing;
+  tally(0, 1, times, missing);
+  s << "cache " << cache.filename().string() << " (" << join(m.variants) << "): " << times.size() << "/" << m.samples
+    << " samples done" << pace(times, missing.size()) << "\n";
   for (int k = 0; k < m.shards; ++k) {
-    std::size_t owned = 0;
-    std::vector<std::size_t> missing;
-    for (std::size_t i = static_cast<std::size_t>(k); i < m.samples; i += static_cast<std::size_t>(m.shards), ++owned)
-      if (!done[i]) missing.push_back(i);
-    s << "  shard " << k << "/" << m.shards << ": " << owned - missing.size() << "/" << owned << " done";
-    s << (missing.empty() ? "\n" : "; missing samples " + ranges(missing) + "\n");
+    std::vector<fs::file_time_type> shard_times;
+    std::vector<std::size_t> shard_missing;
+    tally(static_cast<std::size_t>(k), static_cast<std::size_t>(m.shards), shard_times, shard_missing);
+    s << "  shard " << k << "/" << m.shards << ": " << shard_times.size() << "/" << shard_times.size() + shard_missing.size() << " done";
+    if (!shard_missing.empty()) s << "; missing samples " << ranges(shard_missing) << pace(shard_times, shard_missing.size());
+    s << "\n";
   }
 }
 

@@ -64,12 +64,6 @@ std::string upstream_key(const Experiment& e) {
   return key.to_yaml();
 }
 
-std::string hex(std::uint64_t v) {
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
-  return buf;
-}
-
 int resolved_threads(const Experiment& e) {
   return threads_or_usable(e.run.get_int("threads"));
 }
@@ -246,11 +240,11 @@ std::vector<SampleRecord> compute_records(const Experiment& e, const Dataset& da
       bool computed = false;
       try {
         auto cached = cache ? load_record(file) : CachedRecord{};
-        if (!cached.problem.empty()) log("  cache: " + cached.problem + "; computing it again");
         if (cached.record && cached.record->id != specs[i].id)
-          log("  cache: " + file.string() + " holds " + cached.record->id + ", not " + specs[i].id + "; computing it again");
+          cached = {std::nullopt, file.string() + " holds " + cached.record->id + ", not " + specs[i].id};
+        if (!cached.problem.empty()) log("  cache: " + cached.problem + "; computing it again");
         SampleRecord record;
-        if (cached.record && cached.record->id == specs[i].id) {
+        if (cached.record) {
           record = std::move(*cached.record);
           ++resumed;
         } else {
@@ -435,7 +429,7 @@ std::vector<RunSummary> run_experiment(const RunRequest& request) {
   std::map<std::string, std::vector<std::string>> variants_of;
   std::map<std::string, bool> flows_read;  // by a detector of a variant of that hash
   for (const auto& e : experiments) {
-    keys.push_back(hex(hash_string(upstream_key(e))));
+    keys.push_back(hash_hex(hash_string(upstream_key(e))));
     variants_of[keys.back()].push_back(e.variant);
     flows_read[keys.back()] |= make_detector(*e.detector.descriptor, e.detector.params)->reads_flow();
   }

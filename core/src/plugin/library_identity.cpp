@@ -56,9 +56,7 @@ std::string library_identity(const std::filesystem::path& library) {
   if (!in) throw Error(library.string() + ": cannot read the library to key the cache on");
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (const auto id = gnu_build_id(bytes)) return "build-id:" + *id;
-  char hash[17];
-  std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(hash_string(bytes)));
-  return std::string("content:") + hash;
+  return "content:" + hash_hex(hash_string(bytes));
 }
 
 }  // namespace flowcalib

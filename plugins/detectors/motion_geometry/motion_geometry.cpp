@@ -83,16 +83,21 @@ class MotionGeometry final : public Detector {
     for (std::size_t k = 0; k < 4; ++k) fitted_.thresholds[k] = best_threshold(scores[k], labels[k]);
   }
 
+  // fn(fused prediction, truth), both about the vehicle's axes, for each sample of `set`.
+  template <class Fn>
+  void each_fused(const LabelledSamples& set, Fn fn) const {
+    for (std::size_t i = 0; i < set.samples.size(); ++i)
+      fn(fuse(cues_of(*set.samples[i])), truth_in_vehicle_axes(set.truths[i], set.samples[i]->axes));
+  }
+
   // Each output's probability and label over `set`: roll, pitch, yaw, global.
   [[nodiscard]] std::pair<std::array<std::vector<double>, 4>, std::array<std::vector<bool>, 4>> outputs(const LabelledSamples& set) const {
     std::array<std::vector<double>, 4> scores;
     std::array<std::vector<bool>, 4> labels;
-    for (std::size_t i = 0; i < set.samples.size(); ++i) {
-      const Prediction p = fuse(cues_of(*set.samples[i]));
-      const SampleTruth t = truth_in_vehicle_axes(set.truths[i], set.samples[i]->axes);
+    each_fused(set, [&](const Prediction& p, const SampleTruth& t) {
       for (std::size_t a = 0; a < 3; ++a) scores[a].push_back(p.p_axis[a]), labels[a].push_back(t.perturbed[a]);
       scores[3].push_back(p.p_global), labels[3].push_back(t.misaligned());
-    }
+    });
     return {scores, labels};
   }
 
@@ -100,12 +105,10 @@ class MotionGeometry final : public Detector {
   // scaling of the axes' probabilities, then of the global one, each on `set`.
   void calibrate(const LabelledSamples& set) {
     std::array<std::vector<double>, 3> z;
-    for (std::size_t i = 0; i < set.samples.size(); ++i) {
-      const Prediction p = fuse(cues_of(*set.samples[i]));
-      const SampleTruth t = truth_in_vehicle_axes(set.truths[i], set.samples[i]->axes);
+    each_fused(set, [&](const Prediction& p, const SampleTruth& t) {
       for (std::size_t a = 0; a < 3; ++a)
         if (std::isfinite(p.sigma_deg[a])) z[a].push_back((p.angle_deg[a] - t.angles_deg[static_cast<Eigen::Index>(a)]) / p.sigma_deg[a]);
-    }
+    });
     for (std::size_t a = 0; a < 3; ++a) fitted_.sigma_scale[a] = fit_sigma_scale(z[a]);
     const auto [axis_scores, axis_labels] = outputs(set);
     for (std::size_t a = 0; a < 3; ++a) fitted_.platt[a] = fit_platt(axis_scores[a], axis_labels[a]);
