@@ -21,6 +21,7 @@ add_library(flowcalib_core SHARED
   src/data/nuscenes_splits.cpp
   src/data/nuscenes_writer.cpp
   src/data/kitti_dataset.cpp
+  src/data/point_folder_dataset.cpp
   src/pipeline/preprocess.cpp
   src/pipeline/ground_ransac.cpp
   src/pipeline/ground_union.cpp
@@ -34,6 +35,8 @@ add_library(flowcalib_core SHARED
   src/eval/metrics.cpp
   src/eval/tables.cpp
   src/eval/compare.cpp
+  src/drive/drive_monitor.cpp
+  src/drive/drive_eval.cpp
   src/nn/adam.cpp
   src/nn/chamfer.cpp
   src/nn/distance_transform.cpp

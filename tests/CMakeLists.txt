@@ -28,6 +28,7 @@ add_executable(flowcalib_tests
   test_kitti.cpp
   test_cli.cpp
   test_shards.cpp
+  test_drive.cpp
   test_nn.cpp
   test_nn_batch.cpp
   test_flowcalib_net.cpp

@@ -2,9 +2,12 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
+#include <sstream>
 #include <iostream>
 
 #include "flowcalib/error.hpp"
+#include "flowcalib/injection.hpp"
 #include "flowcalib/nuscenes_writer.hpp"
 #include "flowcalib/run_status.hpp"
 #include "flowcalib/runner.hpp"
@@ -54,6 +57,27 @@ int int_flag(const std::string& flag, const std::string& text) {
 
 RunRequest parse_run_request(const Args& args) { return parse_request(args, true); }
 
+Eigen::Vector3d parse_angles(const std::string& flag, const std::string& text) {
+  Eigen::Vector3d v;
+  std::stringstream in(text);
+  std::string part;
+  int n = 0;
+  for (; std::getline(in, part, ','); ++n) {
+    std::size_t used = 0;
+    double x = NAN;
+    try {
+      x = std::stod(part, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (n >= 3 || used == 0 || used != part.size() || !std::isfinite(x))
+      throw Error(flag + ": '" + text + "': expected roll,pitch,yaw in degrees, three numbers");
+    v[n] = x;
+  }
+  if (n != 3) throw Error(flag + ": '" + text + "': expected roll,pitch,yaw in degrees, three numbers");
+  return v;
+}
+
 int run(const Args& args) {
   run_experiment(parse_request(args, true));
   return 0;
@@ -76,6 +100,7 @@ int validate(const Args& args) {
 
 int synth(const Args& args) {
   std::string out;
+  Eigen::Vector3d misalign = Eigen::Vector3d::Zero();
   ConfigNode dataset = ConfigNode::map({"flowcalib synth", 0});
   dataset.child("source") = ConfigNode::scalar("synthetic");
   dataset.child("test_scenes") = ConfigNode::scalar("0");
@@ -88,14 +113,17 @@ int synth(const Args& args) {
     };
     const auto flag = std::find_if(flags.begin(), flags.end(), [&](const auto& f) { return f.first == args[i]; });
     if (args[i] == "--out") out = value();
+    else if (args[i] == "--misalign") misalign = parse_angles("--misalign", value());
     else if (flag != flags.end()) dataset.child(flag->second) = ConfigNode::scalar(value(), {args[i], 0});
     else if (args[i] == "--set") apply_override(dataset, value());
-    else throw Error("synth: unknown argument '" + args[i] + "' (--out DIR --scenes N --seconds S --seed K --set key=value)");
+    else throw Error("synth: unknown argument '" + args[i] + "' (--out DIR --scenes N --seconds S --seed K --misalign R,P,Y --set key=value)");
   }
   if (out.empty()) throw Error("synth: --out DIR is required");
   const Params params(dataset_param_specs("synthetic"), dataset, "dataset");
   const auto data = make_synthetic_dataset(params);
-  const auto stats = write_nuscenes(*data, out);
+  SampleTruth error;
+  error.angles_deg = misalign;
+  const auto stats = write_nuscenes(*data, out, "v1.0-synthetic", "LIDAR_TOP", injection_transform(error, {}));
   std::cout << out << ": " << stats.scenes << " scenes, " << stats.keyframes << " keyframes, " << stats.sweeps
             << " sweeps, " << stats.annotations << " annotations, " << stats.points << " points (v1.0-synthetic)\n";
   return 0;

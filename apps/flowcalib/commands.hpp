@@ -11,6 +11,8 @@ using Args = std::vector<std::string>;
 RunRequest parse_run_request(const Args& args);
 // The integer value of a command-line flag; an Error naming the flag otherwise.
 int int_flag(const std::string& flag, const std::string& text);
+// "R,P,Y" degrees; an Error naming the flag otherwise.
+Eigen::Vector3d parse_angles(const std::string& flag, const std::string& text);
 int run(const Args& args);
 int validate(const Args& args);
 int plugins(const Args& args);
@@ -22,5 +24,6 @@ int flow(const Args& args);
 int compare(const Args& args);
 int slurm(const Args& args);
 int status(const Args& args);
+int detect(const Args& args);
 
 }  // namespace flowcalib::cli

@@ -17,6 +17,12 @@ constexpr const char* kUsage = R"(usage: flowcalib COMMAND ...
                              write OUT/slurm/: an array job of N shards (default 4, 2 CPUs,
                              4G, 24:00:00 each) and a merge job after them; --submit
                              submits both (sbatch) and prints their ids
+  detect --model RUN_DIR/VARIANT (--nuscenes ROOT [--version V] [--scene NAME] | --kitti ROOT
+         --sequence NN | --points DIR --poses FILE [--extrinsic x,y,z,r,p,y] [--keyframe-every K])
+         --out DIR [--threads N] [--set key=value]
+                             judge a log with a fitted variant: each scene one drive through
+                             the drive stage; writes DIR/timeline.csv and prints the verdict
+                             with the estimated correction
   status RUN_DIR             samples done and missing per cache and shard, rate and ETA
   validate FILE [--set key.path=value ...]
                              check an experiment file (keys, types, plugins) without running it
@@ -26,8 +32,9 @@ constexpr const char* kUsage = R"(usage: flowcalib COMMAND ...
   compare RUN_DIR... [--out DIR]
                              runs or variants side by side (Markdown; with --out also CSV
                              and LaTeX): accuracy by severity and axes, precision, recall, AUC
-  synth --out DIR [--scenes N] [--seconds S] [--seed K] [--set key=value ...]
-                             write a synthetic dataset in the nuScenes layout (v1.0-synthetic)
+  synth --out DIR [--scenes N] [--seconds S] [--seed K] [--misalign R,P,Y] [--set key=value ...]
+                             write a synthetic dataset in the nuScenes layout (v1.0-synthetic);
+                             --misalign writes calibrated_sensor off by those degrees (vehicle axes)
   picture --out FILE.png [--seed K] [--sweep I]
                              draw one synthetic sweep from above and from the side
   bench synth [--sweeps N] [--threads T] [--out FILE.json]
@@ -58,6 +65,7 @@ int main(int argc, char** argv) {
     if (args[0] == "run") return flowcalib::cli::run(rest);
     if (args[0] == "validate") return flowcalib::cli::validate(rest);
     if (args[0] == "slurm") return flowcalib::cli::slurm(rest);
+    if (args[0] == "detect") return flowcalib::cli::detect(rest);
     if (args[0] == "status") return flowcalib::cli::status(rest);
     if (args[0] == "plugins") return flowcalib::cli::plugins(rest);
     if (args[0] == "sections") return flowcalib::cli::sections(rest);

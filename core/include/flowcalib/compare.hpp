@@ -14,6 +14,7 @@ struct RunSummary {
   long train_samples = 0, test_samples = 0, skipped = 0;
   double fit_seconds = 0, seconds_per_sample = 0;
   Metrics metrics;
+  std::string drive_tables;  // Markdown of the drive stage's tables (drive and knock modes)
 };
 
 // A variant's metrics.json, as the runner writes it; an Error names the file and the field.

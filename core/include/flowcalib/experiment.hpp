@@ -21,7 +21,7 @@ struct Experiment {
   std::string name;
   std::string variant;
   ConfigNode resolved;  // what ran, defaults included
-  Params run, dataset, sample, preprocessing, injection, evaluation;
+  Params run, dataset, sample, preprocessing, injection, evaluation, drive;
   ModuleConfig flow, detector;
   std::vector<ModuleConfig> features;
   std::vector<std::string> notes;  // what the resolution set aside, for the log

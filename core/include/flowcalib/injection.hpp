@@ -3,6 +3,8 @@
 // R = Rz(yaw) Ry(pitch) Rx(roll) about the axes of the vehicle or of the LiDAR, applied to
 // every sweep of the sample.
 #include <array>
+#include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -59,7 +61,31 @@ Eigen::Matrix3d injection_rotation(const SampleTruth& truth);
 // The vehicle-frame points as the miscalibrated sensor perceives them:
 // p' = pivot + A R A^T (p - pivot), with A and pivot from `frame`.
 Eigen::Isometry3d injection_transform(const SampleTruth& truth, const InjectionFrame& frame);
-std::string combination_name(const SampleTruth& truth);  // one of kCombinations
+std::string combination_name(const SampleTruth& truth);
+
+// evaluation.mode (docs/PROTOCOL.md section 7): keyframe, each sample its own error (the
+// paper's); drive, each test scene one error held for the whole scene; knock, each test
+// scene starts aligned and takes its error at a random time in its middle half.
+enum class EvaluationMode { Keyframe, Drive, Knock };
+inline const std::vector<std::pair<EvaluationMode, std::string>>& evaluation_mode_names() {
+  static const std::vector<std::pair<EvaluationMode, std::string>> names = {
+      {EvaluationMode::Keyframe, "keyframe"}, {EvaluationMode::Drive, "drive"}, {EvaluationMode::Knock, "knock"}};
+  return names;
+}
+EvaluationMode evaluation_mode(const std::string& name);  // an Error naming the value otherwise
+
+// A scene's error over time: `before` until knock_time (seconds from the scene's first
+// sweep), `after` from then on; infinite knock_time: one error throughout.
+struct DriveTruth {
+  SampleTruth before, after;
+  double knock_time = std::numeric_limits<double>::infinity();
+  [[nodiscard]] const SampleTruth& at(double t) const { return t < knock_time ? before : after; }
+};
+// drive: `combination` (or one drawn from the mix) throughout. knock: aligned, then at
+// U[duration/4, 3 duration/4] the combination's angles on its perturbed axes (the others
+// keep theirs); an aligned draw is a drive with no knock, a control.
+DriveTruth draw_drive_truth(const InjectionOptions& options, EvaluationMode mode, std::optional<std::size_t> combination,
+                            double duration, Rng& rng);  // one of kCombinations
 // aligned, or by the largest |angle|: hard (0.5, 1], medium (1, 2], easy (2, 5] degrees.
 std::string severity_name(const SampleTruth& truth);
 

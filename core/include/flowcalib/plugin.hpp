@@ -14,7 +14,7 @@
 namespace flowcalib {
 
 // Bump when any type below or in types.hpp changes layout.
-inline constexpr int kPluginAbiVersion = 5;
+inline constexpr int kPluginAbiVersion = 6;
 
 enum class PluginKind { Flow, Features, Detector };
 const char* to_string(PluginKind kind);
@@ -68,6 +68,9 @@ class Detector {
   // memory only for detectors that do (about 0.7 MB a sample); say false when the features,
   // ground planes and axes are all yours reads.
   [[nodiscard]] virtual bool reads_flow() const { return true; }
+  // Whether predictions carry angle estimates with sigmas where `observable` is set. The
+  // drive stage (drive_monitor.hpp) fuses those; it accumulates the p_axis of the others.
+  [[nodiscard]] virtual bool estimates_angles() const { return false; }
   // Fits whatever the detector learns.
   virtual void fit(const FitContext& context) = 0;
   [[nodiscard]] virtual Prediction predict(const DetectorSample& sample) const = 0;

@@ -2,6 +2,7 @@
 // Runs an experiment file end to end and writes its run folder (README: experiment files).
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <map>
 #include <optional>
 #include <string>
@@ -38,7 +39,10 @@ struct RunRequest {
 // What one sample became; a skipped sample keeps its reason and no input.
 struct SampleRecord {
   std::string id, split;
-  SampleTruth truth;
+  std::string scene;  // the scene's name: in drive and knock modes, the drive
+  double time = 0;    // the keyframe's time, seconds from the scene's first sweep
+  double knock_time = std::numeric_limits<double>::infinity();  // the scene's knock (knock mode), else infinite
+  SampleTruth truth;  // what the keyframe carries
   DetectorSample input;
   PreprocessStats stats;
   std::string skip_reason;

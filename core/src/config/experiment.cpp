@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "flowcalib/dataset.hpp"
+#include "flowcalib/drive_monitor.hpp"
 #include "flowcalib/error.hpp"
 #include "flowcalib/injection.hpp"
 #include "flowcalib/preprocess.hpp"
@@ -32,6 +33,10 @@ const std::vector<ParamSpec>& sample_specs() {
 const std::vector<ParamSpec>& evaluation_specs() {
   static const std::vector<ParamSpec> specs = {
       {"calibration_bins", ParamType::Int, "10", "bins of the expected calibration error of P(misaligned)", {}},
+      {"mode", ParamType::String, "keyframe",
+       "keyframe: each sample its own error (the paper's); drive: each test scene one error throughout; knock: each test "
+       "scene aligned, then its error from a random time in its middle half (docs/PROTOCOL.md section 7)",
+       {"keyframe", "drive", "knock"}},
   };
   return specs;
 }
@@ -89,16 +94,18 @@ std::vector<std::pair<std::string, std::vector<ParamSpec>>> core_sections() {
           {"dataset (source: synthetic)", dataset_param_specs("synthetic")},
           {"dataset (source: nuscenes)", dataset_param_specs("nuscenes")},
           {"dataset (source: kitti_odometry)", dataset_param_specs("kitti_odometry")},
+          {"dataset (source: point_folder)", dataset_param_specs("point_folder")},
           {"sample", sample_specs()},
           {"preprocessing", preprocess_param_specs()},
           {"injection", injection_param_specs()},
-          {"evaluation", evaluation_specs()}};
+          {"evaluation", evaluation_specs()},
+          {"drive", drive_param_specs()}};
 }
 
 const std::vector<std::string>& experiment_sections() {
   static const std::vector<std::string> keys = {"name",  "description", "plugin_paths", "run",       "dataset",
                                                 "sample", "preprocessing", "injection", "flow",      "features",
-                                                "detector", "evaluation", "variants"};
+                                                "detector", "evaluation", "drive", "variants"};
   return keys;
 }
 
@@ -173,9 +180,11 @@ Experiment resolve_experiment(const ConfigNode& root, const std::string& variant
   e.preprocessing = Params(preprocess_param_specs(), section(root, "preprocessing"), "preprocessing");
   e.injection = Params(injection_param_specs(), section(root, "injection"), "injection");
   e.evaluation = Params(evaluation_specs(), section(root, "evaluation"), "evaluation");
+  e.drive = Params(drive_param_specs(), section(root, "drive"), "drive");
   // Semantic checks of the core sections, so `validate` catches them too.
   (void)preprocess_options(e.preprocessing);
   (void)injection_options(e.injection);
+  (void)drive_options(e.drive);
   if (const auto n = e.sample.get_int("max_test_samples"); n < 0)
     throw Error("sample.max_test_samples: " + std::to_string(n) + " is below 0 (0 keeps every test sample)");
 
@@ -212,6 +221,7 @@ Experiment resolve_experiment(const ConfigNode& root, const std::string& variant
   for (const auto& f : e.features) list.items.push_back(module_node(f));
   e.resolved.child("detector") = module_node(e.detector);
   e.resolved.child("evaluation") = e.evaluation.node();
+  e.resolved.child("drive") = e.drive.node();
   return e;
 }
 

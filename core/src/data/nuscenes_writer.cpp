@@ -76,7 +76,7 @@ class Table {
 }  // namespace
 
 NuScenesWriteStats write_nuscenes(const Dataset& data, const fs::path& out, const std::string& version,
-                                  const std::string& channel) {
+                                  const std::string& channel, const Eigen::Isometry3d& extrinsic_error) {
   NuScenesWriteStats stats;
   const fs::path tables = out / version;
   for (const auto& d : {tables, out / "samples" / channel, out / "sweeps" / channel, out / "ground_truth" / "flow"})
@@ -109,7 +109,7 @@ NuScenesWriteStats write_nuscenes(const Dataset& data, const fs::path& out, cons
     t["map"].row({{"token", json_string(token("map/" + name))}, {"log_tokens", "[" + json_string(log) + "]"},
                   {"category", json_string("semantic_prior")}, {"filename", json_string("")}});
     t["calibrated_sensor"].row({{"token", json_string(calib)}, {"sensor_token", json_string(sensor)},
-                                {"", pose_fields(scene.extrinsic)}, {"camera_intrinsic", "[]"}});
+                                {"", pose_fields(extrinsic_error * scene.extrinsic)}, {"camera_intrinsic", "[]"}});
     t["scene"].row({{"token", json_string(scene_token)}, {"name", json_string(name)}, {"description", json_string("")},
                     {"log_token", json_string(log)}, {"nbr_samples", std::to_string(keys.size())},
                     {"first_sample_token", json_string(sample_token(0))}, {"last_sample_token", json_string(sample_token(keys.size() - 1))}});

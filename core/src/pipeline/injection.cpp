@@ -130,6 +130,29 @@ std::string combination_name(const SampleTruth& t) {
   return name.empty() ? "aligned" : name;
 }
 
+EvaluationMode evaluation_mode(const std::string& name) {
+  std::vector<std::string> known;
+  for (const auto& [mode, label] : evaluation_mode_names())
+    if (label == name) return mode;
+    else known.push_back(label);
+  throw Error("evaluation.mode: '" + name + "' is not one of " + join(known));
+}
+
+DriveTruth draw_drive_truth(const InjectionOptions& o, EvaluationMode mode, std::optional<std::size_t> combination,
+                            double duration, Rng& rng) {
+  DriveTruth d;
+  if (mode == EvaluationMode::Keyframe) throw Error("draw_drive_truth: a keyframe-mode sample draws its own error");
+  const SampleTruth drawn = combination ? draw_injection(o, *combination, rng) : draw_injection(o, rng);
+  if (mode == EvaluationMode::Drive) return {drawn, drawn};
+  d.before = draw_injection(o, 0, rng);
+  d.after = d.before;
+  if (!drawn.misaligned()) return d;
+  for (std::size_t a = 0; a < 3; ++a)
+    if (drawn.perturbed[a]) d.after.perturbed[a] = true, d.after.angles_deg[static_cast<Eigen::Index>(a)] = drawn.angles_deg[static_cast<Eigen::Index>(a)];
+  d.knock_time = rng.uniform(0.25, 0.75) * duration;
+  return d;
+}
+
 std::string severity_name(const SampleTruth& t) {
   if (!t.misaligned()) return "aligned";
   const double worst = t.angles_deg.cwiseAbs().maxCoeff();

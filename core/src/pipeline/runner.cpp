@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "flowcalib/dataset.hpp"
+#include "flowcalib/drive_eval.hpp"
 #include "flowcalib/error.hpp"
 #include "flowcalib/flow_chain.hpp"
 #include "flowcalib/injection.hpp"
@@ -58,6 +59,7 @@ std::string upstream_key(const Experiment& e) {
   key.child("sample") = e.sample.node();
   key.child("preprocessing") = e.preprocessing.node();
   key.child("injection") = e.injection.node();
+  key.child("mode") = *e.evaluation.node().find("mode");
   key.child("seed") = ConfigNode::scalar(std::to_string(e.run.get_int("seed")));
   key.child("flow") = *e.resolved.find("flow");
   key.child("features") = *e.resolved.find("features");
@@ -73,24 +75,27 @@ struct Workers {
   std::vector<std::vector<std::unique_ptr<FeatureExtractor>>> features;
 };
 
-SampleRecord process_sample(const Dataset& data, const SampleSpec& spec, const Experiment& e,
-                            const PreprocessOptions& pre, const InjectionOptions& inj, std::optional<std::size_t> combination,
-                            FlowEstimator& flow, const std::vector<std::unique_ptr<FeatureExtractor>>& extractors) {
+SampleRecord process_sample(const Dataset& data, const SampleSpec& spec, const Experiment& e, const PreprocessOptions& pre,
+                            const InjectionOptions& inj, const DriveTruth& truth, FlowEstimator& flow,
+                            const std::vector<std::unique_ptr<FeatureExtractor>>& extractors) {
   const auto t0 = Clock::now();
+  const auto& scene = data.scenes()[spec.scene];
+  const auto since_start = [&](std::size_t sweep) { return scene.sweeps[sweep].timestamp - scene.sweeps.front().timestamp; };
   SampleRecord r;
   r.id = spec.id;
   r.split = spec.split;
-  Rng rng(mix(static_cast<std::uint64_t>(e.run.get_int("seed")), hash_string(spec.id)));
-  r.truth = combination ? draw_injection(inj, *combination, rng) : draw_injection(inj, rng);
-  const auto& scene = data.scenes()[spec.scene];
+  r.scene = scene.name;
+  r.time = since_start(spec.keyframe);
+  r.knock_time = truth.knock_time;
+  r.truth = truth.at(r.time);
   const InjectionFrame axes = injection_frame(inj.frame, scene.extrinsic);
-  const Eigen::Isometry3d injection = injection_transform(r.truth, axes);
   r.input.axes = axes.axes;
   std::vector<Matrix3X> frames;
-  for (const auto sweep : spec.frames) {
+  for (const auto sweep : spec.frames) {  // a knock between two frames reaches only the later ones
     const Eigen::Isometry3d world_to_vehicle = scene.sweeps[sweep].ego_pose.inverse();
     std::vector<Box> boxes;
     for (const auto& b : data.boxes(spec.scene, sweep)) boxes.push_back(b.transformed(world_to_vehicle));
+    const Eigen::Isometry3d injection = injection_transform(truth.at(since_start(sweep)), axes);
     auto frame = preprocess_sweep(data.load_sweep(spec.scene, sweep), scene.extrinsic, boxes, injection, pre, r.stats);
     if (frame.points.cols() < pre.min_points) {
       r.skip_reason = "fewer than " + std::to_string(pre.min_points) + " points after preprocessing";
@@ -132,19 +137,49 @@ std::vector<SampleSpec> experiment_samples(const Experiment& e, const Dataset& d
   return specs;
 }
 
-// With injection.exact_mix, the combination of each sample: each split's share of the
-// mix, shuffled by the run's seed and the split's name.
-std::vector<std::optional<std::size_t>> assigned_combinations(const Experiment& e, const InjectionOptions& inj,
-                                                              const std::vector<SampleSpec>& specs) {
-  std::vector<std::optional<std::size_t>> out(specs.size());
+// The combinations of `n` draws with injection.exact_mix (the mix's shares, shuffled by the
+// run's seed and `stream`), or none to draw each from the mix.
+std::vector<std::optional<std::size_t>> combinations_of(const Experiment& e, const InjectionOptions& inj, std::size_t n,
+                                                        const std::string& stream) {
+  std::vector<std::optional<std::size_t>> out(n);
   if (!inj.exact_mix) return out;
+  Rng rng(mix(static_cast<std::uint64_t>(e.run.get_int("seed")), hash_string("exact_mix/" + stream)));
+  const auto combinations = exact_combinations(inj, n, rng);
+  for (std::size_t k = 0; k < n; ++k) out[k] = combinations[k];
+  return out;
+}
+
+// What each sample's sweeps carry (evaluation.mode): in keyframe mode, and for the training
+// and validation splits always, each sample draws its own error from the seed and its id;
+// in drive and knock modes each test scene draws one from the seed and its name.
+std::vector<DriveTruth> sample_truths(const Experiment& e, const Dataset& data, const InjectionOptions& inj,
+                                      const std::vector<SampleSpec>& specs) {
+  const auto mode = evaluation_mode(e.evaluation.get_string("mode"));
+  const auto seed = static_cast<std::uint64_t>(e.run.get_int("seed"));
+  const auto per_drive = [&](const SampleSpec& s) { return mode != EvaluationMode::Keyframe && s.split == "test"; };
   std::map<std::string, std::vector<std::size_t>> by_split;
-  for (std::size_t i = 0; i < specs.size(); ++i) by_split[specs[i].split].push_back(i);
+  std::vector<std::size_t> drives;  // scenes of the test split, when they are drives
+  for (std::size_t i = 0; i < specs.size(); ++i)
+    if (!per_drive(specs[i])) by_split[specs[i].split].push_back(i);
+    else if (drives.empty() || drives.back() != specs[i].scene) drives.push_back(specs[i].scene);
+  std::vector<DriveTruth> out(specs.size());
   for (const auto& [split, members] : by_split) {
-    Rng rng(mix(static_cast<std::uint64_t>(e.run.get_int("seed")), hash_string("exact_mix/" + split)));
-    const auto combinations = exact_combinations(inj, members.size(), rng);
-    for (std::size_t k = 0; k < members.size(); ++k) out[members[k]] = combinations[k];
+    const auto combinations = combinations_of(e, inj, members.size(), split);
+    for (std::size_t k = 0; k < members.size(); ++k) {
+      Rng rng(mix(seed, hash_string(specs[members[k]].id)));
+      const auto t = combinations[k] ? draw_injection(inj, *combinations[k], rng) : draw_injection(inj, rng);
+      out[members[k]] = {t, t};
+    }
   }
+  const auto combinations = combinations_of(e, inj, drives.size(), "drives");
+  std::map<std::size_t, DriveTruth> of_scene;
+  for (std::size_t k = 0; k < drives.size(); ++k) {
+    const auto& scene = data.scenes()[drives[k]];
+    Rng rng(mix(seed, hash_string("drive/" + scene.name)));
+    of_scene[drives[k]] = draw_drive_truth(inj, mode, combinations[k], scene.sweeps.back().timestamp - scene.sweeps.front().timestamp, rng);
+  }
+  for (std::size_t i = 0; i < specs.size(); ++i)
+    if (per_drive(specs[i])) out[i] = of_scene.at(specs[i].scene);
   return out;
 }
 
@@ -215,7 +250,7 @@ std::vector<SampleRecord> compute_records(const Experiment& e, const Dataset& da
   const auto specs = experiment_samples(e, data);
   const auto pre = preprocess_options(e.preprocessing);
   const auto inj = injection_options(e.injection);
-  const auto combinations = assigned_combinations(e, inj, specs);
+  const auto truths = sample_truths(e, data, inj, specs);
   const int threads = resolved_threads(e);
   std::vector<std::size_t> units;  // this process's share of the samples
   for (std::size_t i = 0; i < specs.size(); ++i)
@@ -248,7 +283,7 @@ std::vector<SampleRecord> compute_records(const Experiment& e, const Dataset& da
           record = std::move(*cached.record);
           ++resumed;
         } else {
-          record = process_sample(data, specs[i], e, pre, inj, combinations[i], *workers.flow[static_cast<std::size_t>(w)],
+          record = process_sample(data, specs[i], e, pre, inj, truths[i], *workers.flow[static_cast<std::size_t>(w)],
                                   workers.features[static_cast<std::size_t>(w)]);
           if (cache) save_record(file, record);
           computed = true;
@@ -283,6 +318,40 @@ std::map<std::string, long> count_skips(const std::vector<SampleRecord>& records
 
 namespace {
 
+// The drive samples of `records` with their predictions.
+std::vector<DriveRecord> drives_of(const std::vector<const SampleRecord*>& records, const std::vector<Prediction>& predictions) {
+  std::vector<DriveSample> samples;
+  for (std::size_t i = 0; i < records.size(); ++i)
+    samples.push_back({records[i]->scene, records[i]->time, records[i]->knock_time, records[i]->truth, predictions[i]});
+  return group_drives(samples);
+}
+
+// The drive stage (drive_eval.hpp): its calibration from the validation split's scenes (else
+// the training split's), kept as drive_model.yaml for `flowcalib detect`; in drive and knock
+// modes, the test drives monitored and scored (timeline.csv, drives.csv). The Markdown of
+// its tables and the JSON of its metrics, empty in keyframe mode.
+std::pair<std::string, std::string> run_drive_stage(const Experiment& e, const Detector& detector,
+                                                    const std::vector<const SampleRecord*>& fitting, const std::string& fitted_on,
+                                                    const std::vector<const SampleRecord*>& test, const std::vector<EvalRecord>& evals,
+                                                    const fs::path& dir) {
+  const auto options = drive_options(e.drive);
+  std::vector<Prediction> predictions;
+  for (const auto* r : fitting) predictions.push_back(detector.predict(r->input));
+  const auto calibration = fit_drive_calibration(drives_of(fitting, predictions), options.tail_dof);
+  write_file_atomic(dir / "drive_model.yaml", drive_calibration_yaml(calibration, fitted_on));
+  const auto mode = e.evaluation.get_string("mode");
+  if (mode == "keyframe") return {};
+  predictions.clear();
+  for (const auto& ev : evals) predictions.push_back(ev.prediction);
+  const auto drives = drives_of(test, predictions);
+  std::vector<DriveOutcome> outcomes;
+  for (const auto& d : drives) outcomes.push_back(monitor_drive(d, options, calibration, detector.estimates_angles()));
+  write_file_atomic(dir / "timeline.csv", timeline_csv(outcomes));
+  write_file_atomic(dir / "drives.csv", drives_csv(outcomes));
+  const auto metrics = evaluate_drives(outcomes, mode);
+  return {to_markdown(drive_tables(metrics)), drive_metrics_json(metrics)};
+}
+
 RunSummary run_variant(const Experiment& e, const std::vector<SampleRecord>& records, const fs::path& dir, Log& log) {
   RunSummary result;
   result.label = e.variant;
@@ -290,7 +359,7 @@ RunSummary run_variant(const Experiment& e, const std::vector<SampleRecord>& rec
   context.output_dir = dir;
   context.threads = resolved_threads(e);
   context.log = [&log](const std::string& line) { log(line); };
-  std::vector<const SampleRecord*> test;
+  std::vector<const SampleRecord*> test, train, validation;
   const auto skips = count_skips(records);
   double seconds = 0;
   PreprocessStats stats;
@@ -299,6 +368,8 @@ RunSummary run_variant(const Experiment& e, const std::vector<SampleRecord>& rec
     if (!r.skip_reason.empty()) continue;
     auto& set = r.split == "train" ? context.train : context.validation;
     if (r.split == "train" || r.split == "val") set.samples.push_back(&r.input), set.truths.push_back(r.truth);
+    if (r.split == "train") train.push_back(&r);
+    if (r.split == "val") validation.push_back(&r);
     if (r.split == "test") test.push_back(&r), seconds += r.seconds;
   }
   result.train_samples = static_cast<long>(context.train.samples.size());
@@ -338,9 +409,13 @@ RunSummary run_variant(const Experiment& e, const std::vector<SampleRecord>& rec
   const double predict_seconds = seconds_since(t_predict);
   result.metrics = evaluate(evals, e.evaluation.get_int("calibration_bins"));
   result.seconds_per_sample = (seconds + predict_seconds) / static_cast<double>(test.size());
+  const bool on_validation = !validation.empty();
+  const auto [drive_tables_md, drive_json] =
+      run_drive_stage(e, *detector, on_validation ? validation : train, on_validation ? "val" : "train", test, evals, dir);
+  result.drive_tables = drive_tables_md;
 
   write_file_atomic(dir / "predictions.csv", csv);
-  write_file_atomic(dir / "tables.md", "# " + e.name + " / " + e.variant + "\n\n" + tables_markdown(result.metrics));
+  write_file_atomic(dir / "tables.md", "# " + e.name + " / " + e.variant + "\n\n" + tables_markdown(result.metrics) + drive_tables_md);
   write_file_atomic(dir / "tables.csv", tables_csv(result.metrics));
   write_file_atomic(dir / "tables.tex", tables_latex(result.metrics));
   std::string summary = "{\n  \"variant\": \"" + e.variant + "\",\n  \"train_samples\": " + std::to_string(result.train_samples) +
@@ -352,7 +427,8 @@ RunSummary run_variant(const Experiment& e, const std::vector<SampleRecord>& rec
              std::to_string(stats.range) + ", \"in_boxes\": " + std::to_string(stats.boxes) + ", \"ground\": " +
              std::to_string(stats.ground) + ", \"kept\": " + std::to_string(stats.output) + "},\n  \"fit_seconds\": " +
              std::to_string(result.fit_seconds) + ",\n  \"seconds_per_test_sample\": " +
-             std::to_string(result.seconds_per_sample) + ",\n  \"metrics\": " + metrics_json(result.metrics) + "}\n";
+             std::to_string(result.seconds_per_sample) + ",\n  \"metrics\": " + metrics_json(result.metrics) +
+             (drive_json.empty() ? "" : ",\n  \"drive\": " + drive_json + "\n") + "}\n";
   write_file_atomic(dir / "metrics.json", summary);
   log("variant " + e.variant + ": " + std::to_string(result.train_samples) + " train, " + std::to_string(result.test_samples) +
       " test samples, " + std::to_string(result.skipped) + " skipped" +
@@ -453,7 +529,7 @@ std::vector<RunSummary> run_experiment(const RunRequest& request) {
     }
     if (shard) continue;
     results.push_back(run_variant(e, computed[key], out / e.variant, log));
-    tables += "## Variant " + e.variant + "\n\n" + tables_markdown(results.back().metrics);
+    tables += "## Variant " + e.variant + "\n\n" + tables_markdown(results.back().metrics) + results.back().drive_tables;
     if (std::count(keys.begin() + static_cast<long>(v) + 1, keys.end(), key) == 0) computed.erase(key);  // no later variant needs them
   }
   if (shard) {

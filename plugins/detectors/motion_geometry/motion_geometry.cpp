@@ -37,6 +37,7 @@ class MotionGeometry final : public Detector {
 
   [[nodiscard]] std::vector<std::string> required_features() const override { return {o_.cue_block}; }
   [[nodiscard]] bool reads_flow() const override { return false; }
+  [[nodiscard]] bool estimates_angles() const override { return true; }
 
   void fit(const FitContext& context) override {
     if (o_.model.empty()) {
@@ -145,11 +146,12 @@ class MotionGeometry final : public Detector {
         p_aligned *= 0.5;
         continue;
       }
-      const double mean = weighted / information, sigma = std::sqrt(1.0 / information) * fitted_.sigma_scale[ua];
+      const double evidence_sigma = std::sqrt(1.0 / information);  // observability is about evidence, before calibration
+      const double mean = weighted / information, sigma = evidence_sigma * fitted_.sigma_scale[ua];
       const auto cdf = [&](double x) { return 0.5 * std::erfc(-(x - mean) / (sigma * M_SQRT2)); };
       p.angle_deg[ua] = mean;
       p.sigma_deg[ua] = sigma;
-      p.observable[ua] = sigma <= o_.observable_sigma_deg;
+      p.observable[ua] = evidence_sigma <= o_.observable_sigma_deg;
       p.p_axis[ua] = fitted_.platt[ua].apply(std::clamp(1.0 - (cdf(o_.threshold_deg) - cdf(-o_.threshold_deg)), 0.0, 1.0));
       p_aligned *= 1.0 - p.p_axis[ua];
     }
@@ -173,7 +175,7 @@ const ParamTable<Options>& table() {
         .add("threshold_deg", [](auto& o) -> auto& { return o.threshold_deg; },
              "an axis counts as misaligned above this |angle|, degrees")
         .add("observable_sigma_deg", [](auto& o) -> auto& { return o.observable_sigma_deg; },
-             "an axis is observable when its sigma is below this")
+             "an axis is observable when its sigma (before calibrate's scale) is below this")
         .add("model", [](auto& o) -> auto& { return o.model; }, "a fitted model.fcm (a variant's) to use instead of fitting")
         .add("calibrate", [](auto& o) -> auto& { return o.calibrate; },
              "scale each axis's sigma so that error / sigma has a standard deviation of 1, then Platt-scale each "

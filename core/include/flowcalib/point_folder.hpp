@@ -1,0 +1,37 @@
+#pragma once
+// A log as a folder of point files and a poses file (dataset.source: point_folder): the
+// files (.bin KITTI, .pcd.bin nuScenes, .pcd) in name order, one sweep each, and one pose a
+// file in the TUM trajectory format, `time x y z qx qy qz qw` a line (the vehicle's pose in
+// the world at the sweep's time; '#' lines are comments). The extrinsic (sensor -> vehicle)
+// is given as x, y, z metres and roll, pitch, yaw degrees (R = Rz Ry Rx). No boxes; every
+// `keyframe_every`-th file is a keyframe. The one scene is the test split: this is a
+// source to run a fitted detector on (flowcalib detect), not to fit one.
+#include <string>
+#include <vector>
+
+#include "flowcalib/dataset.hpp"
+
+namespace flowcalib {
+
+struct PointFolderOptions {
+  std::string folder, poses;
+  std::vector<double> extrinsic = {0, 0, 0, 0, 0, 0};
+  int keyframe_every = 10;  // 20 Hz sweeps -> 2 Hz keyframes
+};
+
+class PointFolderDataset final : public Dataset {
+ public:
+  explicit PointFolderDataset(const PointFolderOptions& options);
+  [[nodiscard]] const std::vector<SceneInfo>& scenes() const override { return scenes_; }
+  [[nodiscard]] PointCloud load_sweep(std::size_t scene, std::size_t sweep) const override;
+  [[nodiscard]] std::vector<Box> boxes(std::size_t, std::size_t) const override { return {}; }
+
+ private:
+  std::vector<SceneInfo> scenes_;
+  std::vector<std::filesystem::path> files_;
+};
+
+std::vector<ParamSpec> point_folder_param_specs();
+std::unique_ptr<Dataset> make_point_folder_dataset(const Params& params);
+
+}  // namespace flowcalib

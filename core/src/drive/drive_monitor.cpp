@@ -1,0 +1,231 @@
+#include "flowcalib/drive_monitor.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "flowcalib/error.hpp"
+
+namespace flowcalib {
+namespace {
+
+const ParamTable<DriveOptions>& table() {
+  static const auto instance = [] {
+    ParamTable<DriveOptions> t;
+    t.add("aligned_max_deg", [](auto& o) -> auto& { return o.aligned_max_deg; },
+          "H0 of each axis: |angle| <= this, degrees (keep it at injection.aligned_max_deg)")
+        .add("misaligned_min_deg", [](auto& o) -> auto& { return o.misaligned_min_deg; },
+             "H1: |angle| >= this, degrees (keep it at injection.min_deg)")
+        .add("false_alarm", [](auto& o) -> auto& { return o.false_alarm; },
+             "the sequential test's chance of calling an aligned axis misaligned")
+        .add("miss", [](auto& o) -> auto& { return o.miss; }, "its chance of calling a misaligned axis aligned")
+        .add("tail_dof", [](auto& o) -> auto& { return o.tail_dof; },
+             "Student-t degrees of freedom of the robust fusion (small: outliers weigh less)")
+        .add("evidence_weight", [](auto& o) -> auto& { return o.evidence_weight; },
+             "detectors without estimates: the share of each keyframe's log-odds counted (keyframes are correlated)")
+        .add("change_deg", [](auto& o) -> auto& { return o.change_deg; }, "the smallest knock the change detector looks for, degrees")
+        .add("change_threshold", [](auto& o) -> auto& { return o.change_threshold; },
+             "CUSUM alarm level, a log-likelihood ratio")
+        .add("change_clip", [](auto& o) -> auto& { return o.change_clip; },
+             "one keyframe adds at most this to the CUSUM (one outlier cannot raise an alarm)")
+        .add("change_min_keyframes", [](auto& o) -> auto& { return o.change_min_keyframes; },
+             "keyframes of evidence in a segment before it watches for a change");
+    return t;
+  }();
+  return instance;
+}
+
+double logit(double p) { return std::log(p / (1 - p)); }
+double normal_cdf(double x) { return 0.5 * std::erfc(-x / M_SQRT2); }
+
+// The weighted median: the start of the reweighting, robust to any one outlier.
+double weighted_median(const std::vector<double>& values, const std::vector<double>& weights) {
+  std::vector<std::size_t> order(values.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return values[a] < values[b]; });
+  const double half = 0.5 * std::accumulate(weights.begin(), weights.end(), 0.0);
+  double sum = 0;
+  for (const auto i : order)
+    if ((sum += weights[i]) >= half) return values[i];
+  return values[order.back()];
+}
+
+}  // namespace
+
+void DriveOptions::validate() const {
+  if (!(0 <= aligned_max_deg && aligned_max_deg < misaligned_min_deg))
+    throw Error("drive: needs 0 <= aligned_max_deg < misaligned_min_deg");
+  if (!(0 < false_alarm && false_alarm < 0.5)) throw Error("drive.false_alarm: must lie in (0, 0.5)");
+  if (!(0 < miss && miss < 0.5)) throw Error("drive.miss: must lie in (0, 0.5)");
+  if (!(tail_dof > 0)) throw Error("drive.tail_dof: must be > 0");
+  if (!(evidence_weight > 0)) throw Error("drive.evidence_weight: must be > 0");
+  if (!(change_deg > 0)) throw Error("drive.change_deg: must be > 0");
+  if (!(change_threshold > 0)) throw Error("drive.change_threshold: must be > 0");
+  if (!(change_clip > 0)) throw Error("drive.change_clip: must be > 0");
+  if (change_min_keyframes < 1) throw Error("drive.change_min_keyframes: must be >= 1");
+}
+
+DriveOptions drive_options(const Params& params) {
+  auto o = table().read(params);
+  o.validate();
+  return o;
+}
+
+std::vector<ParamSpec> drive_param_specs() { return table().specs(); }
+
+const char* to_string(AxisDecision decision) {
+  switch (decision) {
+    case AxisDecision::Unobservable: return "unobservable";
+    case AxisDecision::Undecided: return "undecided";
+    case AxisDecision::Aligned: return "aligned";
+    case AxisDecision::Misaligned: return "misaligned";
+  }
+  return "?";
+}
+
+AxisDecision DriveState::overall() const {
+  bool all_aligned = true, all_unobservable = true;
+  for (const auto& a : axes) {
+    if (a.decision == AxisDecision::Misaligned) return AxisDecision::Misaligned;
+    all_aligned &= a.decision == AxisDecision::Aligned;
+    all_unobservable &= a.decision == AxisDecision::Unobservable;
+  }
+  return all_aligned ? AxisDecision::Aligned : all_unobservable ? AxisDecision::Unobservable : AxisDecision::Undecided;
+}
+
+FusedEstimate robust_fusion(const std::vector<double>& values, const std::vector<double>& sigmas, double dof) {
+  if (values.empty() || values.size() != sigmas.size()) throw Error("robust_fusion: needs as many sigmas as values, at least one");
+  std::vector<double> precision(values.size());
+  for (std::size_t i = 0; i < values.size(); ++i) precision[i] = 1.0 / (sigmas[i] * sigmas[i]);
+  double mean = weighted_median(values, precision), information = 0;
+  for (int iteration = 0; iteration < 50; ++iteration) {
+    double weighted = 0;
+    information = 0;
+    for (std::size_t i = 0; i < values.size(); ++i) {
+      const double r = (values[i] - mean) / sigmas[i];
+      const double w = precision[i] * (dof + 1) / (dof + r * r);
+      information += w, weighted += w * values[i];
+    }
+    const double next = weighted / information;
+    const bool converged = std::abs(next - mean) < 1e-10;
+    mean = next;
+    if (converged) break;
+  }
+  return {mean, std::sqrt(1.0 / information)};
+}
+
+double correlated_mean_inflation(std::size_t n, double phi) {
+  double sum = 1, power = 1;
+  for (std::size_t k = 1; k < n && power > 1e-9; ++k) sum += 2 * (1 - static_cast<double>(k) / static_cast<double>(n)) * (power *= phi);
+  return sum;
+}
+
+DriveMonitor::DriveMonitor(DriveOptions options, DriveCalibration calibration, bool estimates)
+    : o_(options), c_(calibration), estimates_(estimates) {
+  o_.validate();
+}
+
+const DriveState& DriveMonitor::add(double time, const Prediction& p) {
+  if (!std::isfinite(time) || (added_ > 0 && time <= state_.time))
+    throw Error("drive: keyframe times must be finite and increasing, got " + std::to_string(time));
+  for (int a = 0; a < 3; ++a) {
+    const auto ua = static_cast<std::size_t>(a);
+    auto& axis = state_.axes[ua];
+    if (std::isnan(axis.segment_start)) axis.segment_start = time;
+    std::optional<Evidence> e;
+    if (estimates_) {
+      if (p.observable[ua] && std::isfinite(p.angle_deg[ua]) && std::isfinite(p.sigma_deg[ua]) && p.sigma_deg[ua] > 0)
+        e = Evidence{time, p.angle_deg[ua], p.sigma_deg[ua]};
+    } else if (std::isfinite(p.p_axis[ua])) {
+      const double q = std::clamp(p.p_axis[ua], 1e-6, 1 - 1e-6);
+      e = Evidence{time, o_.evidence_weight * (logit(q) - logit(c_.prior[ua])), AxisState::kNone};
+    }
+    if (e) {
+      if (change_detected(a, *e)) state_.axes[ua].segment_start = changes_.back().changed_at;
+      segments_[ua].evidence.push_back(*e);
+    }
+    update_axis(a, time);
+  }
+  state_.time = time;
+  ++added_;
+  return state_;
+}
+
+// The CUSUM's increment for a change in `direction` (+1 up, -1 down), clipped: for
+// estimates, the log-likelihood ratio of a shift by change_deg from the segment's fused
+// estimate; for probabilities, the keyframe's log-odds (docs/DRIVE.md section 4).
+double DriveMonitor::change_score(int axis, const Evidence& e, double direction) const {
+  const auto& evidence = segments_[static_cast<std::size_t>(axis)].evidence;
+  double score = direction * e.value;
+  if (estimates_) {
+    std::vector<double> values, sigmas;
+    for (const auto& x : evidence) values.push_back(x.value), sigmas.push_back(x.sigma);
+    const auto fused = robust_fusion(values, sigmas, o_.tail_dof);
+    const double reference = fused.sigma * std::sqrt(correlated_mean_inflation(evidence.size(), c_.correlation[static_cast<std::size_t>(axis)]));
+    // A keyframe's error drifts with the others (lag-1 correlation phi): judge it by the
+    // long-run spread sigma^2 (1 + phi) / (1 - phi), so a slow drift is not a knock.
+    const double phi = c_.correlation[static_cast<std::size_t>(axis)];
+    const double scale = std::hypot(e.sigma * std::sqrt((1 + phi) / (1 - phi)), reference), d = o_.change_deg / scale;
+    score = d * direction * (e.value - fused.mean) / scale - 0.5 * d * d;
+  }
+  return std::clamp(score, -o_.change_clip, o_.change_clip);
+}
+
+bool DriveMonitor::change_detected(int axis, const Evidence& next) {
+  auto& s = segments_[static_cast<std::size_t>(axis)];
+  if (static_cast<int>(s.evidence.size()) < o_.change_min_keyframes) return false;
+  const auto decision = state_.axes[static_cast<std::size_t>(axis)].decision;
+  // Probabilities measure the state, not a departure from it: watch for the other state.
+  const bool watch_up = estimates_ || decision == AxisDecision::Aligned;
+  const bool watch_down = estimates_ || decision == AxisDecision::Misaligned;
+  const auto step = [&](bool watch, double& g, std::size_t& start, double direction) {
+    if (!watch) return (g = 0, false);
+    if (g <= 0) start = s.evidence.size();
+    g = std::max(0.0, g + change_score(axis, next, direction));
+    return g >= o_.change_threshold;
+  };
+  std::size_t start = 0;
+  if (step(watch_up, s.cusum_up, s.up_start, +1)) start = s.up_start;
+  else if (step(watch_down, s.cusum_down, s.down_start, -1)) start = s.down_start;
+  else return false;
+  const double changed_at = start < s.evidence.size() ? s.evidence[start].time : next.time;
+  s.evidence.erase(s.evidence.begin(), s.evidence.begin() + static_cast<long>(start));
+  s.cusum_up = s.cusum_down = 0;
+  changes_.push_back({axis, next.time, changed_at});
+  state_.axes[static_cast<std::size_t>(axis)].decision = AxisDecision::Undecided;
+  state_.axes[static_cast<std::size_t>(axis)].decided_at = AxisState::kNone;
+  return true;
+}
+
+void DriveMonitor::update_axis(int axis, double time) {
+  const auto ua = static_cast<std::size_t>(axis);
+  const auto& evidence = segments_[ua].evidence;
+  AxisState& a = state_.axes[ua];
+  const double lo = o_.aligned_max_deg, hi = o_.misaligned_min_deg, mid = 0.5 * (lo + hi);
+  a.keyframes = static_cast<int>(evidence.size());
+  AxisDecision decision = AxisDecision::Unobservable;
+  if (!evidence.empty()) {
+    if (estimates_) {
+      std::vector<double> values, sigmas;
+      for (const auto& e : evidence) values.push_back(e.value), sigmas.push_back(e.sigma);
+      const auto fused = robust_fusion(values, sigmas, o_.tail_dof);
+      const double spread = fused.sigma * std::sqrt(correlated_mean_inflation(evidence.size(), c_.correlation[ua]));
+      const double s = std::hypot(spread, c_.floor_deg[ua]);  // the drive's own systematic error stays
+      a.estimate_deg = fused.mean;
+      a.low_deg = fused.mean - 1.959964 * s, a.high_deg = fused.mean + 1.959964 * s;
+      a.p_misaligned = normal_cdf((fused.mean - mid) / s) + normal_cdf((-fused.mean - mid) / s);
+      a.log_ratio = (hi - lo) * (std::abs(fused.mean) - mid) / (s * s);  // N(|mean|; hi, s) over N(|mean|; lo, s)
+    } else {
+      a.log_ratio = 0;
+      for (const auto& e : evidence) a.log_ratio += e.value;
+      a.p_misaligned = 1.0 / (1.0 + std::exp(-(a.log_ratio + logit(c_.prior[ua]))));
+    }
+    decision = a.log_ratio >= std::log((1 - o_.miss) / o_.false_alarm)   ? AxisDecision::Misaligned
+               : a.log_ratio <= std::log(o_.miss / (1 - o_.false_alarm)) ? AxisDecision::Aligned
+                                                                          : AxisDecision::Undecided;
+  }
+  if (decision != a.decision || std::isnan(a.decided_at)) a.decided_at = time;
+  a.decision = decision;
+}
+
+}  // namespace flowcalib

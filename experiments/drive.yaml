@@ -1,0 +1,26 @@
+# The drive protocol (docs/PROTOCOL.md section 7, ours): each test scene is one drive of
+# 20 s holding one error drawn from the paper's mix; the drive stage (docs/DRIVE.md) fuses
+# motion_geometry's keyframes and decides per axis. Variant `knock`: each test scene starts
+# aligned and is knocked at a random time in its middle half. About N minutes on 2 cores.
+_base_: _base/synthetic.yaml
+name: drive
+description: motion_geometry on icp flow, decisions over 20 s drives and knocks
+dataset:
+  train_scenes: 8
+  val_scenes: 4      # the drive stage's floor is fitted on these (out of sample)
+  test_scenes: 40
+  seconds: 20.5      # keyframes at 0.5, 1.0, ... 20.0 s
+flow:
+  plugin: icp
+  params: {threads: 1}
+features:
+  - plugin: motion_cues
+detector:
+  plugin: motion_geometry
+  params: {calibrate: true}
+evaluation:
+  mode: drive
+variants:
+  drive: {}
+  knock:
+    evaluation.mode: knock
