@@ -1,7 +1,8 @@
 # The drive protocol (docs/PROTOCOL.md section 7, ours): each test scene is one drive of
 # 20 s holding one error drawn from the paper's mix; the drive stage (docs/DRIVE.md) fuses
 # motion_geometry's keyframes and decides per axis. Variant `knock`: each test scene starts
-# aligned and is knocked at a random time in its middle half. About N minutes on 2 cores.
+# aligned and is knocked at a random time in its middle half. About 12 minutes on 2 cores
+# (2080 samples a variant); scripts/drive_protocol.sh runs it with 200 drives.
 _base_: _base/synthetic.yaml
 name: drive
 description: motion_geometry on icp flow, decisions over 20 s drives and knocks

@@ -214,7 +214,10 @@ void DriveMonitor::update_axis(int axis, double time) {
       a.estimate_deg = fused.mean;
       a.low_deg = fused.mean - 1.959964 * s, a.high_deg = fused.mean + 1.959964 * s;
       a.p_misaligned = normal_cdf((fused.mean - mid) / s) + normal_cdf((-fused.mean - mid) / s);
-      a.log_ratio = (hi - lo) * (std::abs(fused.mean) - mid) / (s * s);  // N(|mean|; hi, s) over N(|mean|; lo, s)
+      // Generalised likelihood ratio of the composite hypotheses: |mean| under its likeliest
+      // angle of H1 (|angle| >= hi) over its likeliest of H0 (|angle| <= lo).
+      const double m = std::abs(fused.mean), off_h0 = std::max(0.0, m - lo), off_h1 = std::max(0.0, hi - m);
+      a.log_ratio = (off_h0 * off_h0 - off_h1 * off_h1) / (2 * s * s);
     } else {
       a.log_ratio = 0;
       for (const auto& e : evidence) a.log_ratio += e.value;

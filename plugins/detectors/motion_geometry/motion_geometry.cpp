@@ -26,7 +26,7 @@ struct Options {
   std::array<bool, 3> use_cue = {true, true, true};
   std::string cue_block = "motion_cues";
   double threshold_deg = 0.45;
-  double observable_sigma_deg = 0.3;
+  double observable_sigma_deg = 1.0;
   std::string model;  // a fitted model.fcm to use instead of fitting
   bool calibrate = false;
 };
@@ -175,7 +175,7 @@ const ParamTable<Options>& table() {
         .add("threshold_deg", [](auto& o) -> auto& { return o.threshold_deg; },
              "an axis counts as misaligned above this |angle|, degrees")
         .add("observable_sigma_deg", [](auto& o) -> auto& { return o.observable_sigma_deg; },
-             "an axis is observable when its sigma (before calibrate's scale) is below this")
+             "an axis is observable when its sigma (before calibrate's scale) is below this: above, it carries too little to count")
         .add("model", [](auto& o) -> auto& { return o.model; }, "a fitted model.fcm (a variant's) to use instead of fitting")
         .add("calibrate", [](auto& o) -> auto& { return o.calibrate; },
              "scale each axis's sigma so that error / sigma has a standard deviation of 1, then Platt-scale each "
