@@ -12,6 +12,7 @@
 #include "flowcalib/geometry.hpp"
 #include "flowcalib/point_files.hpp"
 #include "flowcalib/synthetic_world.hpp"
+#include "kitti_fixture.hpp"
 #include "test_helpers.hpp"
 
 using namespace flowcalib;
@@ -313,4 +314,20 @@ TEST_CASE("flowcalib detect on a folder of point files with TUM poses and an ext
   CHECK(c.output.find("verdict: misaligned (yaw)") != std::string::npos);
   const auto last = csv_rows(dir / "out" / "timeline.csv").back();
   CHECK(std::stod(last[14]) == Approx(1.5).margin(0.15));
+}
+
+TEST_CASE("flowcalib detect on a KITTI odometry sequence whose velodyne is 1.2 degrees off in pitch") {
+  const auto model = tiny_drive_run("drive");
+  SampleTruth error;
+  error.angles_deg = Eigen::Vector3d(0, 1.2, 0);
+  const test::KittiFixture f(100, 100, 10.5, injection_transform(error, {}));  // 10 s at 10 Hz
+  const auto out = test::temp_dir("detect-kitti");
+  const auto c = test::run_flowcalib("detect --model " + model.string() + " --kitti " + f.root.string() +
+                                     " --sequence 07 --threads 2 --out " + out.string());
+  INFO(c.output);
+  REQUIRE(c.status == 0);
+  CHECK(c.output.find("kitti-07: 19 keyframes") != std::string::npos);
+  CHECK(c.output.find("verdict: misaligned (pitch)") != std::string::npos);
+  const auto last = csv_rows(out / "timeline.csv").back();
+  CHECK(std::stod(last[8]) == Approx(1.2).margin(0.15));
 }
