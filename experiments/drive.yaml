@@ -18,10 +18,12 @@ features:
   - plugin: motion_cues
 detector:
   plugin: motion_geometry
-  params: {calibrate: true}
+  params: {calibrate: true, noise_fit: gaussian}   # sigmas right for weak evidence (docs/DRIVE.md)
 evaluation:
   mode: drive
 variants:
   drive: {}
+  drive_capped:                 # the noise fit of every other figure in docs, for comparison
+    detector.params.noise_fit: capped
   knock:
     evaluation.mode: knock

@@ -7,6 +7,7 @@
 #include "flowcalib/perceived_sample.hpp"
 #include "flowcalib/registry.hpp"
 #include "calibration.hpp"
+#include "noise_model.hpp"
 #include "test_helpers.hpp"
 
 using namespace flowcalib;
@@ -191,4 +192,22 @@ TEST_CASE("motion_geometry's calibrate is kept in its model, and a reloaded mode
     CHECK(loaded->predict(s).p_global == calibrated->predict(s).p_global);
     CHECK(loaded->predict(s).sigma_deg[1] == calibrated->predict(s).sigma_deg[1]);
   }
+}
+
+TEST_CASE("the noise fit: gaussian gives weak evidence the variance its residuals have; capped understates it") {
+  Rng rng(4);
+  std::vector<double> residuals, weights;
+  for (int i = 0; i < 2000; ++i) {
+    const double w = std::pow(10.0, rng.uniform(-1.5, 1.0));  // weak to strong evidence
+    const double sd = std::sqrt(0.5 * 0.5 / w + 0.1 * 0.1);
+    const double u = std::max(rng.uniform(), 1e-12), v = rng.uniform();
+    residuals.push_back(sd * std::sqrt(-2 * std::log(u)) * std::cos(2 * M_PI * v));
+    weights.push_back(w);
+  }
+  using namespace flowcalib::motion_geometry;
+  const auto gaussian = fit_noise_model(residuals, weights, NoiseFit::Gaussian);
+  CHECK(gaussian.s == Approx(0.5).epsilon(0.15));
+  CHECK(gaussian.floor == Approx(0.1).epsilon(0.5));
+  const auto capped = fit_noise_model(residuals, weights, NoiseFit::Capped);
+  CHECK(capped.s <= gaussian.s);
 }

@@ -29,6 +29,7 @@ struct Options {
   double observable_sigma_deg = 1.0;
   std::string model;  // a fitted model.fcm to use instead of fitting
   bool calibrate = false;
+  NoiseFit noise_fit = NoiseFit::Capped;
 };
 
 class MotionGeometry final : public Detector {
@@ -77,7 +78,7 @@ class MotionGeometry final : public Detector {
           residuals.push_back(r.angle_deg[static_cast<std::size_t>(a)] - truths[i].angles_deg[a]);
           weights.push_back(r.weight);
         }
-        fitted_.noise[c][a] = fit_noise_model(residuals, weights);
+        fitted_.noise[c][a] = fit_noise_model(residuals, weights, o_.noise_fit);
       }
     if (o_.calibrate) calibrate(validation.samples.empty() ? train : validation);
     const auto [scores, labels] = outputs(train);
@@ -180,6 +181,10 @@ const ParamTable<Options>& table() {
         .add("calibrate", [](auto& o) -> auto& { return o.calibrate; },
              "scale each axis's sigma so that error / sigma has a standard deviation of 1, then Platt-scale each "
              "probability, on the validation split (else the training split); ours, off by default")
+        .add_enum("noise_fit", [](auto& o) -> auto& { return o.noise_fit; },
+                  {{NoiseFit::Capped, "capped"}, {NoiseFit::Gaussian, "gaussian"}},
+                  "how residuals count when fitting the noise models: capped at 25 variances each (the figures in "
+                  "docs so far), or the plain Gaussian likelihood (sigmas right for weak evidence too; docs/DRIVE.md)")
         .add("cue_block", [](auto& o) -> auto& { return o.cue_block; },
              "the feature block (plugin motion_cues) to read the cues from; the cues' own settings are its");
     return t;

@@ -6,7 +6,8 @@
 
 namespace flowcalib::motion_geometry {
 
-NoiseModel fit_noise_model(const std::vector<double>& residuals, const std::vector<double>& weights) {
+NoiseModel fit_noise_model(const std::vector<double>& residuals, const std::vector<double>& weights, NoiseFit fit) {
+  const double cap = fit == NoiseFit::Capped ? 25.0 : INFINITY;
   NoiseModel m;
   if (residuals.size() < 5) return m;
   std::vector<double> sorted = residuals;
@@ -21,7 +22,7 @@ NoiseModel fit_noise_model(const std::vector<double>& residuals, const std::vect
       for (std::size_t k = 0; k < residuals.size(); ++k) {
         const double var = s * s / weights[k] + f * f;
         const double r = residuals[k] - m.bias;
-        nll += std::log(var) + std::min(r * r / var, 25.0);  // capped: one bad sample does not set the scale
+        nll += std::log(var) + std::min(r * r / var, cap);
       }
       if (nll < best) best = nll, m.s = s, m.floor = f;
     }

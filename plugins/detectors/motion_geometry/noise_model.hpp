@@ -15,7 +15,13 @@ struct NoiseModel {
   [[nodiscard]] double variance(double weight) const { return s * s / weight + floor * floor; }
 };
 
+// How a residual counts in the fit. capped: each at most 25 variances (one bad sample does
+// not set the scale; but the many large residuals of weak evidence are then nearly free,
+// and the variance ends up too small for them). gaussian: the plain likelihood, so weak
+// evidence is given the variance its residuals have.
+enum class NoiseFit { Capped, Gaussian };
+
 // `residuals` are reading - truth (degrees), `weights` their evidence weights (> 0).
-NoiseModel fit_noise_model(const std::vector<double>& residuals, const std::vector<double>& weights);
+NoiseModel fit_noise_model(const std::vector<double>& residuals, const std::vector<double>& weights, NoiseFit fit);
 
 }  // namespace flowcalib::motion_geometry
