@@ -278,20 +278,26 @@ TEST_CASE("flowcalib detect: a poses file shorter than the point files, a log sh
   CHECK(c.output.find("bad_poses.txt:1: expected 8 finite numbers") != std::string::npos);
 }
 
-TEST_CASE("flowcalib detect on a folder of point files with TUM poses and an extrinsic that is off") {
-  const auto model = tiny_drive_run("drive");
+namespace {
+
+// A synthetic scene as a folder of KITTI .bin scans with TUM poses; from `knock_time` on the
+// scans are turned by `knock` (vehicle frame) as a LiDAR knocked off its mount sees them.
+// Returns the scene's true extrinsic.
+Eigen::Isometry3d write_point_log(const fs::path& dir, double seconds, const Eigen::Isometry3d& knock = Eigen::Isometry3d::Identity(),
+                                  double knock_time = 0) {
   ConfigNode node = ConfigNode::map();
   node.child("train_scenes") = ConfigNode::scalar("1"), node.child("test_scenes") = ConfigNode::scalar("0");
-  node.child("seconds") = ConfigNode::scalar("10.5"), node.child("seed") = ConfigNode::scalar("33");
+  node.child("seconds") = ConfigNode::scalar(param_text(seconds)), node.child("seed") = ConfigNode::scalar("33");
   const auto data = make_synthetic_dataset(Params(synthetic_param_specs(), node, "dataset"));
   const auto& scene = data->scenes().front();
-  const auto dir = test::temp_dir("detect-points");
   fs::create_directories(dir / "scans");
   std::string poses = "# time x y z qx qy qz qw\n";
   for (std::size_t i = 0; i < scene.sweeps.size(); ++i) {
     char name[32];
     std::snprintf(name, sizeof name, "%06zu.bin", i);
-    write_point_file(dir / "scans" / name, data->load_sweep(0, i));
+    PointCloud cloud = data->load_sweep(0, i);
+    if (scene.sweeps[i].timestamp - scene.sweeps[0].timestamp >= knock_time) cloud.transform(scene.extrinsic.inverse() * knock * scene.extrinsic);
+    write_point_file(dir / "scans" / name, cloud);
     const auto& T = scene.sweeps[i].ego_pose;
     const Eigen::Quaterniond q(T.linear());
     char line[256];
@@ -300,20 +306,50 @@ TEST_CASE("flowcalib detect on a folder of point files with TUM poses and an ext
     poses += line;
   }
   test::write(dir / "poses.txt", poses);
-  SampleTruth error;
-  error.angles_deg = Eigen::Vector3d(0, 0, 1.5);  // the extrinsic we are given is 1.5 degrees off in yaw
-  const Eigen::Isometry3d given = injection_transform(error, {}) * scene.extrinsic;
-  const Eigen::Vector3d rpy = rpy_from_rotation(given.linear()) * kRadToDeg, t = given.translation();
-  char extrinsic[256];
-  std::snprintf(extrinsic, sizeof extrinsic, "%.9f,%.9f,%.9f,%.9f,%.9f,%.9f", t.x(), t.y(), t.z(), rpy.x(), rpy.y(), rpy.z());
+  return scene.extrinsic;
+}
+
+std::string extrinsic_flag(const Eigen::Isometry3d& E) {
+  const Eigen::Vector3d rpy = rpy_from_rotation(E.linear()) * kRadToDeg, t = E.translation();
+  char text[256];
+  std::snprintf(text, sizeof text, " --extrinsic %.9f,%.9f,%.9f,%.9f,%.9f,%.9f", t.x(), t.y(), t.z(), rpy.x(), rpy.y(), rpy.z());
+  return text;
+}
+
+Eigen::Isometry3d vehicle_rotation(double roll, double pitch, double yaw) {
+  SampleTruth t;
+  t.angles_deg = Eigen::Vector3d(roll, pitch, yaw);
+  return injection_transform(t, {});
+}
+
+}  // namespace
+
+TEST_CASE("flowcalib detect on a folder of point files with TUM poses and an extrinsic that is off") {
+  const auto model = tiny_drive_run("drive");
+  const auto dir = test::temp_dir("detect-points");
+  const auto extrinsic = write_point_log(dir, 10.5);
+  const Eigen::Isometry3d given = vehicle_rotation(0, 0, 1.5) * extrinsic;  // the extrinsic we are given is 1.5 degrees off in yaw
   const auto c = test::run_flowcalib("detect --model " + model.string() + " --points " + (dir / "scans").string() + " --poses " +
-                                     (dir / "poses.txt").string() + " --extrinsic " + extrinsic + " --threads 2 --out " +
-                                     (dir / "out").string());
+                                     (dir / "poses.txt").string() + extrinsic_flag(given) + " --threads 2 --out " + (dir / "out").string());
   INFO(c.output);
   REQUIRE(c.status == 0);
   CHECK(c.output.find("verdict: misaligned (yaw)") != std::string::npos);
   const auto last = csv_rows(dir / "out" / "timeline.csv").back();
   CHECK(std::stod(last[14]) == Approx(1.5).margin(0.15));
+}
+
+TEST_CASE("flowcalib detect on a log knocked in mid-drive: a change point near the knock and the angle after it") {
+  const auto model = tiny_drive_run("drive");
+  const auto dir = test::temp_dir("detect-knock");
+  const auto extrinsic = write_point_log(dir, 16.5, vehicle_rotation(0, 0, -2.0), 8.0);
+  const auto c = test::run_flowcalib("detect --model " + model.string() + " --points " + (dir / "scans").string() + " --poses " +
+                                     (dir / "poses.txt").string() + extrinsic_flag(extrinsic) + " --threads 2 --out " + (dir / "out").string());
+  INFO(c.output);
+  REQUIRE(c.status == 0);
+  CHECK(c.output.find("change point: yaw changed at 8") != std::string::npos);
+  CHECK(c.output.find("verdict: misaligned (yaw)") != std::string::npos);
+  const auto last = csv_rows(dir / "out" / "timeline.csv").back();
+  CHECK(std::stod(last[14]) == Approx(-2.0).margin(0.15));
 }
 
 TEST_CASE("flowcalib detect on a KITTI odometry sequence whose velodyne is 1.2 degrees off in pitch") {

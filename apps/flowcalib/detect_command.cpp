@@ -148,9 +148,14 @@ std::string verdict(const DriveOutcome& o, const Eigen::Isometry3d& extrinsic, A
     else if (s.decision == AxisDecision::Misaligned)
       off.push_back(kAxisNames[a]);
   }
-  for (const auto& c : o.changes)
-    out << "  change point: " << kAxisNames[static_cast<std::size_t>(c.axis)] << " changed at " << c.changed_at << " s (found at "
-        << c.detected_at << " s)\n";
+  for (const auto& c : o.changes) {  // the estimate before: the axis's state at the keyframe before the alarm
+    const auto axis = static_cast<std::size_t>(c.axis);
+    double before = AxisState::kNone;
+    for (const auto& s : o.timeline)
+      if (s.time < c.detected_at) before = s.axes[axis].estimate_deg;
+    out << "  change point: " << kAxisNames[axis] << " changed at " << c.changed_at << " s (found at " << c.detected_at
+        << " s): " << signed_deg(before) << " deg before, " << signed_deg(end.axes[axis].estimate_deg) << " deg at the end\n";
+  }
   out << "verdict: " << to_string(end.overall());
   if (!off.empty()) out << " (" << join(off) << "), first at " << o.detected_at << " s";
   out << "\n";
