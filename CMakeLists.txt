@@ -34,6 +34,7 @@ pkg_check_modules(OpenBLAS REQUIRED openblas)  # cblas.h only: core opens the li
 find_package(PCL 1.13 REQUIRED COMPONENTS common sample_consensus kdtree search registration filters)
 
 add_subdirectory(core)
+add_subdirectory(runner)
 add_subdirectory(plugins)
 add_subdirectory(apps)
 if(FLOWCALIB_BUILD_TESTS)

@@ -9,6 +9,7 @@ add_library(flowcalib_core SHARED
   src/config/config.cpp
   src/config/params.cpp
   src/config/experiment.cpp
+  src/config/drive_options.cpp
   src/plugin/registry.cpp
   src/plugin/library_identity.cpp
   src/data/synthetic_scene.cpp
@@ -30,13 +31,11 @@ add_library(flowcalib_core SHARED
   src/pipeline/flow_chain.cpp
   src/pipeline/perceived_sample.cpp
   src/pipeline/record_cache.cpp
-  src/pipeline/runner.cpp
+  src/pipeline/records.cpp
   src/pipeline/run_status.cpp
   src/eval/metrics.cpp
   src/eval/tables.cpp
   src/eval/compare.cpp
-  src/drive/drive_monitor.cpp
-  src/drive/drive_eval.cpp
   src/nn/adam.cpp
   src/nn/chamfer.cpp
   src/nn/distance_transform.cpp

@@ -4,6 +4,8 @@
   prediction_stats.py sigma VARIANT_DIR...   per axis, error / sigma: its standard deviation
                                              and a median-based one (1.4826 x median |z|),
                                              over the samples whose axis was observed
+  prediction_stats.py ece VARIANT_DIR...     expected calibration error (10 equal-width bins, as
+                                             metrics.json's) of P(misaligned) and of each axis's P
   prediction_stats.py paired A_DIR B_DIR     the same test samples decided by two variants:
                                              how often only one is right, and the exact
                                              two-sided McNemar p of that split
@@ -33,6 +35,26 @@ def sigma(dirs):
         print(f"{d}: " + "; ".join(cells))
 
 
+def expected_calibration_error(pairs, bins=10):
+    conf, hits, count = [0.0] * bins, [0.0] * bins, [0] * bins
+    for p, y in pairs:
+        b = min(max(int(p * bins), 0), bins - 1)
+        conf[b] += p
+        hits[b] += y
+        count[b] += 1
+    return sum(abs(c - h) for c, h in zip(conf, hits)) / max(1, len(pairs))
+
+
+def ece(dirs):
+    for d in dirs:
+        rs = rows(d)
+        cells = [f"global {expected_calibration_error([(float(r['p_global']), r['misaligned_true'] == '1') for r in rs]):.3f}"]
+        for axis in ("roll", "pitch", "yaw"):
+            pairs = [(float(r[f"p_{axis}"]), axis in r["combination"].split("+")) for r in rs]
+            cells.append(f"{axis} {expected_calibration_error(pairs):.3f}")
+        print(f"{d}: ECE " + ", ".join(cells) + f" ({len(rs)} samples)")
+
+
 def mcnemar_p(only_a, only_b):
     n, k = only_a + only_b, min(only_a, only_b)
     if n == 0:
@@ -56,6 +78,8 @@ def paired(a_dir, b_dir):
 if __name__ == "__main__":
     if len(sys.argv) >= 3 and sys.argv[1] == "sigma":
         sigma(sys.argv[2:])
+    elif len(sys.argv) >= 3 and sys.argv[1] == "ece":
+        ece(sys.argv[2:])
     elif len(sys.argv) == 4 and sys.argv[1] == "paired":
         paired(sys.argv[2], sys.argv[3])
     else:

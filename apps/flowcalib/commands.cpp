@@ -6,6 +6,7 @@
 #include <sstream>
 #include <iostream>
 
+#include "flowcalib/atomic_file.hpp"
 #include "flowcalib/error.hpp"
 #include "flowcalib/injection.hpp"
 #include "flowcalib/nuscenes_writer.hpp"

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "flowcalib/atomic_file.hpp"
 #include "flowcalib/error.hpp"
 
 namespace flowcalib::cli {

@@ -5,7 +5,8 @@
 #include <optional>
 #include <string>
 
-#include "flowcalib/runner.hpp"
+#include "flowcalib/atomic_file.hpp"
+#include "flowcalib/records.hpp"
 
 namespace flowcalib {
 

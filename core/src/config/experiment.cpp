@@ -3,7 +3,7 @@
 #include <algorithm>
 
 #include "flowcalib/dataset.hpp"
-#include "flowcalib/drive_monitor.hpp"
+#include "flowcalib/drive_options.hpp"
 #include "flowcalib/error.hpp"
 #include "flowcalib/injection.hpp"
 #include "flowcalib/preprocess.hpp"

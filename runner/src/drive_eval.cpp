@@ -146,9 +146,13 @@ DriveMetrics evaluate_drives(const std::vector<DriveOutcome>& outcomes, const st
     const auto& truth = d.final_truth();
     const bool knocked = std::isfinite(d.knock_time);
     ++m.drives;
-    const double watched = knocked ? d.knock_time : d.duration;  // time before any knock
-    m.watched_hours += watched / 3600;
-    for (const auto& c : o.changes) m.false_changes += !knocked || c.detected_at < d.knock_time;
+    m.watched_hours += d.duration / 3600;
+    // A change point is the knock's when it is on a knocked axis (knock drives start aligned)
+    // and not before the knock; any other is false.
+    const auto genuine = [&](const ChangePoint& c) {
+      return knocked && c.detected_at >= d.knock_time && truth.perturbed[static_cast<std::size_t>(c.axis)];
+    };
+    m.false_changes += std::count_if(o.changes.begin(), o.changes.end(), [&](const ChangePoint& c) { return !genuine(c); });
     if (!truth.misaligned()) {
       ++m.aligned, m.aligned_hours += d.duration / 3600;
       m.false_alarm_drives += std::any_of(o.timeline.begin(), o.timeline.end(),
@@ -172,7 +176,7 @@ DriveMetrics evaluate_drives(const std::vector<DriveOutcome>& outcomes, const st
     }
     if (knocked) {
       ++m.knocks;
-      const auto found = std::find_if(o.changes.begin(), o.changes.end(), [&](const ChangePoint& c) { return c.detected_at >= d.knock_time; });
+      const auto found = std::find_if(o.changes.begin(), o.changes.end(), genuine);
       if (found != o.changes.end()) ++m.knocks_found, knock_delays.push_back(found->detected_at - d.knock_time);
       if (std::isfinite(o.detected_at)) decision_delays.push_back(o.detected_at - d.knock_time);
       for (std::size_t k = 0; k < o.timeline.size(); ++k)
@@ -233,7 +237,7 @@ std::vector<Table> drive_tables(const DriveMetrics& m) {
     add("median delay of the change point / of the misaligned decision (s)",
         format_number(m.median_knock_delay_s) + " / " + format_number(m.median_decision_delay_s));
   }
-  add("false change points (before a knock or without one), per hour", std::to_string(m.false_changes) + ", " +
+  add("false change points (not a knocked axis after its knock), per hour of driving", std::to_string(m.false_changes) + ", " +
       (m.watched_hours > 0 ? format_number(static_cast<double>(m.false_changes) / m.watched_hours) : "n/a"));
   return {t4, summary};
 }

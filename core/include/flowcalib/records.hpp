@@ -1,5 +1,6 @@
 #pragma once
-// Runs an experiment file end to end and writes its run folder (README: experiment files).
+// A run's samples computed: preprocessing, injection, flow and features of each, cached by
+// a hash of everything that decides them (the runner, runner/, fits and evaluates on them).
 #include <filesystem>
 #include <functional>
 #include <limits>
@@ -8,12 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "flowcalib/atomic_file.hpp"
-#include "flowcalib/compare.hpp"
 #include "flowcalib/dataset.hpp"
 #include "flowcalib/experiment.hpp"
-#include "flowcalib/metrics.hpp"
 #include "flowcalib/preprocess.hpp"
+#include "flowcalib/samples.hpp"
 
 namespace flowcalib {
 
@@ -25,15 +24,6 @@ struct Shard {
   static Shard parse(const std::string& text);  // "K/N" with 0 <= K < N; an Error naming the text
   [[nodiscard]] bool owns(std::size_t unit) const { return static_cast<int>(unit % static_cast<std::size_t>(count)) == index; }
   [[nodiscard]] std::string label() const;  // "K/N"
-};
-
-struct RunRequest {
-  std::filesystem::path file;
-  std::vector<std::string> overrides;  // "key.path=value"
-  std::filesystem::path out_dir;       // empty: runs/<experiment name>
-  std::optional<std::string> variant;  // run only this one
-  std::optional<Shard> shard;          // compute this shard's units into the cache, then stop
-  bool print_tables = true;
 };
 
 // What one sample became; a skipped sample keeps its reason and no input.
@@ -50,10 +40,11 @@ struct SampleRecord {
 };
 
 
-// Loads, overrides, expands variants and checks everything (plugins included) without
-// running; the resolved experiments in variant order.
-std::vector<Experiment> load_experiment(const RunRequest& request);
-std::vector<RunSummary> run_experiment(const RunRequest& request);
+// Everything that decides a sample's flow and features, as text to hash (the cache key).
+std::string upstream_key(const Experiment& e);
+// The samples of the experiment: every keyframe's, the test split cut to
+// sample.max_test_samples (the first in scene order) when that is set.
+std::vector<SampleSpec> experiment_samples(const Experiment& e, const Dataset& data);
 
 // How compute_records works through a run's samples.
 struct ComputeOptions {

@@ -56,7 +56,7 @@ DriveOutcome monitor_drive(const DriveRecord& drive, const DriveOptions& options
 struct DriveMetrics {
   std::string mode;
   long drives = 0, misaligned = 0, aligned = 0, knocks = 0;
-  double aligned_hours = 0, watched_hours = 0;  // aligned driving; driving with no knock before it
+  double aligned_hours = 0, watched_hours = 0;  // aligned driving; all driving
   std::vector<double> horizons = {5, 10, 20, 60};
   // Table 4: per severity and per combination, detected by each horizon (drives that long).
   struct Row {
@@ -71,7 +71,8 @@ struct DriveMetrics {
   std::array<double, 3> end_angle_mae = {0, 0, 0};  // |estimate - truth| at the end, where observable
   std::array<long, 3> end_observed = {0, 0, 0};
   std::array<long, 3> end_covered = {0, 0, 0};      // truth inside the 95 % interval
-  long knocks_found = 0, false_changes = 0;
+  long knocks_found = 0;   // knocks with a change point on a knocked axis at or after the knock
+  long false_changes = 0;  // every other change point
   long early_alarm_drives = 0;  // knocked drives called misaligned before their knock
   double median_knock_delay_s = AxisState::kNone, median_decision_delay_s = AxisState::kNone;
 };
