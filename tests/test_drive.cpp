@@ -73,7 +73,7 @@ TEST_CASE("a knock in mid-drive is a change point near its time, and the estimat
   const auto& c = monitor.changes().front();
   CHECK(c.axis == 2);
   CHECK(c.changed_at == Approx(15.0).margin(0.6));
-  CHECK(c.detected_at - 15.0 < 3.0);
+  CHECK(c.detected_at - 15.0 < 4.0);  // 7 keyframes at the clipped score of 3 reach the level of 20
   CHECK(monitor.state().axes[2].estimate_deg == Approx(2.0).margin(0.1));
   CHECK(monitor.state().axes[2].decision == AxisDecision::Misaligned);
   CHECK(monitor.state().axes[0].decision == AxisDecision::Aligned);
@@ -87,9 +87,12 @@ TEST_CASE("probabilities only: log-odds add up to a decision by Wald's threshold
   monitor.add(0.5, high);
   CHECK(monitor.state().axes[0].decision == AxisDecision::Undecided);
   monitor.add(1.0, high);
-  monitor.add(1.5, high);  // 3 log 9 = 6.6 > log(0.99 / 0.01) = 4.6
+  monitor.add(1.5, high);  // 3 log 9 = 6.6 > log(0.99 / 0.01) = 4.6, but 3 keyframes are too few to decide on
+  CHECK(monitor.state().axes[0].decision == AxisDecision::Undecided);
+  CHECK(monitor.state().axes[0].log_ratio == Approx(3 * std::log(9.0)));
+  monitor.add(2.0, high);  // change_min_keyframes: 4
   CHECK(monitor.state().axes[0].decision == AxisDecision::Misaligned);
-  CHECK(monitor.state().axes[0].decided_at == 1.5);
+  CHECK(monitor.state().axes[0].decided_at == 2.0);
   CHECK(monitor.state().axes[1].decision == AxisDecision::Aligned);
   CHECK(monitor.state().axes[2].decision == AxisDecision::Undecided);
   CHECK(std::isnan(monitor.state().axes[0].estimate_deg));

@@ -176,7 +176,11 @@ void DriveMonitor::update_axis(int axis, double time) {
       for (const auto& e : evidence) a.log_ratio += e.value;
       a.p_misaligned = 1.0 / (1.0 + std::exp(-(a.log_ratio + logit(c_.prior[ua]))));
     }
-    decision = a.log_ratio >= std::log((1 - o_.miss) / o_.false_alarm)   ? AxisDecision::Misaligned
+    // A segment decides once it holds change_min_keyframes of evidence: a keyframe's tails
+    // are heavier than its sigma says, and a few of them in a row are no drive.
+    const bool enough = a.keyframes >= o_.change_min_keyframes;
+    decision = !enough                                                      ? AxisDecision::Undecided
+               : a.log_ratio >= std::log((1 - o_.miss) / o_.false_alarm)   ? AxisDecision::Misaligned
                : a.log_ratio <= std::log(o_.miss / (1 - o_.false_alarm)) ? AxisDecision::Aligned
                                                                           : AxisDecision::Undecided;
   }

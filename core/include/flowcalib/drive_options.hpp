@@ -16,9 +16,9 @@ struct DriveOptions {
   double tail_dof = 4;              // Student-t degrees of freedom of the fusion's weights
   double evidence_weight = 1.0;     // probabilities: the share of a keyframe's log-odds counted
   double change_deg = 0.5;          // the smallest knock the change detector looks for
-  double change_threshold = 10;     // CUSUM alarm level (log-likelihood ratio)
+  double change_threshold = 20;     // CUSUM alarm level (log-likelihood ratio): 7 clipped keyframes
   double change_clip = 3;           // one keyframe adds at most this to the CUSUM
-  int change_min_keyframes = 4;     // evidence in a segment before it watches for a change
+  int change_min_keyframes = 4;     // evidence in a segment before it decides or watches for a change
   void validate() const;            // an Error naming the broken constraint
 };
 DriveOptions drive_options(const Params& params);

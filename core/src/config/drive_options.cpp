@@ -25,7 +25,7 @@ const ParamTable<DriveOptions>& table() {
         .add("change_clip", [](auto& o) -> auto& { return o.change_clip; },
              "one keyframe adds at most this to the CUSUM (one outlier cannot raise an alarm)")
         .add("change_min_keyframes", [](auto& o) -> auto& { return o.change_min_keyframes; },
-             "keyframes of evidence in a segment before it watches for a change");
+             "keyframes of evidence in a segment before it decides or watches for a change");
     return t;
   }();
   return instance;
