@@ -1,8 +1,9 @@
 # The drive protocol (docs/PROTOCOL.md section 7, ours): each test scene is one drive of
 # 20 s holding one error drawn from the paper's mix; the drive stage (docs/DRIVE.md) fuses
 # motion_geometry's keyframes and decides per axis. Variant `knock`: each test scene starts
-# aligned and is knocked at a random time in its middle half. About 12 minutes on 2 cores
-# (2080 samples a variant); scripts/drive_protocol.sh runs it with 200 drives.
+# aligned and is knocked at a random time in its middle half. About 7 minutes a mode on 2
+# cores (411 s for the 2080 samples of drive; drive_capped reuses them); docs/RESULTS.md's
+# figures are of scripts/drive_protocol.sh, the same with 200 drives.
 _base_: _base/synthetic.yaml
 name: drive
 description: motion_geometry on icp flow, decisions over 20 s drives and knocks
