@@ -121,6 +121,7 @@ TEST_CASE("bad experiment files give one-line errors and a non-zero exit") {
       {kTiny, "--set flow.params.max_iterations=0", "plugin 'icp': icp.max_iterations must be >= 1"},
       {kTiny, "--set injection.min_deg=0.2", "injection: needs 0 <= aligned_max_deg < min_deg <= max_deg"},
       {kTiny, "--variant nope", "unknown option '--variant'"},
+      {kTiny, "--set dataset.test_scenes=0", "variant 'default': the dataset has no test scene (train"},
   };
   for (const auto& c : cases) {
     const auto file = experiment(c.text);

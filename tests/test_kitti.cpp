@@ -37,3 +37,13 @@ TEST_CASE("a KITTI calibration without Tr is an error naming it") {
   o.sequences = {"99"};
   CHECK_THROWS_WITH(KittiOdometryDataset(o), Catch::Contains("sequences/99/velodyne: no such folder"));
 }
+
+TEST_CASE("a KITTI split naming a sequence the dataset does not use is an error naming it") {
+  ConfigNode node = ConfigNode::map();
+  node.child("root") = ConfigNode::scalar("/nowhere");
+  node.child("test_sequences") = parse_yaml("[\"08\"]", "test");
+  std::vector<ParamSpec> specs = {{"source", ParamType::String, "kitti_odometry", "", {}}};
+  for (const auto& p : kitti_param_specs()) specs.push_back(p);
+  CHECK_THROWS_WITH(make_kitti_dataset(Params(specs, node, "dataset")),
+                    Catch::Contains("dataset.test_sequences: '08' is not one of dataset.sequences (00)"));
+}

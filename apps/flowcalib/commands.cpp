@@ -96,6 +96,8 @@ int validate(const Args& args) {
   std::cout << request.file.string() << ": valid; " << experiments.size() << " variant(s):";
   for (const auto& e : experiments) std::cout << " " << e.variant;
   std::cout << "\n";
+  for (const auto& e : experiments)
+    for (const auto& note : e.notes) std::cout << "  " << e.variant << ": " << note << "\n";
   return 0;
 }
 

@@ -193,7 +193,12 @@ std::vector<Experiment> load_experiment(const RunRequest& request) {
         throw Error("variant '" + name + "': detector '" + e.detector.descriptor->name + "' needs the feature block '" +
                     needed + "', which `features` does not list (it lists: " + (listed.empty() ? "none" : join(listed)) + ")");
     }
-    (void)make_dataset(e.dataset);
+    // Fail before computing: a dataset with no test scene ends every run after its flows.
+    const auto data = make_dataset(e.dataset);
+    const auto splits = split_summary(*data);
+    if (std::none_of(data->scenes().begin(), data->scenes().end(), [](const SceneInfo& s) { return s.split == "test"; }))
+      throw Error("variant '" + name + "': the dataset has no test scene (" + splits + ")");
+    out.back().notes.push_back("splits: " + splits);
   }
   if (!found) throw Error("--variant '" + *request.variant + "': no such variant; the file has: " + join(names));
   return out;

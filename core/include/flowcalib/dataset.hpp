@@ -39,5 +39,8 @@ const std::vector<std::string>& dataset_sources();
 // The parameters of the `dataset` section for `source` (they differ by source).
 std::vector<ParamSpec> dataset_param_specs(const std::string& source);
 std::unique_ptr<Dataset> make_dataset(const Params& params);
+// "train 8 (synthetic-0, synthetic-1, ...), val 0, test 16 (...)": each split's scene count
+// and its first names, for the log and `validate`.
+std::string split_summary(const Dataset& data);
 
 }  // namespace flowcalib

@@ -1,5 +1,7 @@
 #include "flowcalib/dataset.hpp"
 
+#include <algorithm>
+
 #include "flowcalib/error.hpp"
 #include "flowcalib/kitti.hpp"
 #include "flowcalib/nuscenes.hpp"
@@ -30,6 +32,20 @@ std::unique_ptr<Dataset> make_dataset(const Params& params) {
   if (source == "kitti_odometry") return make_kitti_dataset(params);
   if (source == "point_folder") return make_point_folder_dataset(params);
   throw Error("dataset.source: unknown source '" + source + "'; one of: " + join(dataset_sources()));
+}
+
+std::string split_summary(const Dataset& data) {
+  std::string out;
+  for (const auto* split : {"train", "val", "test"}) {
+    std::vector<std::string> names;
+    for (const auto& s : data.scenes())
+      if (s.split == split) names.push_back(s.name);
+    std::vector<std::string> shown(names.begin(), names.begin() + static_cast<long>(std::min<std::size_t>(names.size(), 4)));
+    if (names.size() > shown.size()) shown.push_back("...");
+    out += (out.empty() ? "" : ", ") + std::string(split) + " " + std::to_string(names.size()) +
+           (names.empty() ? "" : " (" + join(shown) + ")");
+  }
+  return out;
 }
 
 }  // namespace flowcalib

@@ -104,6 +104,10 @@ std::unique_ptr<Dataset> make_kitti_dataset(const Params& p) {
   if (o.root.empty()) throw Error("dataset.root: required for source kitti_odometry");
   if (o.keyframe_every < 1) throw Error("dataset.keyframe_every must be >= 1");
   if (o.sequences.empty()) throw Error("dataset.sequences: name at least one sequence");
+  for (const auto& [key, list] : {std::pair{"val_sequences", &o.val_sequences}, {"test_sequences", &o.test_sequences}})
+    for (const auto& seq : *list)
+      if (std::find(o.sequences.begin(), o.sequences.end(), seq) == o.sequences.end())
+        throw Error(std::string("dataset.") + key + ": '" + seq + "' is not one of dataset.sequences (" + join(o.sequences) + ")");
   return std::make_unique<KittiOdometryDataset>(o);
 }
 

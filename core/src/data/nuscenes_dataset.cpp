@@ -263,9 +263,11 @@ NuScenesDataset::NuScenesDataset(const NuScenesOptions& o) : index_(std::make_un
     sweeps_of_scene[lookup(scene_of_sample, r.sample, [&] { return std::string("sample_data ") + r.token + ": sample_token"; })].push_back(&r);
     lookup(poses, r.ego_pose, [&] { return std::string("sample_data ") + r.token + ": ego_pose_token"; });
   }
-  for (const auto& name : o.scenes)
-    if (std::none_of(scene_rows.begin(), scene_rows.end(), [&](const SceneRow& s) { return s.name == name; }))
-      throw Error("dataset.scenes: no scene '" + name + "' in " + dir.string());
+  for (const auto& [key, names] : {std::pair{"scenes", &o.scenes}, {"val_scene_names", &o.val_scene_names},
+                                    {"test_scene_names", &o.test_scene_names}})
+    for (const auto& name : *names)
+      if (std::none_of(scene_rows.begin(), scene_rows.end(), [&](const SceneRow& s) { return s.name == name; }))
+        throw Error(std::string("dataset.") + key + ": no scene '" + name + "' in " + dir.string());
 
   TokenSet kept_samples;
   for (const auto& s : scene_rows) {
