@@ -370,3 +370,13 @@ TEST_CASE("flowcalib detect on a KITTI odometry sequence whose velodyne is 1.2 d
   const auto last = csv_rows(out / "timeline.csv").back();
   CHECK(std::stod(last[8]) == Approx(1.2).margin(0.15));
 }
+
+TEST_CASE("drive CSVs quote a drive's name that holds a comma or a quote") {
+  DriveRecord drive{"log, \"A\"", std::numeric_limits<double>::infinity(), 0.5, {{0.5, {}, {}}}};
+  const auto outcome = monitor_drive(drive, {}, {}, true);
+  const auto timeline = timeline_csv({outcome});
+  const std::string quoted = "\"log, \"\"A\"\"\",";
+  CHECK(timeline.compare(timeline.find('\n') + 1, quoted.size(), quoted) == 0);
+  const auto drives = drives_csv({outcome});
+  CHECK(drives.compare(drives.find('\n') + 1, quoted.size(), quoted) == 0);
+}

@@ -280,7 +280,7 @@ std::string timeline_csv(const std::vector<DriveOutcome>& outcomes) {
   for (const auto& o : outcomes)
     for (std::size_t k = 0; k < o.timeline.size(); ++k) {
       const auto& s = o.timeline[k];
-      csv += o.drive->name + "," + num(s.time, 3);
+      csv += csv_cell(o.drive->name) + "," + num(s.time, 3);
       for (const auto& a : s.axes)
         csv += "," + num(a.estimate_deg) + "," + num(a.low_deg) + "," + num(a.high_deg) + "," + num(a.p_misaligned, 6) + "," +
                to_string(a.decision) + "," + std::to_string(a.keyframes);
@@ -300,7 +300,7 @@ std::string drives_csv(const std::vector<DriveOutcome>& outcomes) {
     const auto& d = *o.drive;
     const auto& t = d.final_truth();
     const auto& end = o.timeline.back();
-    csv += d.name + "," + combination_name(t) + "," + severity_name(t) + "," + num(t.angles_deg[0]) + "," + num(t.angles_deg[1]) +
+    csv += csv_cell(d.name) + "," + combination_name(t) + "," + severity_name(t) + "," + num(t.angles_deg[0]) + "," + num(t.angles_deg[1]) +
            "," + num(t.angles_deg[2]) + "," + num(d.knock_time, 3) + "," + num(d.duration, 3) + "," + num(o.detected_at, 3);
     for (const auto& a : end.axes) csv += "," + num(a.estimate_deg) + "," + to_string(a.decision);
     csv += std::string(",") + to_string(end.overall()) + "," + std::to_string(o.changes.size()) + "\n";

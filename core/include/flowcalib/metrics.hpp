@@ -66,6 +66,8 @@ struct Table {
 std::vector<Table> metric_tables(const Metrics& m);  // the paper's tables 1-3 and a summary
 std::string to_markdown(const std::vector<Table>& tables);
 std::string to_csv(const std::vector<Table>& tables);
+// RFC 4180: a cell holding a comma, quote or line break is quoted, its quotes doubled.
+std::string csv_cell(const std::string& cell);
 std::string to_latex(const std::vector<Table>& tables);
 std::string format_number(double v, int digits = 2);  // "n/a" when not finite
 

@@ -65,17 +65,12 @@ std::string to_markdown(const std::vector<Table>& tables) {
   return out.str();
 }
 
-namespace {
-
-// RFC 4180: a cell holding a comma, quote or line break is quoted, its quotes doubled.
 std::string csv_cell(const std::string& cell) {
   if (cell.find_first_of(",\"\r\n") == std::string::npos) return cell;
   std::string out = "\"";
   for (const char c : cell) out += c == '"' ? std::string("\"\"") : std::string(1, c);
   return out + "\"";
 }
-
-}  // namespace
 
 std::string to_csv(const std::vector<Table>& tables) {
   std::ostringstream out;
