@@ -1,6 +1,7 @@
 // `flowcalib detect`: a fitted variant run on a log with nothing injected (a nuScenes scene,
 // a KITTI sequence, a folder of point files with poses), each scene one drive through the
 // drive stage (docs/DRIVE.md): a timeline CSV and a verdict with the estimated correction.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -131,7 +132,7 @@ std::string signed_deg(double v) {
 std::string verdict(const DriveOutcome& o, const Eigen::Isometry3d& extrinsic, AxisFrame frame, double threshold) {
   std::ostringstream out;
   const auto& end = o.timeline.back();
-  out << o.drive->name << ": " << o.drive->keyframes.size() << " keyframes over " << signed_deg(o.drive->duration).substr(1) << " s\n";
+  out << o.drive->name << ": " << o.drive->keyframes.size() << " keyframes over " << format_number(o.drive->duration) << " s\n";
   SampleTruth correction;
   correction.frame = frame;
   std::vector<std::string> off;
@@ -203,9 +204,9 @@ int detect(const Args& args) {
   const auto frame = injection_options(e.injection).frame;
   for (const auto& d : drives) {
     outcomes.push_back(monitor_drive(d, options, calibration, detector->estimates_angles()));
-    std::size_t scene = 0;
-    while (data->scenes()[scene].name != d.name) ++scene;
-    verdicts += verdict(outcomes.back(), data->scenes()[scene].extrinsic, frame, threshold);
+    const auto& scenes = data->scenes();
+    const auto scene = std::find_if(scenes.begin(), scenes.end(), [&](const SceneInfo& s) { return s.name == d.name; });
+    verdicts += verdict(outcomes.back(), scene->extrinsic, frame, threshold);
   }
   write_file_atomic(a.out / "timeline.csv", timeline_csv(outcomes));
   write_file_atomic(a.out / "verdict.txt", verdicts);

@@ -65,27 +65,26 @@ DriveCalibration fit_drive_calibration(const std::vector<DriveRecord>& drives, d
       }
     }
     if (keyframes > 0) c.prior[a] = std::clamp(perturbed / keyframes, 0.01, 0.99);
+    std::erase_if(errors, [](const auto& drive) { return drive.first.size() < 2; });
+    std::vector<FusedEstimate> fused;
+    for (const auto& [e, s] : errors) fused.push_back(robust_fusion(e, s, tail_dof));
     // Lag-1 autocorrelation of the errors over sigma, about each drive's own mean.
     double lagged = 0, squares = 0;
-    for (const auto& [e, s] : errors) {
-      if (e.size() < 2) continue;
-      const auto fused = robust_fusion(e, s, tail_dof);
+    for (std::size_t d = 0; d < errors.size(); ++d) {
+      const auto& [e, s] = errors[d];
       for (std::size_t i = 0; i < e.size(); ++i) {
-        const double z = (e[i] - fused.mean) / s[i];
+        const double z = (e[i] - fused[d].mean) / s[i];
         squares += z * z;
-        if (i > 0) lagged += z * (e[i - 1] - fused.mean) / s[i - 1];
+        if (i > 0) lagged += z * (e[i - 1] - fused[d].mean) / s[i - 1];
       }
     }
     c.correlation[a] = squares > 0 ? std::clamp(lagged / squares, 0.0, 0.99) : 0.0;
     // The floor: what the drives' mean errors spread beyond their correlated standard errors.
     double excess = 0;
-    long used = 0;
-    for (const auto& [e, s] : errors) {
-      if (e.size() < 2) continue;
-      const auto fused = robust_fusion(e, s, tail_dof);
-      excess += fused.mean * fused.mean - fused.sigma * fused.sigma * correlated_mean_inflation(e.size(), c.correlation[a]), ++used;
-    }
-    c.floor_deg[a] = used > 0 ? std::sqrt(std::max(0.0, excess / static_cast<double>(used))) : 0.0;
+    for (std::size_t d = 0; d < errors.size(); ++d)
+      excess += fused[d].mean * fused[d].mean -
+                fused[d].sigma * fused[d].sigma * correlated_mean_inflation(errors[d].first.size(), c.correlation[a]);
+    c.floor_deg[a] = errors.empty() ? 0.0 : std::sqrt(std::max(0.0, excess / static_cast<double>(errors.size())));
   }
   return c;
 }
@@ -146,7 +145,7 @@ DriveMetrics evaluate_drives(const std::vector<DriveOutcome>& outcomes, const st
     const auto& truth = d.final_truth();
     const bool knocked = std::isfinite(d.knock_time);
     ++m.drives;
-    m.watched_hours += d.duration / 3600;
+    m.driven_hours += d.duration / 3600;
     // A change point is the knock's when it is on a knocked axis (knock drives start aligned)
     // and not before the knock; any other is false.
     const auto genuine = [&](const ChangePoint& c) {
@@ -238,7 +237,7 @@ std::vector<Table> drive_tables(const DriveMetrics& m) {
         format_number(m.median_knock_delay_s) + " / " + format_number(m.median_decision_delay_s));
   }
   add("false change points (not a knocked axis after its knock), per hour of driving", std::to_string(m.false_changes) + ", " +
-      (m.watched_hours > 0 ? format_number(static_cast<double>(m.false_changes) / m.watched_hours) : "n/a"));
+      (m.driven_hours > 0 ? format_number(static_cast<double>(m.false_changes) / m.driven_hours) : "n/a"));
   return {t4, summary};
 }
 
@@ -267,7 +266,7 @@ std::string drive_metrics_json(const DriveMetrics& m) {
       << ", \"knocks\": " << m.knocks << ", \"knocks_found\": " << m.knocks_found << ", \"early_alarm_drives\": " << m.early_alarm_drives
       << ", \"median_knock_delay_s\": " << json_num(m.median_knock_delay_s)
       << ", \"median_decision_delay_s\": " << json_num(m.median_decision_delay_s) << ", \"false_changes\": " << m.false_changes
-      << ", \"watched_hours\": " << json_num(m.watched_hours) << ", \"severity\": " << rows(m.severity)
+      << ", \"driven_hours\": " << json_num(m.driven_hours) << ", \"severity\": " << rows(m.severity)
       << ", \"combination\": " << rows(m.combination) << "}";
   return out.str();
 }

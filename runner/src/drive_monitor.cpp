@@ -108,18 +108,14 @@ const DriveState& DriveMonitor::add(double time, const Prediction& p) {
 // estimates, the log-likelihood ratio of a shift by change_deg from the segment's fused
 // estimate; for probabilities, the keyframe's log-odds (docs/DRIVE.md section 4).
 double DriveMonitor::change_score(int axis, const Evidence& e, double direction) const {
-  const auto& evidence = segments_[static_cast<std::size_t>(axis)].evidence;
+  const auto& segment = segments_[static_cast<std::size_t>(axis)];  // fused before `e` joins it
   double score = direction * e.value;
   if (estimates_) {
-    std::vector<double> values, sigmas;
-    for (const auto& x : evidence) values.push_back(x.value), sigmas.push_back(x.sigma);
-    const auto fused = robust_fusion(values, sigmas, o_.tail_dof);
-    const double reference = fused.sigma * std::sqrt(correlated_mean_inflation(evidence.size(), c_.correlation[static_cast<std::size_t>(axis)]));
     // A keyframe's error drifts with the others (lag-1 correlation phi): judge it by the
     // long-run spread sigma^2 (1 + phi) / (1 - phi), so a slow drift is not a knock.
     const double phi = c_.correlation[static_cast<std::size_t>(axis)];
-    const double scale = std::hypot(e.sigma * std::sqrt((1 + phi) / (1 - phi)), reference), d = o_.change_deg / scale;
-    score = d * direction * (e.value - fused.mean) / scale - 0.5 * d * d;
+    const double scale = std::hypot(e.sigma * std::sqrt((1 + phi) / (1 - phi)), segment.spread), d = o_.change_deg / scale;
+    score = d * direction * (e.value - segment.mean) / scale - 0.5 * d * d;
   }
   return std::clamp(score, -o_.change_clip, o_.change_clip);
 }
@@ -152,7 +148,8 @@ bool DriveMonitor::change_detected(int axis, const Evidence& next) {
 
 void DriveMonitor::update_axis(int axis, double time) {
   const auto ua = static_cast<std::size_t>(axis);
-  const auto& evidence = segments_[ua].evidence;
+  auto& segment = segments_[ua];
+  const auto& evidence = segment.evidence;
   AxisState& a = state_.axes[ua];
   const double lo = o_.aligned_max_deg, hi = o_.misaligned_min_deg, mid = 0.5 * (lo + hi);
   a.keyframes = static_cast<int>(evidence.size());
@@ -162,8 +159,9 @@ void DriveMonitor::update_axis(int axis, double time) {
       std::vector<double> values, sigmas;
       for (const auto& e : evidence) values.push_back(e.value), sigmas.push_back(e.sigma);
       const auto fused = robust_fusion(values, sigmas, o_.tail_dof);
-      const double spread = fused.sigma * std::sqrt(correlated_mean_inflation(evidence.size(), c_.correlation[ua]));
-      const double s = std::hypot(spread, c_.floor_deg[ua]);  // the drive's own systematic error stays
+      segment.mean = fused.mean;
+      segment.spread = fused.sigma * std::sqrt(correlated_mean_inflation(evidence.size(), c_.correlation[ua]));
+      const double s = std::hypot(segment.spread, c_.floor_deg[ua]);  // the drive's own systematic error stays
       a.estimate_deg = fused.mean;
       a.low_deg = fused.mean - 1.959964 * s, a.high_deg = fused.mean + 1.959964 * s;
       a.p_misaligned = normal_cdf((fused.mean - mid) / s) + normal_cdf((-fused.mean - mid) / s);

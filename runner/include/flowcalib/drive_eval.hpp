@@ -56,7 +56,7 @@ DriveOutcome monitor_drive(const DriveRecord& drive, const DriveOptions& options
 struct DriveMetrics {
   std::string mode;
   long drives = 0, misaligned = 0, aligned = 0, knocks = 0;
-  double aligned_hours = 0, watched_hours = 0;  // aligned driving; all driving
+  double aligned_hours = 0, driven_hours = 0;  // aligned driving; all driving
   std::vector<double> horizons = {5, 10, 20, 60};
   // Table 4: per severity and per combination, detected by each horizon (drives that long).
   struct Row {

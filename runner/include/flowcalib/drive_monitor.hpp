@@ -78,6 +78,7 @@ class DriveMonitor {
     std::vector<Evidence> evidence;
     double cusum_up = 0, cusum_down = 0;
     std::size_t up_start = 0, down_start = 0;  // first evidence after each CUSUM's last zero
+    double mean = 0, spread = 0;  // the evidence's fused estimate and its correlated standard error, as update_axis left them
   };
   void update_axis(int axis, double time);
   [[nodiscard]] bool change_detected(int axis, const Evidence& next);
