@@ -27,6 +27,7 @@ set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR};$ORIGIN/../..")
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(simdjson REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)  # the JSON a run writes
 find_package(Boost 1.74 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
@@ -34,6 +35,7 @@ pkg_check_modules(OpenBLAS REQUIRED openblas)  # cblas.h only: core opens the li
 find_package(PCL 1.13 REQUIRED COMPONENTS common sample_consensus kdtree search registration filters)
 
 add_subdirectory(core)
+add_subdirectory(plot)
 add_subdirectory(runner)
 add_subdirectory(plugins)
 add_subdirectory(apps)

@@ -1,11 +1,11 @@
-# `cmake --install` exports a CMake package: find_package(flowcalib) gives flowcalib::core,
+# `cmake --install` exports a CMake package: find_package(flowcalib) gives flowcalib::core, flowcalib::plot,
 # flowcalib::runner
 # and flowcalib_add_plugin() for out-of-tree plugins.
 include(CMakePackageConfigHelpers)
-install(TARGETS flowcalib_core flowcalib_runner EXPORT flowcalibTargets
+install(TARGETS flowcalib_core flowcalib_plot flowcalib_runner EXPORT flowcalibTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY core/include/flowcalib runner/include/flowcalib DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY core/include/flowcalib plot/include/flowcalib runner/include/flowcalib DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS flowcalib RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(EXPORT flowcalibTargets NAMESPACE flowcalib:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/flowcalib)
 configure_package_config_file(cmake/flowcalibConfig.cmake.in

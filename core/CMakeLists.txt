@@ -54,7 +54,7 @@ target_include_directories(flowcalib_core PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_definitions(flowcalib_core PUBLIC BOOST_DLL_USE_STD_FS)
 target_link_libraries(flowcalib_core
-  PUBLIC Eigen3::Eigen Boost::headers ${CMAKE_DL_LIBS} Threads::Threads
+  PUBLIC Eigen3::Eigen Boost::headers nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS} Threads::Threads
   PRIVATE yaml-cpp simdjson::simdjson ${PCL_LIBRARIES})
 target_include_directories(flowcalib_core SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenBLAS_INCLUDE_DIRS})
 target_compile_definitions(flowcalib_core PRIVATE ${PCL_DEFINITIONS})

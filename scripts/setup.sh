@@ -14,7 +14,7 @@ for arg in "$@"; do
 done
 
 packages=(cmake ninja-build g++ libeigen3-dev libpcl-dev libboost-dev
-          libyaml-cpp-dev libnanoflann-dev libsimdjson-dev libcairo2-dev pkg-config catch2
+          libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libfccp-dev libnanoflann-dev libsimdjson-dev libcairo2-dev pkg-config catch2
           libopenblas-dev libceres-dev)
 $with_tests && packages+=(slurm-wlm munge)
 missing=()

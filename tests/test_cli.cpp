@@ -1,6 +1,7 @@
 // The command line end to end: a small run writes its folder, and every kind of bad input
 // ends with a one-line error naming the file, key or value, and a non-zero exit.
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include "flow_helpers.hpp"
 #include "flowcalib/geometry.hpp"
@@ -120,7 +121,6 @@ TEST_CASE("bad experiment files give one-line errors and a non-zero exit") {
       {kTiny, "--set dataset.source=kitti", "'kitti' is not one of: synthetic"},
       {kTiny, "--set flow.params.max_iterations=0", "plugin 'icp': icp.max_iterations must be >= 1"},
       {kTiny, "--set injection.min_deg=0.2", "injection: needs 0 <= aligned_max_deg < min_deg <= max_deg"},
-      {kTiny, "--variant nope", "unknown option '--variant'"},
       {kTiny, "--set dataset.test_scenes=0", "variant 'default': the dataset has no test scene (train"},
   };
   for (const auto& c : cases) {
@@ -132,6 +132,10 @@ TEST_CASE("bad experiment files give one-line errors and a non-zero exit") {
     CHECK(std::count(r.output.begin(), r.output.end(), '\n') == 1);
     CHECK_THAT(last_line(r.output), Catch::StartsWith("flowcalib: error: "));
   }
+  const auto usage = test::run_flowcalib("validate " + experiment(kTiny).string() + " --variant nope");
+  CHECK(usage.status == 2);  // validate has no --variant: a usage error, one line
+  CHECK_THAT(usage.output, Catch::StartsWith("flowcalib: usage error: ") && Catch::Contains("--variant"));
+  CHECK(std::count(usage.output.begin(), usage.output.end(), '\n') == 1);
 }
 
 TEST_CASE("a plugin whose factory throws stops the run with its name") {
@@ -184,7 +188,8 @@ TEST_CASE("flowcalib picture draws a sweep, and bad flags are named") {
   CHECK(fs::file_size(dir / "s.png") > 10000);
   const auto bad = test::run_flowcalib("picture --out " + (dir / "s.png").string() + " --sweep forty");
   CHECK(bad.status != 0);
-  CHECK_THAT(bad.output, Catch::Contains("--sweep: 'forty' is not an integer"));
+  CHECK(bad.status == 2);
+  CHECK_THAT(bad.output, Catch::Contains("--sweep = forty"));
   const auto far = test::run_flowcalib("picture --out " + (dir / "s.png").string() + " --sweep 9999");
   CHECK_THAT(far.output, Catch::Contains("--sweep 9999 is outside"));
 }
@@ -198,7 +203,9 @@ TEST_CASE("the benchmarks run and write their JSON") {
   const auto nu = test::run_flowcalib("bench nuscenes --scenes 3 --dir " + (dir / "tables").string());
   INFO(nu.output);
   CHECK(nu.status == 0);
-  CHECK_THAT(nu.output, Catch::Contains("\"scenes\": 3, \"lidar_sweeps\": 1200"));
+  const auto index = nlohmann::ordered_json::parse(nu.output);
+  CHECK(index["scenes"] == 3);
+  CHECK(index["lidar_sweeps"] == 1200);
   const auto flow = test::run_flowcalib("bench flow --pairs 1 --plugins icp --out " + (dir / "f.json").string());
   INFO(flow.output);
   CHECK(flow.status == 0);
@@ -246,7 +253,7 @@ TEST_CASE("flowcalib flow writes float32 x3 per source point, and bad input is n
   const std::vector<std::pair<std::string, std::string>> bad = {
       {(dir / "short.bin").string() + " " + (dir / "b.pcd").string() + " --plugin icp --out x", "short.bin: size 166 bytes"},
       {(dir / "a.bin").string() + " " + (dir / "b.pcd").string() + " --plugin raft --out x", "unknown flow plugin 'raft'"},
-      {(dir / "a.bin").string() + " " + (dir / "b.pcd").string() + " --plugin icp", "usage: flowcalib flow"},
+      {(dir / "a.bin").string() + " " + (dir / "b.pcd").string() + " --plugin icp", "--out is required"},
       {(dir / "a.bin").string() + " " + (dir / "b.pcd").string() + " --plugin icp --set max_iteration=3 --out x",
        "max_iteration"},
       {(dir / "a.bin").string() + " " + (dir / "none.pcd").string() + " --plugin icp --out x", "none.pcd: no such point file"}};

@@ -1,6 +1,7 @@
 // The drive stage: robust fusion, the sequential test, unobservable axes, knocks, the
 // probability path, its calibration, and the drive protocol end to end.
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include <map>
 #include <set>
@@ -208,8 +209,9 @@ TEST_CASE("drive mode: one error per test scene, a timeline per drive, Table 4 a
     CHECK(drives[d].back() == "0");      // no change point in a held error
     CHECK(drives[d][15] == "misaligned");  // the verdict: every drive has a yaw error of 0.5 to 5 degrees
   }
-  const auto metrics = test::read(dir / "metrics.json");
-  CHECK(metrics.find("\"drive\": {\"mode\": \"drive\", \"drives\": 2") != std::string::npos);
+  const auto metrics = nlohmann::ordered_json::parse(test::read(dir / "metrics.json"));
+  CHECK(metrics["drive"]["mode"] == "drive");
+  CHECK(metrics["drive"]["drives"] == 2);
   CHECK(test::read(dir / "tables.md").find("Table 4") != std::string::npos);
   CHECK(fs::exists(dir / "drive_model.yaml"));
   CHECK_NOTHROW(load_drive_calibration((dir / "drive_model.yaml").string()));
@@ -228,7 +230,7 @@ TEST_CASE("knock mode: each test drive starts aligned and is knocked once, and t
     CHECK(knock >= 6.45 / 4);  // the scene's sweeps span 6.45 s
     CHECK(knock <= 6.45 * 3 / 4);
   }
-  CHECK(test::read(dir / "metrics.json").find("\"knocks\": 2") != std::string::npos);
+  CHECK(nlohmann::ordered_json::parse(test::read(dir / "metrics.json"))["drive"]["knocks"] == 2);
 }
 
 TEST_CASE("flowcalib detect finds a known error in a synthetic drive written as nuScenes, and says how to undo it") {

@@ -1,4 +1,5 @@
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include "flowcalib/metrics.hpp"
 
@@ -44,7 +45,7 @@ TEST_CASE("the paper's tables count by severity, combination and axis") {
   CHECK(m.axes[kRoll].accuracy().percent == Approx(100.0));
   const auto md = tables_markdown(m);
   CHECK_THAT(md, Catch::Contains("| hard | (0.5, 1] | 0 | 1 | 0.00 | [0.00, 79.35] |"));
-  CHECK_THAT(metrics_json(m), Catch::Contains("\"accuracy\": 50.000000"));
+  CHECK(metrics_json(m)["accuracy"].get<double>() == Approx(50.0));
   CHECK_THAT(tables_latex(m), Catch::Contains("\\toprule"));
 }
 

@@ -2,6 +2,7 @@
 // process, byte for byte; the cache survives corruption, concurrent writers, an install
 // prefix and a changed config; `threads: 0` counts the CPUs the process may use.
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <set>
@@ -24,10 +25,9 @@ test::Command run(const fs::path& out, const std::string& extra = "", const std:
 
 // The "metrics" object of a variant's metrics.json: what must not depend on how the run was cut.
 std::string metrics_of(const fs::path& variant_dir) {
-  const auto text = test::read(variant_dir / "metrics.json");
-  const auto at = text.find("\"metrics\": ");
-  REQUIRE(at != std::string::npos);
-  return text.substr(at);
+  const auto json = nlohmann::ordered_json::parse(test::read(variant_dir / "metrics.json"));
+  REQUIRE(json.contains("metrics"));
+  return json["metrics"].dump(2);
 }
 
 std::vector<fs::path> cache_files(const fs::path& run_dir) {
@@ -187,10 +187,13 @@ TEST_CASE("flowcalib slurm writes an array job and a merge job, and says so when
   CHECK_THAT(merge, Catch::Contains(" run '" + experiment_file().string() + "' --out '" + out.string() + "'"));
   CHECK_THAT(merge, !Catch::Contains("--shard"));
   CHECK_THAT(test::read(out / "slurm" / "submit.sh"), Catch::Contains("--dependency=afterok:"));
-  for (const auto* bad : {"--shards 0", "--cpus-per-task 0", "--shards x", "--shard 0/2"}) {
+  // Usage errors (exit 2) name the flag; --shard belongs to the array job (exit 1).
+  for (const auto& [bad, status] : std::vector<std::pair<std::string, int>>{
+           {"--shards 0", 2}, {"--cpus-per-task 0", 2}, {"--shards x", 2}, {"--shard 0/2", 1}}) {
     const auto b = test::run_flowcalib("slurm " + experiment_file().string() + " " + bad + " --out " + out.string());
     INFO(b.output);
-    CHECK(b.status == 1);
+    CHECK(b.status == status);
+    CHECK_THAT(b.output, Catch::Contains(bad.substr(0, bad.find(' '))));
     CHECK(std::count(b.output.begin(), b.output.end(), '\n') == 1);
   }
 }

@@ -14,6 +14,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <thread>
 
 #include "bench_args.hpp"
@@ -31,8 +32,8 @@ int bench_synth(const BenchArgs& a) {
   SyntheticOptions o;
   o.train_scenes = 1, o.test_scenes = 0, o.seconds = 12;
   const SyntheticDataset data(o);
-  const int sweeps = int_flag("--sweeps", a.get("--sweeps", "200"));
-  int threads = int_flag("--threads", a.get("--threads", "0"));
+  const int sweeps = a.sweeps;
+  int threads = a.threads;
   threads = threads_or_usable(threads);
   const auto count = static_cast<int>(data.scenes()[0].sweeps.size());
   std::atomic<int> next{0};
@@ -45,12 +46,9 @@ int bench_synth(const BenchArgs& a) {
     });
   for (auto& t : pool) t.join();
   const double seconds = since(t0);
-  char json[512];
-  std::snprintf(json, sizeof json,
-                "{\"benchmark\": \"synth\", \"sweeps\": %d, \"threads\": %d, \"seconds\": %.3f, \"sweeps_per_second\": %.1f, "
-                "\"points_per_sweep\": %.0f}\n",
-                sweeps, threads, seconds, sweeps / seconds, static_cast<double>(points) / sweeps);
-  emit(json, a.get("--out", ""));
+  emit({{"benchmark", "synth"}, {"sweeps", sweeps}, {"threads", threads}, {"seconds", seconds},
+        {"sweeps_per_second", sweeps / seconds}, {"points_per_sweep", static_cast<double>(points) / sweeps}},
+       a.out);
   return 0;
 }
 
@@ -144,8 +142,8 @@ long peak_rss_kib() {
 }
 
 int bench_nuscenes(const BenchArgs& a) {
-  const std::filesystem::path root = a.get("--dir", "build/bench-nuscenes");
-  const int scenes = int_flag("--scenes", a.get("--scenes", "850"));
+  const std::filesystem::path root = a.dir;
+  const int scenes = a.scenes;
   const auto tables = root / "v1.0-trainval";
   double write_seconds = 0;
   if (!std::filesystem::exists(tables / "sample_data.json")) {
@@ -175,25 +173,44 @@ int bench_nuscenes(const BenchArgs& a) {
   for (const auto& s : data.scenes()) sweeps += static_cast<long>(s.sweeps.size());
   std::uintmax_t bytes = 0;
   for (const auto& e : std::filesystem::directory_iterator(tables)) bytes += e.file_size();
-  char json[512];
-  std::snprintf(json, sizeof json,
-                "{\"benchmark\": \"nuscenes_index\", \"scenes\": %zu, \"lidar_sweeps\": %ld, \"table_bytes\": %ju, "
-                "\"write_seconds\": %.1f, \"load_seconds\": %.2f, \"peak_rss_mib\": %.0f}\n",
-                data.scenes().size(), sweeps, bytes, write_seconds, seconds, static_cast<double>(peak_rss_kib()) / 1024.0);
-  emit(json, a.get("--out", ""));
+  emit({{"benchmark", "nuscenes_index"}, {"scenes", data.scenes().size()}, {"lidar_sweeps", sweeps}, {"table_bytes", bytes},
+        {"write_seconds", write_seconds}, {"load_seconds", seconds}, {"peak_rss_mib", static_cast<double>(peak_rss_kib()) / 1024.0}},
+       a.out);
   return 0;
 }
 
 }  // namespace
 
-int bench(const Args& args) {
-  if (args.empty()) throw Error("usage: flowcalib bench synth|nuscenes|flow|train [options]");
-  if (args[0] == "synth") return bench_synth(parse(args, 1, {"--sweeps", "--threads", "--out"}));
-  if (args[0] == "nuscenes") return bench_nuscenes(parse(args, 1, {"--dir", "--scenes", "--out"}));
-  if (args[0] == "flow")
-    return bench_flow(parse(args, 1, {"--plugins", "--pairs", "--threads", "--seed", "--nsfp", "--out"}));
-  if (args[0] == "train") return bench_train(parse(args, 1, {"--samples", "--threads", "--seed", "--params", "--out"}));
-  throw Error("bench: unknown benchmark '" + args[0] + "' (synth, nuscenes, flow, train)");
+void add_bench_command(CLI::App& app, Globals&) {
+  auto a = std::make_shared<BenchArgs>();
+  auto* bench = app.add_subcommand("bench", "the speed figures of docs/BENCHMARKS.md, as JSON");
+  bench->require_subcommand(1);
+  const auto common = [&](CLI::App* cmd) {
+    cmd->add_option("--out", a->out, "also write the JSON to this file");
+    return cmd;
+  };
+  auto* synth = common(bench->add_subcommand("synth", "ray-cast sweeps per second of the synthetic world"));
+  synth->add_option("--sweeps", a->sweeps, "sweeps to cast")->capture_default_str();
+  synth->add_option("--threads", a->threads, "threads (0: every usable core)")->capture_default_str();
+  synth->callback([a] { bench_synth(*a); });
+  auto* nuscenes = common(bench->add_subcommand("nuscenes", "index time and peak memory of the nuScenes reader on tables of "
+                                                            "v1.0-trainval size (written once into --dir)"));
+  nuscenes->add_option("--dir", a->dir, "where the tables are written")->capture_default_str();
+  nuscenes->add_option("--scenes", a->scenes, "scenes of the tables")->capture_default_str();
+  nuscenes->callback([a] { bench_nuscenes(*a); });
+  auto* flow = common(bench->add_subcommand("flow", "accuracy and speed of the flow plugins on synthetic pairs"));
+  flow->add_option("--plugins", a->plugins, "plugins or run labels, comma-separated")->capture_default_str();
+  flow->add_option("--pairs", a->pairs, "pairs of sweeps")->capture_default_str();
+  flow->add_option("--threads", a->threads, "threads (0: every usable core)")->capture_default_str();
+  flow->add_option("--seed", a->seed, "the world's seed")->capture_default_str();
+  flow->add_option("--nsfp", a->nsfp, "params added to every nsfp run, as YAML (\"patience: 30\")");
+  flow->callback([a] { bench_flow(*a); });
+  auto* train = common(bench->add_subcommand("train", "flowcalib_net's training time on N samples"));
+  train->add_option("--samples", a->samples, "training samples")->capture_default_str();
+  train->add_option("--threads", a->threads, "threads (0: every usable core)")->capture_default_str();
+  train->add_option("--seed", a->seed, "the samples' seed")->capture_default_str();
+  train->add_option("--params", a->params, "flowcalib_net's params, as YAML")->capture_default_str();
+  train->callback([a] { bench_train(*a); });
 }
 
 }  // namespace flowcalib::cli

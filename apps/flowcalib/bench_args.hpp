@@ -1,14 +1,14 @@
 #pragma once
 // What the `bench` commands share: their flags, their clock and their JSON output.
-#include <algorithm>
 #include <chrono>
-#include <fstream>
 #include <iostream>
-#include <map>
 #include <string>
+
+#include <nlohmann/json.hpp>
 
 #include "commands.hpp"
 #include "flowcalib/error.hpp"
+#include "flowcalib/atomic_file.hpp"
 #include "flowcalib/config.hpp"
 
 namespace flowcalib::cli {
@@ -16,32 +16,16 @@ namespace flowcalib::cli {
 using Clock = std::chrono::steady_clock;
 inline double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
+// The options of every benchmark; each `bench` subcommand registers those it reads.
 struct BenchArgs {
-  std::map<std::string, std::string> values;
-  [[nodiscard]] std::string get(const std::string& key, const std::string& fallback) const {
-    const auto it = values.find(key);
-    return it == values.end() ? fallback : it->second;
-  }
+  int sweeps = 200, threads = 0, scenes = 850, pairs = 4, samples = 5000, seed = 1;
+  std::string dir = "build/bench-nuscenes", plugins = "icp,ceres_rigid,nsfp", nsfp, params = "{}", out;
 };
 
-inline BenchArgs parse(const Args& args, std::size_t from, const std::vector<std::string>& keys) {
-  BenchArgs b;
-  for (std::size_t i = from; i < args.size(); ++i) {
-    if (std::find(keys.begin(), keys.end(), args[i]) == keys.end() || i + 1 >= args.size())
-      throw Error("bench: unexpected '" + args[i] + "'; options: " + join(keys, " "));
-    b.values[args[i]] = args[i + 1];
-    ++i;
-  }
-  return b;
-}
-
-inline void emit(const std::string& json, const std::string& out) {
-  std::cout << json;
-  if (!out.empty()) {
-    std::ofstream f(out);
-    f << json;
-    if (!f) throw Error(out + ": cannot write");
-  }
+inline void emit(const nlohmann::ordered_json& json, const std::string& out) {
+  const std::string text = json.dump(2) + "\n";
+  std::cout << text;
+  if (!out.empty()) write_file_atomic(out, text);
 }
 
 int bench_flow(const BenchArgs& args);

@@ -172,21 +172,15 @@ double nsfp_seconds(const PluginRegistry& registry, const Pair& pair, int n, int
   return since(t0);
 }
 
-std::string fmt(const char* format, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, format, v);
-  return buf;
-}
-
 }  // namespace
 
 int bench_flow(const BenchArgs& a) {
-  const int count = int_flag("--pairs", a.get("--pairs", "4"));
-  const int threads_flag = int_flag("--threads", a.get("--threads", "0"));
-  const auto seed = static_cast<std::uint64_t>(int_flag("--seed", a.get("--seed", "1")));
+  const int count = a.pairs;
+  const int threads_flag = a.threads;
+  const auto seed = static_cast<std::uint64_t>(a.seed);
   if (count < 0) throw Error("--pairs must be >= 0 (0: the nsfp iteration figures only)");
   std::vector<std::string> wanted;
-  std::stringstream list(a.get("--plugins", "icp,ceres_rigid,nsfp"));
+  std::stringstream list(a.plugins);
   for (std::string name; std::getline(list, name, ',');) wanted.push_back(name);
   // A run is selected when a listed name starts its label: "nsfp" takes every nsfp run and
   // the per-iteration figures, "nsfp_2048_rigid" one run.
@@ -195,7 +189,7 @@ int bench_flow(const BenchArgs& a) {
   };
   ThreadPool pool(threads_flag);
   const int threads = pool.threads();
-  const std::string extra = a.get("--nsfp", "");  // e.g. "patience: 30": added to every nsfp run
+  const std::string extra = a.nsfp;  // e.g. "patience: 30": added to every nsfp run
   const std::string t = ", threads: " + std::to_string(threads) + (extra.empty() ? "" : ", " + extra);
   const std::vector<Run> runs = {
       {"icp_sweeps", "icp", "{}", 0, PairKind::Sweeps},
@@ -211,10 +205,9 @@ int bench_flow(const BenchArgs& a) {
       {"nsfp_2048_near", "nsfp", "{points: 2048" + t + "}", 2048, PairKind::Near}};
   const PluginRegistry registry(PluginRegistry::default_search_path());
   const auto pairs = make_pairs(std::max(count, 1), seed);
-  std::string json = "{\"benchmark\": \"flow\", \"pairs\": " + std::to_string(count) + ", \"threads\": " +
-                     std::to_string(threads) + ", \"data\": \"synthetic, seed " + std::to_string(seed) +
-                     ", consecutive 20 Hz sweeps, no motion distortion, static points\", \"runs\": [";
-  bool first = true;
+  nlohmann::ordered_json json = {{"benchmark", "flow"}, {"pairs", count}, {"threads", threads},
+                         {"data", "synthetic, seed " + std::to_string(seed) + ", consecutive 20 Hz sweeps, no motion distortion, static points"},
+                         {"runs", nlohmann::ordered_json::array()}};
   for (const auto& r : runs) {
     if (count == 0 || !selected(r.label)) continue;
     Rng rng(seed);
@@ -226,20 +219,17 @@ int bench_flow(const BenchArgs& a) {
     }
     auto estimator = instantiate(registry, r.plugin, r.params);
     const Scores s = run_pairs(*estimator, input);
-    json += std::string(first ? "" : ",") + "\n  {\"label\": \"" + r.label + "\", \"plugin\": \"" + r.plugin +
-            "\", \"pairs\": \"" + to_string(r.kind) + "\", \"params\": \"" + r.params + "\", \"points\": " + fmt("%.0f", s.points) + ", \"epe3d_m\": " +
-            fmt("%.4f", s.epe) + ", \"acc3d_strict\": " + fmt("%.4f", s.acc_strict) + ", \"acc3d_relaxed\": " +
-            fmt("%.4f", s.acc_relaxed) + ", \"outliers\": " + fmt("%.4f", s.outliers) + ", \"seconds_per_pair\": " +
-            fmt("%.4f", s.seconds) + ", \"seconds_first_pair\": " + fmt("%.4f", s.first_seconds) +
-            ", \"iterations_per_pair\": " + fmt("%.1f", s.iterations) + ", \"rotation_error_deg\": " + fmt("%.4f", s.rotation_deg) +
-            ", \"translation_error_m\": " + fmt("%.4f", s.translation_m) + "}";
-    first = false;
+    json["runs"].push_back({{"label", r.label}, {"plugin", r.plugin}, {"pairs", to_string(r.kind)}, {"params", r.params},
+                            {"points", s.points}, {"epe3d_m", s.epe}, {"acc3d_strict", s.acc_strict},
+                            {"acc3d_relaxed", s.acc_relaxed}, {"outliers", s.outliers}, {"seconds_per_pair", s.seconds},
+                            {"seconds_first_pair", s.first_seconds}, {"iterations_per_pair", s.iterations},
+                            {"rotation_error_deg", s.rotation_deg}, {"translation_error_m", s.translation_m}});
     std::cerr << "  " << r.label << ": EPE " << s.epe << " m, " << s.seconds << " s per pair\n";
   }
-  json += "\n]";
   if (selected("nsfp_iteration")) {
-    json += ", \"blas_kernel\": \"" + nn::gemm_kernel() + "\", \"dense_kernel\": \"" + nn::dense_kernel() +
-            "\", \"nsfp_iteration\": [";
+    json["blas_kernel"] = nn::gemm_kernel();
+    json["dense_kernel"] = nn::dense_kernel();
+    json["nsfp_iteration"] = nlohmann::ordered_json::array();
     for (const int n : {2048, 8192}) {
       Rng rng(seed);
       const Pair p = subsample(pairs[0], n, rng);
@@ -253,7 +243,7 @@ int bench_flow(const BenchArgs& a) {
       nsfp_seconds(registry, p, n, short_run, threads);
       const double flop = 2.0 * 3.0 * 2.0 * (3 * 128 + 7 * 128 * 128 + 128 * 3) * n;  // f and g, forward + backward
       double ms = INFINITY, square = 0, layer = 0, own = 0;
-      std::string ratios;
+      std::vector<double> ratios;
       for (int repeat = 0; repeat < repeats; ++repeat) {
         const double ms_r = 1e3 * (nsfp_seconds(registry, p, n, long_run, threads) - nsfp_seconds(registry, p, n, short_run, threads)) /
                             (long_run - short_run);
@@ -264,19 +254,17 @@ int bench_flow(const BenchArgs& a) {
         const double own_r = gemm_gflops(128, 128, n, nn::Sequential::kBlockColumns, true, pool);
         ms = std::min(ms, ms_r), square = std::max(square, square_r), layer = std::max(layer, layer_r);
         own = std::max(own, own_r);
-        ratios += (repeat == 0 ? "" : ", ") + fmt("%.3f", ms_r / (flop / std::max({square_r, layer_r, own_r}) / 1e6));
+        ratios.push_back(ms_r / (flop / std::max({square_r, layer_r, own_r}) / 1e6));
       }
       const double rate = std::max({square, layer, own});
-      json += std::string(n == 2048 ? "" : ",") + "\n  {\"points\": " + std::to_string(n) + ", \"ms_per_iteration\": " +
-              fmt("%.2f", ms) + ", \"gemm_gflops\": " + fmt("%.1f", rate) + ", \"gemm_gflops_square_2048\": " +
-              fmt("%.1f", square) + ", \"gemm_gflops_layer\": " + fmt("%.1f", layer) + ", \"gemm_gflops_layer_own_kernel\": " +
-              fmt("%.1f", own) + ", \"gflop_per_iteration\": " +
-              fmt("%.3f", flop / 1e9) + ", \"floor_ms\": " + fmt("%.2f", flop / rate / 1e6) + ", \"ratio_to_floor\": " +
-              fmt("%.3f", ms / (flop / rate / 1e6)) + ", \"ratio_per_repeat\": [" + ratios + "]}";
+      json["nsfp_iteration"].push_back({{"points", n}, {"ms_per_iteration", ms}, {"gemm_gflops", rate},
+                                        {"gemm_gflops_square_2048", square}, {"gemm_gflops_layer", layer},
+                                        {"gemm_gflops_layer_own_kernel", own}, {"gflop_per_iteration", flop / 1e9},
+                                        {"floor_ms", flop / rate / 1e6}, {"ratio_to_floor", ms / (flop / rate / 1e6)},
+                                        {"ratio_per_repeat", ratios}});
     }
-    json += "\n]";
   }
-  emit(json + "}\n", a.get("--out", ""));
+  emit(json, a.out);
   return 0;
 }
 

@@ -14,8 +14,8 @@
 namespace flowcalib::cli {
 
 int bench_train(const BenchArgs& a) {
-  const int samples = int_flag("--samples", a.get("--samples", "5000"));
-  int threads = int_flag("--threads", a.get("--threads", "0"));
+  const int samples = a.samples;
+  int threads = a.threads;
   threads = threads_or_usable(threads);
   if (samples < 20) throw Error("--samples: at least 20");
   const PluginRegistry registry(PluginRegistry::default_search_path());
@@ -25,10 +25,10 @@ int bench_train(const BenchArgs& a) {
   };
   const auto [geometric_d, geometric_p] = plugin(PluginKind::Features, "geometric", "{}");
   const auto [points_d, points_p] = plugin(PluginKind::Features, "flow_points", "{}");
-  const auto [net_d, net_p] = plugin(PluginKind::Detector, "flowcalib_net", a.get("--params", "{}"));
+  const auto [net_d, net_p] = plugin(PluginKind::Detector, "flowcalib_net", a.params);
   const auto geometric = make_features(*geometric_d, geometric_p);
   const auto points = make_features(*points_d, points_p);
-  Rng rng(mix(static_cast<std::uint64_t>(int_flag("--seed", a.get("--seed", "1")))));
+  Rng rng(mix(static_cast<std::uint64_t>(a.seed)));
   std::vector<DetectorSample> data;
   std::vector<SampleTruth> truths;
   const InjectionOptions injection;
@@ -58,14 +58,11 @@ int bench_train(const BenchArgs& a) {
   detector->fit(context);
   const double seconds = since(t0);
   std::filesystem::remove_all(context.output_dir);
-  char json[512];
-  std::snprintf(json, sizeof json,
-                "{\"benchmark\": \"train\", \"detector\": \"flowcalib_net\", \"train_samples\": %d, \"validation_samples\": %zu, "
-                "\"points_per_sample\": %ld, \"threads\": %d, \"epochs\": %d, \"fit_seconds\": %.1f, \"seconds_per_epoch\": %.2f, "
-                "\"target_seconds\": 300}\n",
-                samples, context.validation.samples.size(), static_cast<long>(data[0].features["flow_points"].rows()), threads,
-                epochs, seconds, epochs > 0 ? seconds / epochs : 0.0);
-  emit(json, a.get("--out", ""));
+  emit({{"benchmark", "train"}, {"detector", "flowcalib_net"}, {"train_samples", samples},
+        {"validation_samples", context.validation.samples.size()},
+        {"points_per_sample", data[0].features["flow_points"].rows()}, {"threads", threads}, {"epochs", epochs},
+        {"fit_seconds", seconds}, {"seconds_per_epoch", epochs > 0 ? seconds / epochs : 0.0}, {"target_seconds", 300}},
+       a.out);
   return 0;
 }
 

@@ -1,14 +1,16 @@
 #include "commands.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <sstream>
 #include <iostream>
+#include <memory>
+#include <tuple>
 
 #include "flowcalib/atomic_file.hpp"
 #include "flowcalib/error.hpp"
 #include "flowcalib/injection.hpp"
+#include "flowcalib/provenance.hpp"
 #include "flowcalib/nuscenes_writer.hpp"
 #include "flowcalib/run_status.hpp"
 #include "flowcalib/runner.hpp"
@@ -16,27 +18,6 @@
 
 namespace flowcalib::cli {
 namespace {
-
-RunRequest parse_request(const Args& args, bool allow_run_options) {
-  RunRequest r;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const auto& a = args[i];
-    const auto value = [&]() -> const std::string& {
-      if (i + 1 >= args.size()) throw Error(a + ": expects a value");
-      return args[++i];
-    };
-    if (a == "--set") r.overrides.push_back(value());
-    else if (a.starts_with("--set=")) r.overrides.push_back(a.substr(6));
-    else if (allow_run_options && a == "--out") r.out_dir = value();
-    else if (allow_run_options && a == "--variant") r.variant = value();
-    else if (allow_run_options && a == "--shard") r.shard = Shard::parse(value());
-    else if (a.starts_with("-")) throw Error("unknown option '" + a + "'");
-    else if (r.file.empty()) r.file = a;
-    else throw Error("unexpected argument '" + a + "'");
-  }
-  if (r.file.empty()) throw Error("an experiment file is required");
-  return r;
-}
 
 std::string param_line(const ParamSpec& p) {
   std::string line = "  " + p.name + " (" + to_string(p.type) + ", default " + p.default_value + ")";
@@ -47,16 +28,35 @@ std::string param_line(const ParamSpec& p) {
   return line + "\n      " + p.doc + "\n";
 }
 
-}  // namespace
-
-int int_flag(const std::string& flag, const std::string& text) {
-  int value = 0;
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (ec != std::errc() || end != text.data() + text.size()) throw Error(flag + ": '" + text + "' is not an integer");
-  return value;
+void describe(const PluginDescriptor& p, const std::filesystem::path& library) {
+  std::cout << p.name << " (" << to_string(p.kind) << " plugin, " << library.string() << ")\n" << p.description << "\nparameters:\n";
+  for (const auto& spec : p.params) std::cout << param_line(spec);
+  if (p.params.empty()) std::cout << "  (none)\n";
 }
 
-RunRequest parse_run_request(const Args& args) { return parse_request(args, true); }
+}  // namespace
+
+void Globals::note(const std::string& line) const {
+  if (verbosity() != Verbosity::Quiet) std::cerr << line << "\n";
+}
+
+void add_experiment_options(CLI::App& command, RunRequest& r, bool run_options) {
+  command.add_option("FILE", r.file, "the experiment file (YAML); - reads it from standard input")->required();
+  command.add_option("--set", r.overrides, "override a key of the file: key.path=value (YAML value); repeatable")
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false);
+  if (!run_options) return;
+  command.add_option("--out", r.out_dir, "the run folder (default runs/NAME)");
+  command.add_option_function<std::string>("--variant", [&r](const std::string& v) { r.variant = v; }, "run only this variant");
+  command.add_option_function<std::string>("--shard", [&r](const std::string& text) { r.shard = Shard::parse(text); },
+                                           "compute only shard K of N (0 <= K < N) into OUT/cache and stop")
+      ->type_name("K/N");
+  command.add_option("--sweep", r.sweeps,
+                     "a grid of variants: key.path=a,b,c makes one variant per value (and per combination when "
+                     "repeated), named after the values; repeatable")
+      ->type_name("KEY=A,B,...")
+      ->allow_extra_args(false);
+}
 
 Eigen::Vector3d parse_angles(const std::string& flag, const std::string& text) {
   Eigen::Vector3d v;
@@ -79,114 +79,130 @@ Eigen::Vector3d parse_angles(const std::string& flag, const std::string& text) {
   return v;
 }
 
-int run(const Args& args) {
-  run_experiment(parse_request(args, true));
-  return 0;
+void add_run_commands(CLI::App& app, Globals& g) {
+  auto run = std::make_shared<RunRequest>();
+  auto* run_cmd = app.add_subcommand("run", "run an experiment file and print its tables; with --shard, compute only one "
+                                            "shard of the samples into OUT/cache and stop");
+  add_experiment_options(*run_cmd, *run, true);
+  run_cmd->callback([run, &g] {
+    run->command_line = shell_command(g.argv);
+    run->verbosity = g.verbosity();
+    run_experiment(*run);
+  });
+
+  auto check = std::make_shared<RunRequest>();
+  auto* validate = app.add_subcommand("validate", "check an experiment file (keys, types, plugins, scenes and splits) without running it");
+  add_experiment_options(*validate, *check, false);
+  validate->add_option("--sweep", check->sweeps, "as for run: the grid's variants are checked too")
+      ->type_name("KEY=A,B,...")
+      ->allow_extra_args(false);
+  validate->callback([check] {
+    const auto experiments = load_experiment(*check);
+    std::cout << check->file.string() << ": valid; " << experiments.size() << " variant(s):";
+    for (const auto& e : experiments) std::cout << " " << e.variant;
+    std::cout << "\n";
+    for (const auto& e : experiments)
+      for (const auto& note : e.notes) std::cout << "  " << e.variant << ": " << note << "\n";
+  });
+
+  auto dir = std::make_shared<std::string>();
+  auto* status = app.add_subcommand("status", "samples done and missing per cache and shard, rate and ETA");
+  status->add_option("RUN_DIR", *dir, "a run folder")->required();
+  status->callback([dir] { std::cout << run_status(*dir); });
 }
 
-int status(const Args& args) {
-  if (args.size() != 1) throw Error("usage: flowcalib status RUN_DIR");
-  std::cout << run_status(args[0]);
-  return 0;
+void add_data_commands(CLI::App& app, Globals& g) {
+  struct SynthArgs {
+    std::string out, misalign, scenes, seconds, seed;  // empty: the dataset's default
+    std::vector<std::string> overrides;
+  };
+  auto a = std::make_shared<SynthArgs>();
+  auto* synth = app.add_subcommand("synth", "write a synthetic dataset in the nuScenes layout (v1.0-synthetic)");
+  synth->add_option("--out", a->out, "the dataset folder")->required();
+  synth->add_option("--scenes", a->scenes, "scenes (dataset.train_scenes, default 8)");
+  synth->add_option("--seconds", a->seconds, "seconds per scene");
+  synth->add_option("--seed", a->seed, "the world's seed");
+  synth->add_option("--misalign", a->misalign, "write calibrated_sensor off by these degrees (vehicle axes)")->type_name("R,P,Y");
+  synth->add_option("--set", a->overrides, "a synthetic dataset key: key=value; repeatable")->type_name("KEY=VALUE")->allow_extra_args(false);
+  synth->callback([a] {
+    ConfigNode dataset = ConfigNode::map({"flowcalib synth", 0});
+    dataset.child("source") = ConfigNode::scalar("synthetic");
+    dataset.child("test_scenes") = ConfigNode::scalar("0");
+    for (const auto& [flag, key, value] : {std::tuple{"--scenes", "train_scenes", &a->scenes}, std::tuple{"--seconds", "seconds", &a->seconds},
+                                           std::tuple{"--seed", "seed", &a->seed}})
+      if (!value->empty()) dataset.child(key) = ConfigNode::scalar(*value, {flag, 0});
+    for (const auto& o : a->overrides) apply_override(dataset, o);
+    SampleTruth error;
+    if (!a->misalign.empty()) error.angles_deg = parse_angles("--misalign", a->misalign);
+    const Params params(dataset_param_specs("synthetic"), dataset, "dataset");
+    const auto data = make_synthetic_dataset(params);
+    const auto stats = write_nuscenes(*data, a->out, "v1.0-synthetic", "LIDAR_TOP", injection_transform(error, {}));
+    std::cout << a->out << ": " << stats.scenes << " scenes, " << stats.keyframes << " keyframes, " << stats.sweeps << " sweeps, "
+              << stats.annotations << " annotations, " << stats.points << " points (v1.0-synthetic)\n";
+  });
+
+  struct CompareArgs {
+    std::vector<std::filesystem::path> runs;
+    std::filesystem::path out;
+    bool diff = false;
+  };
+  auto c = std::make_shared<CompareArgs>();
+  auto* compare = app.add_subcommand("compare", "runs or variants side by side (Markdown; with --out also CSV, long CSV and "
+                                                "LaTeX); warns when they come from different datasets or protocols");
+  compare->add_option("RUN_DIR", c->runs, "run folders or variant folders")->required();
+  compare->add_option("--out", c->out, "also write comparison.{md,csv,tex} and comparison_long.csv here");
+  compare->add_flag("--diff", c->diff, "also print the config keys in which the columns differ");
+  compare->callback([c, &g] {
+    const auto runs = collect_runs(c->runs);
+    const std::vector<Table> table = {comparison_table(runs)};
+    for (const auto& w : comparison_warnings(runs)) std::cerr << "compare: warning: " << w << "\n";
+    std::cout << to_markdown(table);
+    if (c->diff) std::cout << to_markdown({config_differences(runs)});
+    if (c->out.empty()) return;
+    std::filesystem::create_directories(c->out);
+    std::vector<std::pair<std::string, std::vector<LongRow>>> long_tables;
+    for (const auto& r : runs) long_tables.emplace_back(r.label, r.long_rows);
+    write_file_atomic(c->out / "comparison.md", to_markdown(table));
+    write_file_atomic(c->out / "comparison.csv", to_csv(table));
+    write_file_atomic(c->out / "comparison.tex", to_latex(table));
+    write_file_atomic(c->out / "comparison_long.csv", to_long_csv(long_tables));
+    g.note("compare: " + std::to_string(runs.size()) + " columns written to " + (c->out / "comparison.{md,csv,tex}").string() +
+           " and comparison_long.csv");
+  });
 }
 
-int validate(const Args& args) {
-  const auto request = parse_request(args, false);
-  const auto experiments = load_experiment(request);
-  std::cout << request.file.string() << ": valid; " << experiments.size() << " variant(s):";
-  for (const auto& e : experiments) std::cout << " " << e.variant;
-  std::cout << "\n";
-  for (const auto& e : experiments)
-    for (const auto& note : e.notes) std::cout << "  " << e.variant << ": " << note << "\n";
-  return 0;
-}
-
-int synth(const Args& args) {
-  std::string out;
-  Eigen::Vector3d misalign = Eigen::Vector3d::Zero();
-  ConfigNode dataset = ConfigNode::map({"flowcalib synth", 0});
-  dataset.child("source") = ConfigNode::scalar("synthetic");
-  dataset.child("test_scenes") = ConfigNode::scalar("0");
-  const std::vector<std::pair<std::string, std::string>> flags = {
-      {"--scenes", "train_scenes"}, {"--seconds", "seconds"}, {"--seed", "seed"}};
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const auto value = [&]() -> const std::string& {
-      if (i + 1 >= args.size()) throw Error(args[i] + ": expects a value");
-      return args[++i];
-    };
-    const auto flag = std::find_if(flags.begin(), flags.end(), [&](const auto& f) { return f.first == args[i]; });
-    if (args[i] == "--out") out = value();
-    else if (args[i] == "--misalign") misalign = parse_angles("--misalign", value());
-    else if (flag != flags.end()) dataset.child(flag->second) = ConfigNode::scalar(value(), {args[i], 0});
-    else if (args[i] == "--set") apply_override(dataset, value());
-    else throw Error("synth: unknown argument '" + args[i] + "' (--out DIR --scenes N --seconds S --seed K --misalign R,P,Y --set key=value)");
-  }
-  if (out.empty()) throw Error("synth: --out DIR is required");
-  const Params params(dataset_param_specs("synthetic"), dataset, "dataset");
-  const auto data = make_synthetic_dataset(params);
-  SampleTruth error;
-  error.angles_deg = misalign;
-  const auto stats = write_nuscenes(*data, out, "v1.0-synthetic", "LIDAR_TOP", injection_transform(error, {}));
-  std::cout << out << ": " << stats.scenes << " scenes, " << stats.keyframes << " keyframes, " << stats.sweeps
-            << " sweeps, " << stats.annotations << " annotations, " << stats.points << " points (v1.0-synthetic)\n";
-  return 0;
-}
-
-int compare(const Args& args) {
-  std::vector<std::filesystem::path> runs;
-  std::filesystem::path out;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--out") {
-      if (i + 1 >= args.size()) throw Error("--out: expects a folder");
-      out = args[++i];
-    } else if (args[i].starts_with("-")) {
-      throw Error("compare: unknown option '" + args[i] + "' (compare RUN_DIR... [--out DIR])");
-    } else {
-      runs.emplace_back(args[i]);
+void add_info_commands(CLI::App& app, Globals& g) {
+  auto* sections = app.add_subcommand("sections", "the keys of core's experiment sections, with defaults");
+  sections->callback([] {
+    for (const auto& [name, specs] : core_sections()) {
+      std::cout << name << ":\n";
+      for (const auto& spec : specs) std::cout << param_line(spec);
     }
-  }
-  if (runs.empty()) throw Error("compare: give at least one run folder (compare RUN_DIR... [--out DIR])");
-  const std::vector<Table> table = {comparison_table(collect_runs(runs))};
-  std::cout << to_markdown(table);
-  if (!out.empty()) {
-    std::filesystem::create_directories(out);
-    write_file_atomic(out / "comparison.md", to_markdown(table));
-    write_file_atomic(out / "comparison.csv", to_csv(table));
-    write_file_atomic(out / "comparison.tex", to_latex(table));
-    std::cerr << "compare: " << table.front().header.size() - 1 << " columns written to " << (out / "comparison.{md,csv,tex}").string() << "\n";
-  }
-  return 0;
-}
-
-int sections(const Args& args) {
-  if (!args.empty()) throw Error("usage: flowcalib sections");
-  for (const auto& [name, specs] : core_sections()) {
-    std::cout << name << ":\n";
-    for (const auto& spec : specs) std::cout << param_line(spec);
-  }
-  return 0;
-}
-
-int plugins(const Args& args) {
-  const PluginRegistry registry(PluginRegistry::default_search_path());
-  if (args.empty()) {
-    for (const auto* p : registry.plugins())
-      std::cout << to_string(p->kind) << "\t" << p->name << "\t" << p->description << "\n";
+  });
+  auto* plugins = app.add_subcommand("plugins", "list the plugins found on the search path");
+  plugins->callback([plugins, &g] {
+    if (!plugins->get_subcommands().empty()) return;
+    const PluginRegistry registry(PluginRegistry::default_search_path());
+    for (const auto* p : registry.plugins()) std::cout << to_string(p->kind) << "\t" << p->name << "\t" << p->description << "\n";
     for (const auto& problem : registry.problems()) std::cerr << "flowcalib: warning: " << problem << "\n";
-    return registry.problems().empty() ? 0 : 1;
-  }
-  if (args[0] != "describe" || args.size() != 2) throw Error("usage: flowcalib plugins [describe NAME]");
-  for (const auto* p : registry.plugins())
-    if (p->name == args[1]) {
-      std::cout << p->name << " (" << to_string(p->kind) << " plugin, " << registry.library_of(*p).string() << ")\n"
-                << p->description << "\nparameters:\n";
-      for (const auto& spec : p->params) std::cout << param_line(spec);
-      if (p->params.empty()) std::cout << "  (none)\n";
-      return 0;
+    if (!registry.problems().empty()) g.exit_code = 1;
+  });
+  auto name = std::make_shared<std::string>();
+  auto* describe_cmd = plugins->add_subcommand("describe", "the parameters of one plugin, by name or as a library file (PATH.so)");
+  describe_cmd->add_option("NAME", *name, "a plugin's name, or the path of its .so")->required();
+  describe_cmd->callback([name] {
+    if (name->ends_with(".so")) {
+      const auto library = std::filesystem::absolute(*name);
+      describe(PluginRegistry::load_library(library), library);
+      return;
     }
-  std::vector<std::string> known;
-  for (const auto* p : registry.plugins()) known.push_back(p->name);
-  throw Error("unknown plugin '" + args[1] + "'; available: " + (known.empty() ? "none" : join(known)));
+    const PluginRegistry registry(PluginRegistry::default_search_path());
+    for (const auto* p : registry.plugins())
+      if (p->name == *name) return describe(*p, registry.library_of(*p));
+    std::vector<std::string> known;
+    for (const auto* p : registry.plugins()) known.push_back(p->name);
+    throw Error("unknown plugin '" + *name + "'; available: " + (known.empty() ? "none" : join(known)));
+  });
 }
 
 }  // namespace flowcalib::cli

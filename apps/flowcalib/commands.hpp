@@ -1,4 +1,6 @@
 #pragma once
+// The commands of the `flowcalib` program, each a CLI11 subcommand that its file registers.
+#include <CLI/CLI.hpp>
 #include <string>
 #include <vector>
 
@@ -6,24 +8,34 @@
 
 namespace flowcalib::cli {
 
-using Args = std::vector<std::string>;
-// `run`'s arguments: FILE, --set, --out, --variant, --shard.
-RunRequest parse_run_request(const Args& args);
-// The integer value of a command-line flag; an Error naming the flag otherwise.
-int int_flag(const std::string& flag, const std::string& text);
+// What every command shares: the command line as typed, -q/-v, and the exit code a command
+// sets when it ends well but with something to report (`plugins` with broken libraries: 1).
+struct Globals {
+  std::vector<std::string> argv;
+  int quiet = 0, verbose = 0;
+  int exit_code = 0;
+  [[nodiscard]] Verbosity verbosity() const {
+    return quiet > 0 ? Verbosity::Quiet : verbose > 0 ? Verbosity::Verbose : Verbosity::Normal;
+  }
+  // A progress or status line on stderr, unless -q.
+  void note(const std::string& line) const;
+};
+
+// The experiment arguments of run, validate and slurm: FILE (or - for standard input) and
+// --set; with run options also --out, --variant, --shard, --sweep.
+void add_experiment_options(CLI::App& command, RunRequest& request, bool run_options);
+
+void add_run_commands(CLI::App& app, Globals& g);      // run, validate, status (commands.cpp)
+void add_info_commands(CLI::App& app, Globals& g);     // plugins, sections (commands.cpp)
+void add_data_commands(CLI::App& app, Globals& g);     // synth, compare (commands.cpp)
+void add_slurm_command(CLI::App& app, Globals& g);     // slurm_command.cpp
+void add_detect_command(CLI::App& app, Globals& g);    // detect_command.cpp
+void add_flow_command(CLI::App& app, Globals& g);      // flow_command.cpp
+void add_picture_command(CLI::App& app, Globals& g);   // picture.cpp
+void add_plot_command(CLI::App& app, Globals& g);      // plot_command.cpp
+void add_bench_command(CLI::App& app, Globals& g);     // bench.cpp
+
 // "R,P,Y" degrees; an Error naming the flag otherwise.
 Eigen::Vector3d parse_angles(const std::string& flag, const std::string& text);
-int run(const Args& args);
-int validate(const Args& args);
-int plugins(const Args& args);
-int sections(const Args& args);
-int synth(const Args& args);
-int picture(const Args& args);
-int bench(const Args& args);
-int flow(const Args& args);
-int compare(const Args& args);
-int slurm(const Args& args);
-int status(const Args& args);
-int detect(const Args& args);
 
 }  // namespace flowcalib::cli

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <sstream>
 
 #include "commands.hpp"
@@ -19,15 +20,11 @@ namespace flowcalib::cli {
 namespace fs = std::filesystem;
 namespace {
 
-constexpr const char* kUsage =
-    "detect --model RUN_DIR/VARIANT (--nuscenes ROOT [--version V] [--scene NAME] | --kitti ROOT --sequence NN | "
-    "--points DIR --poses FILE [--extrinsic x,y,z,roll,pitch,yaw] [--keyframe-every K]) --out DIR [--threads N] [--set key=value]";
-
 struct DetectArgs {
   fs::path model, out;
-  ConfigNode dataset = ConfigNode::map({"flowcalib detect", 0});
+  std::string nuscenes, version, scene, kitti, sequence, points, poses, extrinsic;
+  int keyframe_every = 0, threads = 0;
   std::vector<std::string> overrides;
-  std::string threads = "0";
 };
 
 ConfigNode list_of(const std::string& item) {
@@ -37,42 +34,26 @@ ConfigNode list_of(const std::string& item) {
   return n;
 }
 
-DetectArgs parse_detect(const Args& args) {
-  DetectArgs a;
-  auto& d = a.dataset;
-  std::string source;
-  const auto set_source = [&](const std::string& s) {
-    if (!source.empty()) throw Error("detect: give one log: --nuscenes, --kitti or --points");
-    source = s;
-    d.child("source") = ConfigNode::scalar(s);
+// The dataset section of the log the flags name.
+ConfigNode log_dataset(const DetectArgs& a) {
+  ConfigNode d = ConfigNode::map({"flowcalib detect", 0});
+  const auto set = [&](const char* key, const std::string& value) {
+    if (!value.empty()) d.child(key) = ConfigNode::scalar(value, {"flowcalib detect", 0});
   };
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const auto& flag = args[i];
-    const auto value = [&]() -> std::string {
-      if (i + 1 >= args.size()) throw Error(flag + ": expects a value");
-      return args[++i];
-    };
-    if (flag == "--model") a.model = value();
-    else if (flag == "--out") a.out = value();
-    else if (flag == "--threads") a.threads = std::to_string(int_flag(flag, value()));
-    else if (flag == "--set") a.overrides.push_back(value());
-    else if (flag == "--nuscenes") set_source("nuscenes"), d.child("dataroot") = ConfigNode::scalar(value());
-    else if (flag == "--version") d.child("version") = ConfigNode::scalar(value());
-    else if (flag == "--scene") {
-      const auto name = value();
-      d.child("scenes") = list_of(name);
-    } else if (flag == "--kitti") set_source("kitti_odometry"), d.child("root") = ConfigNode::scalar(value());
-    else if (flag == "--sequence") {
-      const auto seq = value();
-      d.child("sequences") = list_of(seq);
-    } else if (flag == "--points") set_source("point_folder"), d.child("folder") = ConfigNode::scalar(value());
-    else if (flag == "--poses") d.child("poses") = ConfigNode::scalar(value());
-    else if (flag == "--extrinsic") d.child("extrinsic") = parse_yaml("[" + value() + "]", flag);
-    else if (flag == "--keyframe-every") d.child("keyframe_every") = ConfigNode::scalar(std::to_string(int_flag(flag, value())));
-    else throw Error("detect: unknown argument '" + flag + "'; usage: " + kUsage);
+  if (!a.nuscenes.empty()) {
+    set("source", "nuscenes"), set("dataroot", a.nuscenes), set("version", a.version);
+    if (!a.scene.empty()) d.child("scenes") = list_of(a.scene);
+  } else if (!a.kitti.empty()) {
+    set("source", "kitti_odometry"), set("root", a.kitti);
+    if (a.sequence.empty()) throw Error("detect: --kitti needs --sequence NN");
+    d.child("sequences") = list_of(a.sequence);
+  } else {
+    set("source", "point_folder"), set("folder", a.points), set("poses", a.poses);
+    if (a.poses.empty()) throw Error("detect: --points needs --poses FILE");
+    if (!a.extrinsic.empty()) d.child("extrinsic") = parse_yaml("[" + a.extrinsic + "]", "--extrinsic");
+    if (a.keyframe_every > 0) set("keyframe_every", std::to_string(a.keyframe_every));
   }
-  if (a.model.empty() || a.out.empty() || source.empty()) throw Error(std::string("usage: ") + kUsage);
-  return a;
+  return d;
 }
 
 // The resolved config of `variant` in the run folder's config.resolved.yaml.
@@ -104,14 +85,14 @@ Experiment detect_experiment(const DetectArgs& a, const PluginRegistry& registry
   const auto variant = a.model.filename().empty() ? a.model.parent_path().filename() : a.model.filename();
   const auto variant_dir = a.model.filename().empty() ? a.model.parent_path() : a.model;
   ConfigNode config = resolved_variant(variant_dir.parent_path(), variant.string());
-  config.child("dataset") = a.dataset;
+  config.child("dataset") = log_dataset(a);
   auto& injection = config.child("injection");
   injection.child("mix") = parse_yaml("[1, 0, 0, 0, 0, 0, 0, 0]", "flowcalib detect");
   injection.child("aligned_max_deg") = ConfigNode::scalar("0");
   injection.child("exact_mix") = ConfigNode::scalar("false");
   config.child("evaluation").child("mode") = ConfigNode::scalar("keyframe");
   config.child("run").child("cache") = ConfigNode::scalar("false");
-  config.child("run").child("threads") = ConfigNode::scalar(a.threads);
+  config.child("run").child("threads") = ConfigNode::scalar(std::to_string(a.threads));
   config.child("sample").child("max_test_samples") = ConfigNode::scalar("0");
   const auto model = variant_dir / "model.fcm";
   if (!fs::exists(model)) throw Error("--model: " + model.string() + " is missing (the variant saved no fitted model)");
@@ -173,16 +154,13 @@ std::string verdict(const DriveOutcome& o, const Eigen::Isometry3d& extrinsic, A
   return out.str();
 }
 
-}  // namespace
-
-int detect(const Args& args) {
-  const auto a = parse_detect(args);
+void detect(const DetectArgs& a, const Globals& g) {
   const PluginRegistry registry(PluginRegistry::default_search_path());
   const auto e = detect_experiment(a, registry);
   const auto data = make_dataset(e.dataset);
   auto detector = make_detector(*e.detector.descriptor, e.detector.params);
   fs::create_directories(a.out);
-  const auto log = [](const std::string& line) { std::cerr << line << "\n"; };
+  const auto log = [&g](const std::string& line) { g.note(line); };
   FitContext context;
   context.output_dir = a.out;
   context.log = log;
@@ -211,7 +189,33 @@ int detect(const Args& args) {
   write_file_atomic(a.out / "timeline.csv", timeline_csv(outcomes));
   write_file_atomic(a.out / "verdict.txt", verdicts);
   std::cout << verdicts << "timeline: " << (a.out / "timeline.csv").string() << "\n";
-  return 0;
+}
+
+}  // namespace
+
+void add_detect_command(CLI::App& app, Globals& g) {
+  auto a = std::make_shared<DetectArgs>();
+  auto* detect_cmd = app.add_subcommand("detect", "judge a log with a fitted variant: each scene one drive through the drive "
+                                                  "stage; writes OUT/timeline.csv and prints the verdict with the correction");
+  detect_cmd->add_option("--model", a->model, "a variant folder of a run (RUN_DIR/VARIANT)")->required();
+  detect_cmd->add_option("--out", a->out, "where timeline.csv and verdict.txt go")->required();
+  auto* nuscenes = detect_cmd->add_option("--nuscenes", a->nuscenes, "a nuScenes dataroot")->group("Log (one of)");
+  detect_cmd->add_option("--version", a->version, "its version (default v1.0-mini)")->needs(nuscenes)->group("Log (one of)");
+  detect_cmd->add_option("--scene", a->scene, "only this scene")->needs(nuscenes)->group("Log (one of)");
+  auto* kitti = detect_cmd->add_option("--kitti", a->kitti, "a KITTI odometry root")->group("Log (one of)");
+  detect_cmd->add_option("--sequence", a->sequence, "its sequence, NN")->needs(kitti)->group("Log (one of)");
+  auto* points = detect_cmd->add_option("--points", a->points, "a folder of point files in time order")->group("Log (one of)");
+  detect_cmd->add_option("--poses", a->poses, "their poses, TUM format")->needs(points)->group("Log (one of)");
+  detect_cmd->add_option("--extrinsic", a->extrinsic, "sensor->vehicle, metres and degrees")->type_name("x,y,z,r,p,y")->needs(points)->group("Log (one of)");
+  detect_cmd->add_option("--keyframe-every", a->keyframe_every, "a keyframe every K point files")->needs(points)->group("Log (one of)");
+  nuscenes->excludes(kitti)->excludes(points);
+  kitti->excludes(points);
+  detect_cmd->add_option("--threads", a->threads, "worker threads (0: every usable core)")->capture_default_str();
+  detect_cmd->add_option("--set", a->overrides, "override a key of the variant's config: key.path=value")->type_name("KEY=VALUE")->allow_extra_args(false);
+  detect_cmd->callback([a, nuscenes, kitti, points, &g] {
+    if (nuscenes->count() + kitti->count() + points->count() == 0) throw CLI::RequiredError("one log: --nuscenes, --kitti or --points");
+    detect(*a, g);
+  });
 }
 
 }  // namespace flowcalib::cli

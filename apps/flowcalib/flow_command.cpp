@@ -4,6 +4,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <memory>
 
 #include "commands.hpp"
 #include "flowcalib/config.hpp"
@@ -22,29 +23,20 @@ Matrix3X finite_points(const std::filesystem::path& file) {
   return cloud.points;
 }
 
-}  // namespace
+struct FlowArgs {
+  std::string source, target, plugin, out;
+  std::vector<std::string> overrides;
+};
 
-int flow(const Args& args) {
-  std::vector<std::string> files;
-  std::string plugin, out;
+void flow(const FlowArgs& a) {
   ConfigNode params = ConfigNode::map({"flowcalib flow --set", 0});
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const auto value = [&]() -> const std::string& {
-      if (i + 1 >= args.size()) throw Error(args[i] + ": expects a value");
-      return args[++i];
-    };
-    if (args[i] == "--plugin") plugin = value();
-    else if (args[i] == "--out") out = value();
-    else if (args[i] == "--set") apply_override(params, value());
-    else if (args[i].starts_with("-")) throw Error("flow: unknown option '" + args[i] + "'");
-    else files.push_back(args[i]);
-  }
-  if (files.size() != 2 || plugin.empty() || out.empty())
-    throw Error("usage: flowcalib flow SRC DST --plugin NAME [--set key=value ...] --out FLOW");
+  for (const auto& o : a.overrides) apply_override(params, o);
+  const auto& plugin = a.plugin;
+  const auto& out = a.out;
   const PluginRegistry registry(PluginRegistry::default_search_path());
   const auto& d = registry.find(PluginKind::Flow, plugin);
   auto estimator = make_flow(d, Params(d.params, params, "flow.params"));
-  const Matrix3X source = finite_points(files[0]), target = finite_points(files[1]);
+  const Matrix3X source = finite_points(a.source), target = finite_points(a.target);
   const auto t0 = std::chrono::steady_clock::now();
   const PairFlow result = estimator->estimate(source, target, {});
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -61,7 +53,20 @@ int flow(const Args& args) {
   std::cout << std::fixed << std::setprecision(1) << out << ": " << source.cols() << " source points, "
             << target.cols() << " target points, " << plugin << ", " << result.iterations << " iterations, " << ms
             << " ms; mean |flow| " << std::setprecision(4) << result.flow.colwise().norm().mean() << " m\n";
-  return 0;
+}
+
+}  // namespace
+
+void add_flow_command(CLI::App& app, Globals&) {
+  auto a = std::make_shared<FlowArgs>();
+  auto* cmd = app.add_subcommand("flow", "scene flow between two point files (.bin, .pcd.bin, .pcd), written as float32 x3 per "
+                                         "source point");
+  cmd->add_option("SRC", a->source, "the source cloud")->required();
+  cmd->add_option("DST", a->target, "the target cloud")->required();
+  cmd->add_option("--plugin", a->plugin, "a flow plugin (flowcalib plugins lists them)")->required();
+  cmd->add_option("--set", a->overrides, "a parameter of the plugin: key=value; repeatable")->type_name("KEY=VALUE")->allow_extra_args(false);
+  cmd->add_option("--out", a->out, "the flow file")->required();
+  cmd->callback([a] { flow(*a); });
 }
 
 }  // namespace flowcalib::cli

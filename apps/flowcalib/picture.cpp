@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <iostream>
+#include <memory>
 
 #include "commands.hpp"
 #include "flowcalib/error.hpp"
@@ -17,22 +18,14 @@ void colour_by_height(cairo_t* cr, double z) {
   cairo_set_source_rgb(cr, u, 0.35 + 0.5 * (1 - std::abs(2 * u - 1)), 1 - u);
 }
 
-}  // namespace
-
-int picture(const Args& args) {
+struct PictureArgs {
   std::string out;
   int seed = 1, sweep = 100;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const auto value = [&]() -> const std::string& {
-      if (i + 1 >= args.size()) throw Error(args[i] + ": expects a value");
-      return args[++i];
-    };
-    if (args[i] == "--out") out = value();
-    else if (args[i] == "--seed") seed = int_flag("--seed", value());
-    else if (args[i] == "--sweep") sweep = int_flag("--sweep", value());
-    else throw Error("picture: unknown argument '" + args[i] + "' (--out FILE.png --seed K --sweep I)");
-  }
-  if (out.empty()) throw Error("picture: --out FILE.png is required");
+};
+
+void picture(const PictureArgs& a) {
+  const auto& out = a.out;
+  const int seed = a.seed, sweep = a.sweep;
   SyntheticOptions o;
   o.seed = static_cast<std::uint64_t>(seed), o.train_scenes = 1, o.test_scenes = 0;
   const SyntheticDataset data(o);
@@ -73,7 +66,17 @@ int picture(const Args& args) {
   cairo_surface_destroy(surface);
   if (status != CAIRO_STATUS_SUCCESS) throw Error(out + ": cannot write the PNG");
   std::cout << out << ": " << cloud.size() << " points\n";
-  return 0;
+}
+
+}  // namespace
+
+void add_picture_command(CLI::App& app, Globals&) {
+  auto a = std::make_shared<PictureArgs>();
+  auto* cmd = app.add_subcommand("picture", "draw one synthetic sweep from above and from the side");
+  cmd->add_option("--out", a->out, "the PNG file")->required();
+  cmd->add_option("--seed", a->seed, "the world's seed")->capture_default_str();
+  cmd->add_option("--sweep", a->sweep, "the sweep's index in the first scene")->capture_default_str();
+  cmd->callback([a] { picture(*a); });
 }
 
 }  // namespace flowcalib::cli

@@ -46,6 +46,7 @@ std::string run_command(const RunRequest& r, const fs::path& out) {
   std::string cmd = quoted(boost::dll::program_location().string()) + " run " + quoted(fs::absolute(r.file).string()) +
                     " --out " + quoted(out.string());
   for (const auto& o : r.overrides) cmd += " --set " + quoted(o);
+  for (const auto& sweep : r.sweeps) cmd += " --sweep " + quoted(sweep);
   if (r.variant) cmd += " --variant " + quoted(*r.variant);
   return cmd;
 }
@@ -71,33 +72,9 @@ std::string output_of(const std::string& command) {
   return output;
 }
 
-SlurmOptions parse_options(const Args& args, Args& rest) {
-  SlurmOptions o;
-  const std::map<std::string, std::string*> text = {{"--mem", &o.mem}, {"--time", &o.time}, {"--partition", &o.partition}, {"--account", &o.account}};
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const auto& a = args[i];
-    const auto value = [&]() -> const std::string& {
-      if (i + 1 >= args.size()) throw Error(a + ": expects a value");
-      return args[++i];
-    };
-    if (a == "--shards") o.shards = int_flag(a, value());
-    else if (a == "--cpus-per-task") o.cpus_per_task = int_flag(a, value());
-    else if (a == "--submit") o.submit = true;
-    else if (const auto t = text.find(a); t != text.end()) *t->second = value();
-    else rest.push_back(a);
-  }
-  if (o.shards < 1) throw Error("--shards: " + std::to_string(o.shards) + " (at least 1)");
-  if (o.cpus_per_task < 1) throw Error("--cpus-per-task: " + std::to_string(o.cpus_per_task) + " (at least 1)");
-  return o;
-}
-
-}  // namespace
-
-int slurm(const Args& args) {
-  Args rest;
-  const auto o = parse_options(args, rest);
-  auto request = parse_run_request(rest);
+void write_slurm_jobs(const SlurmOptions& o, const RunRequest& request) {
   if (request.shard) throw Error("slurm: --shard is the array job's; give --shards N");
+  if (request.file == "-") throw Error("slurm: the jobs read the experiment file again: give its path, not -");
   const auto experiments = load_experiment(request);  // every error now, not on the cluster
   const fs::path out = fs::absolute(request.out_dir.empty() ? fs::path("runs") / experiments.front().name : request.out_dir);
   const fs::path dir = out / "slurm";
@@ -121,7 +98,7 @@ int slurm(const Args& args) {
             << " each) and a merge job written to " << dir.string() << "\n";
   if (!o.submit) {
     std::cout << "submit with " << (dir / "submit.sh").string() << "\n";
-    return 0;
+    return;
   }
   if (!on_path("sbatch"))
     throw Error("slurm: sbatch is not on the PATH; the scripts were still written: submit them with " + (dir / "submit.sh").string() +
@@ -129,7 +106,24 @@ int slurm(const Args& args) {
   const auto jobs = output_of(quoted((dir / "submit.sh").string()));
   write_file_atomic(dir / "jobs.txt", jobs + "\n");
   std::cout << "submitted: " << jobs << " (array 0-" << o.shards - 1 << "; the merge runs afterok)\n";
-  return 0;
+}
+
+}  // namespace
+
+void add_slurm_command(CLI::App& app, Globals&) {
+  auto o = std::make_shared<SlurmOptions>();
+  auto request = std::make_shared<RunRequest>();
+  auto* slurm = app.add_subcommand("slurm", "write OUT/slurm/: an array job of N shards and a merge job after them; "
+                                            "--submit submits both (sbatch) and prints their ids");
+  add_experiment_options(*slurm, *request, true);
+  slurm->add_option("--shards", o->shards, "array tasks")->capture_default_str()->check(CLI::Range(1, 1 << 20));
+  slurm->add_option("--cpus-per-task", o->cpus_per_task, "CPUs of each task")->capture_default_str()->check(CLI::Range(1, 1 << 20));
+  slurm->add_option("--mem", o->mem, "memory of each task")->capture_default_str();
+  slurm->add_option("--time", o->time, "time limit of each task")->capture_default_str();
+  slurm->add_option("--partition", o->partition, "Slurm partition");
+  slurm->add_option("--account", o->account, "Slurm account");
+  slurm->add_flag("--submit", o->submit, "submit the jobs (sbatch must be on the PATH)");
+  slurm->callback([o, request] { write_slurm_jobs(*o, *request); });
 }
 
 }  // namespace flowcalib::cli

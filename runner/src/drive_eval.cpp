@@ -5,6 +5,8 @@
 #include <map>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "flowcalib/error.hpp"
 #include "flowcalib/injection.hpp"
 
@@ -12,7 +14,6 @@ namespace flowcalib {
 namespace {
 
 std::string num(double v, int digits = 4) { return std::isfinite(v) ? format_number(v, digits) : ""; }  // CSV: empty when none
-std::string json_num(double v) { return std::isfinite(v) ? num(v, 6) : "null"; }
 
 double quantile(std::vector<double> v, double q) {
   if (v.empty()) return AxisState::kNone;
@@ -241,34 +242,45 @@ std::vector<Table> drive_tables(const DriveMetrics& m) {
   return {t4, summary};
 }
 
-std::string drive_metrics_json(const DriveMetrics& m) {
-  std::ostringstream out;
+nlohmann::ordered_json drive_metrics_json(const DriveMetrics& m) {
   const auto rows = [&](const std::vector<DriveMetrics::Row>& rs) {
-    std::string s = "[";
-    for (std::size_t i = 0; i < rs.size(); ++i) {
-      s += std::string(i ? ", " : "") + "{\"category\": \"" + rs[i].category + "\", \"by\": [";
+    auto out = nlohmann::ordered_json::array();
+    for (const auto& r : rs) {
+      auto by = nlohmann::ordered_json::array();
       for (std::size_t h = 0; h < m.horizons.size(); ++h)
-        s += std::string(h ? ", " : "") + "{\"seconds\": " + json_num(m.horizons[h]) + ", \"detected\": " +
-             std::to_string(rs[i].detected[h]) + ", \"drives\": " + std::to_string(rs[i].trials[h]) + "}";
-      s += "]}";
+        by.push_back({{"seconds", m.horizons[h]}, {"detected", r.detected[h]}, {"drives", r.trials[h]}});
+      out.push_back({{"category", r.category}, {"by", by}});
     }
-    return s + "]";
+    return out;
   };
-  const auto triple = [&](const auto& v) {
-    return "[" + json_num(static_cast<double>(v[0])) + ", " + json_num(static_cast<double>(v[1])) + ", " + json_num(static_cast<double>(v[2])) + "]";
-  };
-  out << "{\"mode\": \"" << m.mode << "\", \"drives\": " << m.drives << ", \"misaligned\": " << m.misaligned
-      << ", \"aligned\": " << m.aligned << ", \"aligned_hours\": " << json_num(m.aligned_hours)
-      << ", \"false_alarm_drives\": " << m.false_alarm_drives << ", \"wrong_axis_drives\": " << m.wrong_axis_drives
-      << ", \"right_axes_drives\": " << m.right_axes_drives << ", \"median_detect_s\": " << json_num(m.median_detect_s)
-      << ", \"p90_detect_s\": " << json_num(m.p90_detect_s) << ", \"end_angle_mae_deg\": " << triple(m.end_angle_mae)
-      << ", \"end_observed\": " << triple(m.end_observed) << ", \"end_covered\": " << triple(m.end_covered)
-      << ", \"knocks\": " << m.knocks << ", \"knocks_found\": " << m.knocks_found << ", \"early_alarm_drives\": " << m.early_alarm_drives
-      << ", \"median_knock_delay_s\": " << json_num(m.median_knock_delay_s)
-      << ", \"median_decision_delay_s\": " << json_num(m.median_decision_delay_s) << ", \"false_changes\": " << m.false_changes
-      << ", \"driven_hours\": " << json_num(m.driven_hours) << ", \"severity\": " << rows(m.severity)
-      << ", \"combination\": " << rows(m.combination) << "}";
-  return out.str();
+  return {{"mode", m.mode}, {"drives", m.drives}, {"misaligned", m.misaligned}, {"aligned", m.aligned},
+          {"aligned_hours", m.aligned_hours}, {"false_alarm_drives", m.false_alarm_drives},
+          {"wrong_axis_drives", m.wrong_axis_drives}, {"right_axes_drives", m.right_axes_drives},
+          {"median_detect_s", m.median_detect_s}, {"p90_detect_s", m.p90_detect_s}, {"end_angle_mae_deg", m.end_angle_mae},
+          {"end_observed", m.end_observed}, {"end_covered", m.end_covered}, {"knocks", m.knocks},
+          {"knocks_found", m.knocks_found}, {"early_alarm_drives", m.early_alarm_drives},
+          {"median_knock_delay_s", m.median_knock_delay_s}, {"median_decision_delay_s", m.median_decision_delay_s},
+          {"false_changes", m.false_changes}, {"driven_hours", m.driven_hours}, {"severity", rows(m.severity)},
+          {"combination", rows(m.combination)}};
+}
+
+std::vector<LongRow> drive_long_rows(const DriveMetrics& m) {
+  std::vector<LongRow> out;
+  for (const auto* rows : {&m.severity, &m.combination})
+    for (const auto& r : *rows)
+      for (std::size_t h = 0; h < m.horizons.size(); ++h) {
+        if (r.trials[h] == 0) continue;
+        const Rate rate = wilson_rate(r.detected[h], r.trials[h]);
+        out.push_back({"drive_detection", r.category, "detected_by_" + format_number(m.horizons[h], 0) + "s_percent", rate.percent,
+                       rate.low, rate.high});
+      }
+  const Rate fa = wilson_rate(m.false_alarm_drives, m.aligned);
+  out.push_back({"drive_summary", "aligned", "false_alarm_percent", fa.percent, fa.low, fa.high});
+  out.push_back({"drive_summary", "misaligned", "median_detect_s", m.median_detect_s, NAN, NAN});
+  out.push_back({"drive_summary", "misaligned", "p90_detect_s", m.p90_detect_s, NAN, NAN});
+  for (std::size_t a = 0; a < 3; ++a)
+    out.push_back({"drive_summary", kAxisNames[a], "end_angle_mae_deg", m.end_angle_mae[a], NAN, NAN});
+  return out;
 }
 
 std::string timeline_csv(const std::vector<DriveOutcome>& outcomes) {

@@ -9,11 +9,15 @@
 #include <mutex>
 #include <set>
 
+#include <nlohmann/json.hpp>
+
 #include "flowcalib/atomic_file.hpp"
 #include "flowcalib/dataset.hpp"
 #include "flowcalib/drive_eval.hpp"
 #include "flowcalib/error.hpp"
 #include "flowcalib/injection.hpp"
+#include "flowcalib/plots.hpp"
+#include "flowcalib/provenance.hpp"
 #include "flowcalib/thread_pool.hpp"
 
 namespace flowcalib {
@@ -23,19 +27,23 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
+// log.txt gets every line; stderr those the verbosity asks for (details only with -v).
 class Log {
  public:
-  explicit Log(const fs::path& file) : out_(file, std::ios::app) {}
-  void operator()(const std::string& line) {
+  Log(const fs::path& file, Verbosity verbosity) : out_(file, std::ios::app), verbosity_(verbosity) {}
+  void operator()(const std::string& line) { write(line, verbosity_ != Verbosity::Quiet); }
+  void detail(const std::string& line) { write(line, verbosity_ == Verbosity::Verbose); }
+
+ private:
+  void write(const std::string& line, bool echo) {
     std::lock_guard lock(mutex_);
-    std::cerr << line << "\n";
+    if (echo) std::cerr << line << "\n";
     out_ << line << "\n";
     out_.flush();
   }
-
- private:
   std::mutex mutex_;
   std::ofstream out_;
+  Verbosity verbosity_;
 };
 
 int resolved_threads(const Experiment& e) { return threads_or_usable(e.run.get_int("threads")); }
@@ -54,9 +62,14 @@ std::vector<DriveRecord> drives_of(const std::vector<const SampleRecord*>& recor
 
 // The drive stage (drive_eval.hpp): its calibration from the validation split's scenes (else
 // the training split's), kept as drive_model.yaml for `flowcalib detect`; in drive and knock
-// modes, the test drives monitored and scored (timeline.csv, drives.csv). The Markdown of
-// its tables and the JSON of its metrics, empty in keyframe mode.
-std::pair<std::string, std::string> run_drive_stage(const Experiment& e, const Detector& detector,
+// modes, the test drives monitored and scored (timeline.csv, drives.csv): its tables, empty
+// in keyframe mode.
+struct DriveStageOutput {
+  std::string markdown;
+  nlohmann::ordered_json json;  // null in keyframe mode
+  std::vector<LongRow> long_rows;
+};
+DriveStageOutput run_drive_stage(const Experiment& e, const Detector& detector,
                                                     const std::vector<const SampleRecord*>& fitting, const std::string& fitted_on,
                                                     const std::vector<const SampleRecord*>& test, const std::vector<EvalRecord>& evals,
                                                     const fs::path& dir) {
@@ -75,10 +88,11 @@ std::pair<std::string, std::string> run_drive_stage(const Experiment& e, const D
   write_file_atomic(dir / "timeline.csv", timeline_csv(outcomes));
   write_file_atomic(dir / "drives.csv", drives_csv(outcomes));
   const auto metrics = evaluate_drives(outcomes, mode);
-  return {to_markdown(drive_tables(metrics)), drive_metrics_json(metrics)};
+  return {to_markdown(drive_tables(metrics)), drive_metrics_json(metrics), drive_long_rows(metrics)};
 }
 
-RunSummary run_variant(const Experiment& e, const std::vector<SampleRecord>& records, const fs::path& dir, Log& log) {
+RunSummary run_variant(const Experiment& e, const std::vector<SampleRecord>& records, const fs::path& dir, const RunOrigin& origin,
+                       Log& log) {
   RunSummary result;
   result.label = e.variant;
   FitContext context;
@@ -91,6 +105,7 @@ RunSummary run_variant(const Experiment& e, const std::vector<SampleRecord>& rec
   PreprocessStats stats;
   for (const auto& r : records) {
     stats.add(r.stats);
+    if (!r.skip_reason.empty()) log.detail("  skipped " + r.id + ": " + r.skip_reason);
     if (!r.skip_reason.empty()) continue;
     auto& set = r.split == "train" ? context.train : context.validation;
     if (r.split == "train" || r.split == "val") set.samples.push_back(&r.input), set.truths.push_back(r.truth);
@@ -136,26 +151,33 @@ RunSummary run_variant(const Experiment& e, const std::vector<SampleRecord>& rec
   result.metrics = evaluate(evals, e.evaluation.get_int("calibration_bins"));
   result.seconds_per_sample = (seconds + predict_seconds) / static_cast<double>(test.size());
   const bool on_validation = !validation.empty();
-  const auto [drive_tables_md, drive_json] =
-      run_drive_stage(e, *detector, on_validation ? validation : train, on_validation ? "val" : "train", test, evals, dir);
-  result.drive_tables = drive_tables_md;
+  const auto drive = run_drive_stage(e, *detector, on_validation ? validation : train, on_validation ? "val" : "train", test, evals, dir);
+  result.drive_tables = drive.markdown;
 
   write_file_atomic(dir / "predictions.csv", csv);
-  write_file_atomic(dir / "tables.md", "# " + e.name + " / " + e.variant + "\n\n" + tables_markdown(result.metrics) + drive_tables_md);
+  write_file_atomic(dir / "tables.md", "# " + e.name + " / " + e.variant + "\n\n" + tables_markdown(result.metrics) + drive.markdown);
   write_file_atomic(dir / "tables.csv", tables_csv(result.metrics));
   write_file_atomic(dir / "tables.tex", tables_latex(result.metrics));
-  std::string summary = "{\n  \"variant\": \"" + e.variant + "\",\n  \"train_samples\": " + std::to_string(result.train_samples) +
-                        ",\n  \"test_samples\": " + std::to_string(result.test_samples) + ",\n  \"skipped\": {";
-  bool first = true;
-  for (const auto& [reason, n] : skips) summary += (first ? "" : ", ") + std::string("\"") + reason + "\": " + std::to_string(n), first = false;
-  summary += "},\n  \"points\": {\"input\": " + std::to_string(stats.input) + ", \"invalid_dropped\": " +
-             std::to_string(stats.invalid) + ", \"ego\": " + std::to_string(stats.ego) + ", \"range\": " +
-             std::to_string(stats.range) + ", \"in_boxes\": " + std::to_string(stats.boxes) + ", \"ground\": " +
-             std::to_string(stats.ground) + ", \"kept\": " + std::to_string(stats.output) + "},\n  \"fit_seconds\": " +
-             std::to_string(result.fit_seconds) + ",\n  \"seconds_per_test_sample\": " +
-             std::to_string(result.seconds_per_sample) + ",\n  \"metrics\": " + metrics_json(result.metrics) +
-             (drive_json.empty() ? "" : ",\n  \"drive\": " + drive_json + "\n") + "}\n";
-  write_file_atomic(dir / "metrics.json", summary);
+  auto skipped = nlohmann::ordered_json::object();
+  for (const auto& [reason, n] : skips) skipped[reason] = n;
+  CacheUse cache{static_cast<long>(records.size()), 0};
+  for (const auto& r : records) cache.resumed += r.from_cache;
+  nlohmann::ordered_json summary = {
+      {"variant", e.variant},
+      {"train_samples", result.train_samples},
+      {"test_samples", result.test_samples},
+      {"skipped", skipped},
+      {"points", {{"input", stats.input}, {"invalid_dropped", stats.invalid}, {"ego", stats.ego}, {"range", stats.range},
+                  {"in_boxes", stats.boxes}, {"ground", stats.ground}, {"kept", stats.output}}},
+      {"fit_seconds", result.fit_seconds},
+      {"seconds_per_test_sample", result.seconds_per_sample},
+      {"metrics", metrics_json(result.metrics)}};
+  if (!drive.json.is_null()) summary["drive"] = drive.json;
+  summary["provenance"] = provenance_json(origin, e, context.threads, cache);
+  write_file_atomic(dir / "metrics.json", summary.dump(2) + "\n");
+  result.long_rows = long_rows(result.metrics);
+  result.long_rows.insert(result.long_rows.end(), drive.long_rows.begin(), drive.long_rows.end());
+  write_file_atomic(dir / "tables_long.csv", to_long_csv({{e.variant, result.long_rows}}));
   log("variant " + e.variant + ": " + std::to_string(result.train_samples) + " train, " + std::to_string(result.test_samples) +
       " test samples, " + std::to_string(result.skipped) + " skipped" +
       (stats.invalid ? ", " + std::to_string(stats.invalid) + " invalid points dropped" : ""));
@@ -165,7 +187,7 @@ RunSummary run_variant(const Experiment& e, const std::vector<SampleRecord>& rec
 }  // namespace
 
 std::vector<Experiment> load_experiment(const RunRequest& request) {
-  if (!fs::exists(request.file)) throw Error(request.file.string() + ": no such experiment file");
+  if (request.file != "-" && !fs::exists(request.file)) throw Error(request.file.string() + ": no such experiment file");
   const ConfigNode root = load_config_file(request.file);
   const auto overridden = [&](ConfigNode config) {  // the command line has the last word, after the variant's
     for (const auto& o : request.overrides) apply_override(config, o);
@@ -176,12 +198,16 @@ std::vector<Experiment> load_experiment(const RunRequest& request) {
   const PluginRegistry registry(dirs);
   std::vector<Experiment> out;
   bool found = !request.variant.has_value();
+  const auto sweep_variants = [&](std::vector<std::pair<std::string, ConfigNode>> variants, const std::vector<std::string>& sweeps) {
+    for (auto& [name, config] : variants) config = overridden(config);
+    return sweep_grid(std::move(variants), sweeps);
+  };
   std::vector<std::string> names;
-  for (auto& [name, config] : expand_variants(root)) {
+  for (auto& [name, config] : sweep_variants(expand_variants(root), request.sweeps)) {
     names.push_back(name);
     if (request.variant && *request.variant != name) continue;
     found = true;
-    out.push_back(resolve_experiment(overridden(config), name, registry));
+    out.push_back(resolve_experiment(config, name, registry));
     const auto& e = out.back();  // plugins check their own constraints when made
     (void)make_flow(*e.flow.descriptor, e.flow.params);
     for (const auto& f : e.features) (void)make_features(*f.descriptor, f.params);
@@ -195,10 +221,17 @@ std::vector<Experiment> load_experiment(const RunRequest& request) {
     }
     // Fail before computing: a dataset with no test scene ends every run after its flows.
     const auto data = make_dataset(e.dataset);
-    const auto splits = split_summary(*data);
-    if (std::none_of(data->scenes().begin(), data->scenes().end(), [](const SceneInfo& s) { return s.split == "test"; }))
-      throw Error("variant '" + name + "': the dataset has no test scene (" + splits + ")");
+    out.back().split_scenes = scenes_by_split(*data);
+    const auto splits = split_summary(out.back().split_scenes);
+    if (out.back().split_scenes.at("test").empty()) throw Error("variant '" + name + "': the dataset has no test scene (" + splits + ")");
     out.back().notes.push_back("splits: " + splits);
+    for (const auto& format : e.evaluation.get_strings("plots")) {
+      try {
+        (void)plot_format(format);
+      } catch (const Error& err) {
+        throw Error("variant '" + name + "': evaluation.plots: " + err.what());
+      }
+    }
   }
   if (!found) throw Error("--variant '" + *request.variant + "': no such variant; the file has: " + join(names));
   return out;
@@ -210,12 +243,29 @@ namespace {
 // many there are and, when shards write them, in how many shards.
 void write_manifest(const fs::path& dir, const std::string& experiment, const std::vector<std::string>& variants,
                     std::size_t samples, int shards) {
-  std::string names;
-  for (const auto& v : variants) names += (names.empty() ? "\"" : ", \"") + v + "\"";
   fs::create_directories(dir);
-  write_file_atomic(dir / "manifest.json", "{\"experiment\": \"" + experiment + "\", \"variants\": [" + names +
-                                               "], \"samples\": " + std::to_string(samples) +
-                                               ", \"shards\": " + std::to_string(shards) + "}\n");
+  const nlohmann::ordered_json manifest = {{"experiment", experiment}, {"variants", variants}, {"samples", samples}, {"shards", shards}};
+  write_file_atomic(dir / "manifest.json", manifest.dump() + "\n");
+}
+
+}  // namespace
+
+namespace {
+
+// evaluation.plots of the run, into OUT/plots. A figure that cannot be drawn is a warning:
+// the tables it would show are written already.
+void write_run_plots(const Experiment& e, const fs::path& out, Log& log) {
+  PlotOptions options;
+  options.formats.clear();
+  for (const auto& f : e.evaluation.get_strings("plots")) options.formats.push_back(plot_format(f));
+  options.calibration_bins = e.evaluation.get_int("calibration_bins");
+  if (options.formats.empty()) return;
+  try {
+    const auto files = write_plots({out}, out / "plots", options);
+    log("plots: " + std::to_string(files.size()) + " files in " + (out / "plots").string());
+  } catch (const std::exception& ex) {
+    log("warning: plots not written: " + std::string(ex.what()));
+  }
 }
 
 }  // namespace
@@ -226,7 +276,10 @@ std::vector<RunSummary> run_experiment(const RunRequest& request) {
   const fs::path out = request.out_dir.empty() ? fs::path("runs") / experiments.front().name : request.out_dir;
   fs::create_directories(out);
   const auto& shard = request.shard;
-  Log log(out / (shard ? "log.shard-" + std::to_string(shard->index) + "-of-" + std::to_string(shard->count) + ".txt" : "log.txt"));
+  Log log(out / (shard ? "log.shard-" + std::to_string(shard->index) + "-of-" + std::to_string(shard->count) + ".txt" : "log.txt"),
+          request.verbosity);
+  const auto origin = RunOrigin::now(request.command_line);
+  log(provenance_line(origin, resolved_threads(experiments.front())));
   log("experiment " + experiments.front().name + " -> " + out.string() + (shard ? ", shard " + shard->label() : ""));
   std::string resolved;
   for (const auto& e : experiments) resolved += "---\n" + e.resolved.to_yaml();
@@ -249,6 +302,8 @@ std::vector<RunSummary> run_experiment(const RunRequest& request) {
     const auto& key = keys[v];
     for (const auto& note : e.notes)
       if (noted.insert(note).second) log("note: " + note);
+    log.detail("variant " + e.variant + ": flow " + e.flow.library.string() + ", detector " + e.detector.library.string() +
+               ", cache " + (out / "cache" / key).string());
     const fs::path cache = out / "cache" / key;
     if (!computed.count(key)) {
       const auto data = make_dataset(e.dataset);
@@ -259,7 +314,7 @@ std::vector<RunSummary> run_experiment(const RunRequest& request) {
       log("variant " + e.variant + " reuses the flows of " + key);
     }
     if (shard) continue;
-    results.push_back(run_variant(e, computed[key], out / e.variant, log));
+    results.push_back(run_variant(e, computed[key], out / e.variant, origin, log));
     tables += "## Variant " + e.variant + "\n\n" + tables_markdown(results.back().metrics) + results.back().drive_tables;
     if (std::count(keys.begin() + static_cast<long>(v) + 1, keys.end(), key) == 0) computed.erase(key);  // no later variant needs them
   }
@@ -270,7 +325,12 @@ std::vector<RunSummary> run_experiment(const RunRequest& request) {
   }
   if (results.size() > 1) tables += "## Variants side by side\n\n" + to_markdown({comparison_table(results)});
   write_file_atomic(out / "tables.md", "# " + experiments.front().name + "\n\n" + tables);
-  log("done in " + std::to_string(static_cast<int>(seconds_since(t0))) + " s; tables in " + (out / "tables.md").string());
+  std::vector<std::pair<std::string, std::vector<LongRow>>> long_tables;
+  for (const auto& r : results) long_tables.emplace_back(r.label, r.long_rows);
+  write_file_atomic(out / "tables_long.csv", to_long_csv(long_tables));
+  write_run_plots(experiments.front(), out, log);
+  log("done in " + std::to_string(static_cast<int>(seconds_since(t0))) + " s (ended " + utc_timestamp() + "); tables in " +
+      (out / "tables.md").string());
   if (request.print_tables) std::cout << tables << std::flush;
   return results;
 }

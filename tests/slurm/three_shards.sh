@@ -44,7 +44,8 @@ grep -q "12/12 samples done" "$work/status.txt"
 compare_with_one_process() {
   for variant in with_ground motion_only; do
     cmp "$work/one/$variant/predictions.csv" "$work/run/$variant/predictions.csv"
-    diff <(sed -n '/"metrics": /,$p' "$work/one/$variant/metrics.json") <(sed -n '/"metrics": /,$p' "$work/run/$variant/metrics.json")
+    python3 -c 'import json, sys; a, b = (json.load(open(f))["metrics"] for f in sys.argv[1:]); sys.exit(a != b)' \
+      "$work/one/$variant/metrics.json" "$work/run/$variant/metrics.json" || { echo "$variant: metrics differ"; exit 1; }
   done
 }
 compare_with_one_process

@@ -48,7 +48,7 @@ class ConfigNode {
 
 // Parses YAML text; errors name `file` and the line.
 ConfigNode parse_yaml(const std::string& text, const std::string& file);
-// Reads a file and resolves its `_base_` includes (a path or a list of paths, relative to
+// Reads a file ("-": standard input) and resolves its `_base_` includes (a path or a list of paths, relative to
 // the including file; later bases and then the file itself override earlier ones).
 ConfigNode load_config_file(const std::filesystem::path& path);
 // Applies "a.b.c=value" (value parsed as YAML) onto `root`.

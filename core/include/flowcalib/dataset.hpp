@@ -2,6 +2,7 @@
 // A dataset is a list of scenes, each a chain of LiDAR sweeps with ego poses, the sensor
 // extrinsic and boxes (docs/ARCHITECTURE.md). Sources: synthetic (synthetic_world.hpp),
 // nuscenes (nuscenes.hpp), kitti_odometry (kitti.hpp).
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -39,8 +40,11 @@ const std::vector<std::string>& dataset_sources();
 // The parameters of the `dataset` section for `source` (they differ by source).
 std::vector<ParamSpec> dataset_param_specs(const std::string& source);
 std::unique_ptr<Dataset> make_dataset(const Params& params);
+using SplitScenes = std::map<std::string, std::vector<std::string>>;
+// The scene names of each split (train, val, test: always all three), in scene order.
+SplitScenes scenes_by_split(const Dataset& data);
 // "train 8 (synthetic-0, synthetic-1, ...), val 0, test 16 (...)": each split's scene count
 // and its first names, for the log and `validate`.
-std::string split_summary(const Dataset& data);
+std::string split_summary(const SplitScenes& splits);
 
 }  // namespace flowcalib

@@ -2,6 +2,7 @@
 // One experiment file resolved: every section checked against its parameters (core's
 // sections here, plugins' from their descriptors), defaults filled in, variants expanded.
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,7 @@ struct Experiment {
   ModuleConfig flow, detector;
   std::vector<ModuleConfig> features;
   std::vector<std::string> notes;  // what the resolution set aside, for the log
+  std::map<std::string, std::vector<std::string>> split_scenes;  // the dataset's scenes per split, once loaded (SplitScenes)
 };
 
 // Core's sections and their parameters (dataset as for the synthetic source), for docs.
@@ -36,6 +38,12 @@ std::vector<std::filesystem::path> experiment_plugin_paths(const ConfigNode& roo
 // (variant name, config) pairs: the `variants` map applied one at a time over the rest of
 // the file (each entry a nested map or "dotted.key: value"), or ("default", root) alone.
 std::vector<std::pair<std::string, ConfigNode>> expand_variants(const ConfigNode& root);
+// Each variant once per combination of the sweeps' values ("key.path=a,b,c", YAML values;
+// commas inside brackets do not split), named after them: "voxel=0.1_frames=3", or
+// "NAME_voxel=0.1" for a variant NAME of the file; the key's last segment, unless two
+// sweeps share it. An Error names a sweep without '=' or with an empty value.
+std::vector<std::pair<std::string, ConfigNode>> sweep_grid(std::vector<std::pair<std::string, ConfigNode>> variants,
+                                                           const std::vector<std::string>& sweeps);
 Experiment resolve_experiment(const ConfigNode& root, const std::string& variant, const PluginRegistry& registry);
 
 }  // namespace flowcalib

@@ -3,7 +3,10 @@
 // add beside them: ROC AUC, calibration error, angle error.
 #include <cmath>
 #include <string>
+#include <utility>
 #include <vector>
+
+#include <nlohmann/json_fwd.hpp>
 
 #include "flowcalib/types.hpp"
 
@@ -69,11 +72,23 @@ std::string to_csv(const std::vector<Table>& tables);
 // RFC 4180: a cell holding a comma, quote or line break is quoted, its quotes doubled.
 std::string csv_cell(const std::string& cell);
 std::string to_latex(const std::vector<Table>& tables);
+// Text as it prints in LaTeX: its special characters escaped, line breaks as spaces.
+std::string latex_escape(const std::string& text);
 std::string format_number(double v, int digits = 2);  // "n/a" when not finite
 
 std::string tables_markdown(const Metrics& m);
 std::string tables_csv(const Metrics& m);
 std::string tables_latex(const Metrics& m);
-std::string metrics_json(const Metrics& m);
+nlohmann::ordered_json metrics_json(const Metrics& m);  // NaN figures are null
+
+// The tables in tidy long form: one row per table, category and metric, with its 95 %
+// interval where it has one (NaN: none), so that pandas reads a run as it is.
+struct LongRow {
+  std::string table, category, metric;
+  double value = NAN, low = NAN, high = NAN;
+};
+std::vector<LongRow> long_rows(const Metrics& m);
+// "variant,table,category,metric,value,ci95_low,ci95_high"; an empty cell where NaN.
+std::string to_long_csv(const std::vector<std::pair<std::string, std::vector<LongRow>>>& variants);
 
 }  // namespace flowcalib

@@ -37,6 +37,7 @@ struct SampleRecord {
   PreprocessStats stats;
   std::string skip_reason;
   double seconds = 0;  // preprocessing, flow and features
+  bool from_cache = false;  // read back from the run's cache, not computed by this process
 };
 
 

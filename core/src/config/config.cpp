@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <fstream>
+#include <iostream>
+#include <iterator>
 #include <set>
 #include <sstream>
 
@@ -68,9 +70,12 @@ ConfigNode load_with_bases(const std::filesystem::path& path, std::set<std::file
   const auto canonical = std::filesystem::weakly_canonical(path);
   if (stack.count(canonical)) throw Error(path.string() + ": _base_ includes itself");
   stack.insert(canonical);
-  ConfigNode own = parse_yaml(read_text(path), path.string());
-  if (own.kind == ConfigNode::Kind::Null) own = ConfigNode::map({path.string(), 1});
-  if (!own.is_map()) throw Error(path.string() + ":" + std::to_string(own.origin.line) + ": an experiment file is a map of sections");
+  // "-": standard input, its _base_ paths relative to the working folder.
+  const bool from_stdin = path == "-";
+  const std::string name = from_stdin ? "<stdin>" : path.string();
+  ConfigNode own = parse_yaml(from_stdin ? std::string(std::istreambuf_iterator<char>(std::cin), {}) : read_text(path), name);
+  if (own.kind == ConfigNode::Kind::Null) own = ConfigNode::map({name, 1});
+  if (!own.is_map()) throw Error(name + ":" + std::to_string(own.origin.line) + ": an experiment file is a map of sections");
   ConfigNode merged = ConfigNode::map(own.origin);
   if (const auto* bases = own.find("_base_")) {
     std::vector<const ConfigNode*> list;

@@ -37,6 +37,10 @@ const std::vector<ParamSpec>& evaluation_specs() {
        "keyframe: each sample its own error (the paper's); drive: each test scene one error throughout; knock: each test "
        "scene aligned, then its error from a random time in its middle half (docs/PROTOCOL.md section 7)",
        {"keyframe", "drive", "knock"}},
+      {"plots", ParamType::StringList, "[png, svg]",
+       "the run's figures (ROC, reliability, angle error, detection against |angle|) written to RUN_DIR/plots/ at its end, "
+       "in these formats: png, svg, pdf; [] for none",
+       {}},
   };
   return specs;
 }
@@ -62,9 +66,17 @@ ModuleConfig resolve_module(const ConfigNode& node, const std::string& where, Pl
   if (plugin == nullptr || plugin->kind != ConfigNode::Kind::Scalar)
     throw Error(node.origin.str() + ": " + where + ".plugin: a plugin name is required");
   ModuleConfig m;
+  // A library path is relative to the file that names it (a path given on the command line,
+  // to the working folder), as _base_ and plugin_paths are.
+  std::string plugin_name = plugin->value;
+  if (plugin_name.ends_with(".so")) {
+    fs::path library = plugin_name;
+    if (library.is_relative() && fs::is_regular_file(plugin->origin.file)) library = fs::path(plugin->origin.file).parent_path() / library;
+    plugin_name = fs::absolute(library).lexically_normal().string();
+  }
   try {
-    m.descriptor = &registry.find(kind, plugin->value);
-    m.library = plugin->value.ends_with(".so") ? fs::path(plugin->value) : registry.library_of(*m.descriptor);
+    m.descriptor = &registry.find(kind, plugin_name);
+    m.library = plugin_name.ends_with(".so") ? fs::path(plugin_name) : registry.library_of(*m.descriptor);
   } catch (const Error& e) {
     throw Error(plugin->origin.str() + ": " + where + ".plugin: " + e.what());
   }
@@ -79,9 +91,12 @@ ModuleConfig resolve_module(const ConfigNode& node, const std::string& where, Pl
   return m;
 }
 
-ConfigNode module_node(const ModuleConfig& m) {
+// The module as resolved; a plugin given as a library keeps its absolute path, so that the
+// resolved config loads it again from anywhere.
+ConfigNode module_node(const ModuleConfig& m, const PluginRegistry& registry) {
   ConfigNode n = ConfigNode::map();
-  n.child("plugin") = ConfigNode::scalar(m.descriptor->name);
+  const bool on_path = registry.library_of(*m.descriptor) == m.library;
+  n.child("plugin") = ConfigNode::scalar(on_path ? m.descriptor->name : m.library.string());
   if (m.name != m.descriptor->name) n.child("name") = ConfigNode::scalar(m.name);
   n.child("params") = m.params.node();
   return n;
@@ -140,6 +155,60 @@ std::vector<std::pair<std::string, ConfigNode>> expand_variants(const ConfigNode
     out.emplace_back(name, config);
   }
   return out;
+}
+
+namespace {
+
+struct Sweep {
+  std::string key, label;
+  std::vector<std::string> values;
+};
+
+// "key.path=a,b,[c, d]": the values split at the commas outside brackets and braces.
+Sweep parse_sweep(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
+    throw Error("--sweep '" + text + "': expected key.path=value,value,...");
+  const auto dot = text.rfind('.', eq);
+  const std::size_t start = dot == std::string::npos ? 0 : dot + 1;
+  Sweep s{text.substr(0, eq), text.substr(start, eq - start), {}};
+  if (s.label.empty()) s.label = s.key;
+  int depth = 0;
+  std::string value;
+  for (const char c : text.substr(eq + 1)) {
+    depth += (c == '[' || c == '{') - (c == ']' || c == '}');
+    if (c == ',' && depth == 0) s.values.push_back(value), value.clear();
+    else value += c;
+  }
+  s.values.push_back(value);
+  for (const auto& v : s.values)
+    if (v.find_first_not_of(' ') == std::string::npos) throw Error("--sweep '" + text + "': an empty value");
+  return s;
+}
+
+}  // namespace
+
+std::vector<std::pair<std::string, ConfigNode>> sweep_grid(std::vector<std::pair<std::string, ConfigNode>> variants,
+                                                           const std::vector<std::string>& sweeps) {
+  std::vector<Sweep> grid;
+  for (const auto& text : sweeps) grid.push_back(parse_sweep(text));
+  for (auto& s : grid)
+    if (std::count_if(grid.begin(), grid.end(), [&](const Sweep& o) { return o.label == s.label; }) > 1) s.label = s.key;
+  for (const auto& s : grid) {
+    std::vector<std::pair<std::string, ConfigNode>> next;
+    for (const auto& [name, config] : variants)
+      for (const auto& v : s.values) {
+        const Origin origin{"--sweep " + s.key, 0};
+        ConfigNode value = parse_yaml(v, origin.file);
+        value.origin = origin;
+        ConfigNode swept = config;
+        swept.merge_at(s.key, value);
+        const std::string label = s.label + "=" + (value.kind == ConfigNode::Kind::Scalar ? value.value : v);
+        next.emplace_back(name == "default" ? label : name + "_" + label, std::move(swept));
+      }
+    variants = std::move(next);
+  }
+  return variants;
 }
 
 Experiment resolve_experiment(const ConfigNode& root, const std::string& variant, const PluginRegistry& registry) {
@@ -215,11 +284,11 @@ Experiment resolve_experiment(const ConfigNode& root, const std::string& variant
            {"run", &e.run}, {"dataset", &e.dataset}, {"sample", &e.sample}, {"preprocessing", &e.preprocessing},
            {"injection", &e.injection}})
     e.resolved.child(key) = p->node();
-  e.resolved.child("flow") = module_node(e.flow);
+  e.resolved.child("flow") = module_node(e.flow, registry);
   auto& list = e.resolved.child("features");
   list.kind = ConfigNode::Kind::List;
-  for (const auto& f : e.features) list.items.push_back(module_node(f));
-  e.resolved.child("detector") = module_node(e.detector);
+  for (const auto& f : e.features) list.items.push_back(module_node(f, registry));
+  e.resolved.child("detector") = module_node(e.detector, registry);
   e.resolved.child("evaluation") = e.evaluation.node();
   e.resolved.child("drive") = e.drive.node();
   return e;

@@ -34,12 +34,16 @@ std::unique_ptr<Dataset> make_dataset(const Params& params) {
   throw Error("dataset.source: unknown source '" + source + "'; one of: " + join(dataset_sources()));
 }
 
-std::string split_summary(const Dataset& data) {
+SplitScenes scenes_by_split(const Dataset& data) {
+  SplitScenes out{{"train", {}}, {"val", {}}, {"test", {}}};
+  for (const auto& s : data.scenes()) out[s.split].push_back(s.name);
+  return out;
+}
+
+std::string split_summary(const SplitScenes& splits) {
   std::string out;
   for (const auto* split : {"train", "val", "test"}) {
-    std::vector<std::string> names;
-    for (const auto& s : data.scenes())
-      if (s.split == split) names.push_back(s.name);
+    const auto& names = splits.at(split);
     std::vector<std::string> shown(names.begin(), names.begin() + static_cast<long>(std::min<std::size_t>(names.size(), 4)));
     if (names.size() > shown.size()) shown.push_back("...");
     out += (out.empty() ? "" : ", ") + std::string(split) + " " + std::to_string(names.size()) +

@@ -1,5 +1,7 @@
 #include "flowcalib/nuscenes_writer.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -26,14 +28,7 @@ std::string num(double v) {
   return buf;
 }
 
-std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (const char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
-}
+std::string json_string(const std::string& s) { return nlohmann::ordered_json(s).dump(); }
 
 std::string vec(std::initializer_list<double> v) {
   std::string out = "[";

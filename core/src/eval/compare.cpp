@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <fstream>
 
+#include "flowcalib/config.hpp"
 #include "flowcalib/error.hpp"
 
 namespace flowcalib {
@@ -36,6 +37,31 @@ std::vector<std::string> variant_order(const fs::path& run) {
   return names;
 }
 
+void read_provenance(dom::element doc, RunSummary& s) {
+  dom::element p;
+  if (doc["provenance"].get(p) != simdjson::SUCCESS) return;
+  for (const auto field : dom::object(p["config"])) s.config[std::string(field.key)] = std::string(std::string_view(field.value));
+  for (const auto split : dom::object(p["dataset"]["splits"])) {
+    std::string names;
+    for (dom::element n : dom::array(split.value["names"])) names += (names.empty() ? "" : ", ") + std::string(std::string_view(n));
+    s.config["splits." + std::string(split.key)] = names;
+  }
+}
+
+// The keys whose values are not the same in every column (a key a column lacks counts as differing).
+std::vector<std::string> differing_keys(const std::vector<RunSummary>& runs) {
+  std::map<std::string, int> seen;
+  for (const auto& r : runs)
+    for (const auto& [k, v] : r.config) ++seen[k];
+  std::vector<std::string> out;
+  for (const auto& [key, count] : seen) {
+    const bool differs = count != static_cast<int>(runs.size()) ||
+                         std::any_of(runs.begin(), runs.end(), [&](const RunSummary& r) { return r.config.at(key) != runs.front().config.at(key); });
+    if (differs) out.push_back(key);
+  }
+  return out;
+}
+
 }  // namespace
 
 RunSummary read_run_summary(const fs::path& metrics_json, std::string label) {
@@ -65,17 +91,19 @@ RunSummary read_run_summary(const fs::path& metrics_json, std::string label) {
       s.metrics.axes.push_back({std::string(std::string_view(a["axis"])), a["tp"].get_int64().value(), a["fp"].get_int64().value(),
                                 a["tn"].get_int64().value(), a["fn"].get_int64().value(), number(a["roc_auc"]),
                                 number(a["angle_mae_deg"])});
+    read_provenance(doc, s);
   } catch (const simdjson::simdjson_error& e) {
     throw Error(metrics_json.string() + ": not a run's metrics.json (" + e.what() + ")");
   }
+  s.long_rows = long_rows(s.metrics);
   return s;
 }
 
-std::vector<RunSummary> collect_runs(const std::vector<fs::path>& paths) {
-  std::vector<RunSummary> out;
+std::vector<std::pair<std::string, fs::path>> variant_dirs(const std::vector<fs::path>& paths) {
+  std::vector<std::pair<std::string, fs::path>> out;
   for (const auto& p : paths) {
     if (fs::exists(p / "metrics.json")) {
-      out.push_back(read_run_summary(p / "metrics.json", p.filename().string()));
+      out.emplace_back(p.filename().string(), p);
       continue;
     }
     if (!fs::is_directory(p)) throw Error(p.string() + ": no such run folder");
@@ -87,9 +115,15 @@ std::vector<RunSummary> collect_runs(const std::vector<fs::path>& paths) {
     }
     const auto before = out.size();
     for (const auto& v : variants)
-      if (fs::exists(p / v / "metrics.json")) out.push_back(read_run_summary(p / v / "metrics.json", p.filename().string() + "/" + v));
+      if (fs::exists(p / v / "metrics.json")) out.emplace_back(p.filename().string() + "/" + v, p / v);
     if (out.size() == before) throw Error(p.string() + ": neither a variant's metrics.json nor variant folders with one");
   }
+  return out;
+}
+
+std::vector<RunSummary> collect_runs(const std::vector<fs::path>& paths) {
+  std::vector<RunSummary> out;
+  for (const auto& [label, dir] : variant_dirs(paths)) out.push_back(read_run_summary(dir / "metrics.json", label));
   return out;
 }
 
@@ -133,6 +167,35 @@ Table comparison_table(const std::vector<RunSummary>& runs) {
   }
   row("s / test sample", [](const RunSummary& r) { return format_number(r.seconds_per_sample, 3); });
   row("fit s", [](const RunSummary& r) { return format_number(r.fit_seconds, 1); });
+  return t;
+}
+
+std::vector<std::string> comparison_warnings(const std::vector<RunSummary>& runs) {
+  std::vector<std::string> out, without;
+  std::vector<RunSummary> with;
+  for (const auto& r : runs) (r.config.empty() ? without.push_back(r.label) : with.push_back(r));
+  if (!without.empty()) out.push_back("no provenance in " + join(without) + " (written by an older FlowCalib): dataset and protocol not checked");
+  const auto keys = differing_keys(with);
+  const auto under = [&](std::initializer_list<const char*> prefixes) {
+    std::vector<std::string> found;
+    for (const auto& k : keys)
+      if (std::any_of(prefixes.begin(), prefixes.end(), [&](const char* p) { return k.starts_with(p); })) found.push_back(k);
+    return found;
+  };
+  const auto dataset = under({"dataset.", "splits."}), protocol = under({"sample.", "injection.", "evaluation."});
+  if (!dataset.empty()) out.push_back("the columns come from different datasets (they differ in " + join(dataset) + ")");
+  if (!protocol.empty()) out.push_back("the columns follow different protocols (they differ in " + join(protocol) + ")");
+  return out;
+}
+
+Table config_differences(const std::vector<RunSummary>& runs) {
+  Table t{"Config keys that differ", {"Key"}, {}};
+  for (const auto& r : runs) t.header.push_back(r.label);
+  for (const auto& key : differing_keys(runs)) {
+    std::vector<std::string> cells = {key};
+    for (const auto& r : runs) cells.push_back(r.config.count(key) ? r.config.at(key) : "-");
+    t.rows.push_back(std::move(cells));
+  }
   return t;
 }
 

@@ -5,6 +5,8 @@
 
 #include "flowcalib/metrics.hpp"
 
+#include <nlohmann/json.hpp>
+
 namespace flowcalib {
 namespace {
 
@@ -86,19 +88,30 @@ std::string to_csv(const std::vector<Table>& tables) {
   return out.str();
 }
 
+std::string latex_escape(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    switch (c) {
+      case '\\': out += "\\textbackslash{}"; break;
+      case '~': out += "\\textasciitilde{}"; break;
+      case '^': out += "\\textasciicircum{}"; break;
+      case '_': case '%': case '&': case '#': case '$': case '{': case '}': out += std::string("\\") + c; break;
+      case '\n': case '\r': out += ' '; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
 std::string to_latex(const std::vector<Table>& tables) {
   const auto escaped = [](const std::vector<std::string>& cells) {
     std::vector<std::string> out;
-    for (const auto& c : cells) {
-      std::string e;
-      for (const char ch : c) e += (ch == '_' || ch == '%' || ch == '&' || ch == '#') ? std::string("\\") + ch : std::string(1, ch);
-      out.push_back(e);
-    }
+    for (const auto& c : cells) out.push_back(latex_escape(c));
     return out;
   };
   std::ostringstream out;
   for (const auto& t : tables) {
-    out << "% " << t.title << "\n\\begin{tabular}{l" << std::string(t.header.size() - 1, 'r') << "}\n\\toprule\n"
+    out << "% " << latex_escape(t.title) << "\n\\begin{tabular}{l" << std::string(t.header.size() - 1, 'r') << "}\n\\toprule\n"
         << join(escaped(t.header), " & ") << " \\\\\n\\midrule\n";
     for (const auto& row : t.rows) out << join(escaped(row), " & ") << " \\\\\n";
     out << "\\bottomrule\n\\end{tabular}\n\n";
@@ -110,30 +123,75 @@ std::string tables_markdown(const Metrics& m) { return to_markdown(metric_tables
 std::string tables_csv(const Metrics& m) { return to_csv(metric_tables(m)); }
 std::string tables_latex(const Metrics& m) { return to_latex(metric_tables(m)); }
 
-std::string metrics_json(const Metrics& m) {
-  const auto num = [](double v) { return std::isfinite(v) ? fmt(v, 6) : std::string("null"); };
-  const auto ci = [&](const Rate& r) { return "[" + num(r.low) + ", " + num(r.high) + "]"; };
-  const auto rows = [&](const std::vector<CountRow>& rs) {
-    std::string s = "[";
-    for (std::size_t i = 0; i < rs.size(); ++i)
-      s += std::string(i ? ", " : "") + "{\"category\": \"" + rs[i].category + "\", \"correct\": " +
-           std::to_string(rs[i].correct) + ", \"incorrect\": " + std::to_string(rs[i].incorrect) +
-           ", \"percent\": " + num(rs[i].percent()) + ", \"ci95\": " + ci(rs[i].rate()) + "}";
-    return s + "]";
+namespace {
+
+nlohmann::ordered_json count_rows_json(const std::vector<CountRow>& rows) {
+  auto out = nlohmann::ordered_json::array();
+  for (const auto& r : rows)
+    out.push_back({{"category", r.category}, {"correct", r.correct}, {"incorrect", r.incorrect}, {"percent", r.percent()},
+                   {"ci95", {r.rate().low, r.rate().high}}});
+  return out;
+}
+
+}  // namespace
+
+nlohmann::ordered_json metrics_json(const Metrics& m) {
+  auto axes = nlohmann::ordered_json::array();
+  for (const auto& a : m.axes)
+    axes.push_back({{"axis", a.axis}, {"tp", a.tp}, {"fp", a.fp}, {"tn", a.tn}, {"fn", a.fn},
+                    {"accuracy", a.accuracy().percent}, {"accuracy_ci95", {a.accuracy().low, a.accuracy().high}},
+                    {"precision", a.precision().percent}, {"recall", a.recall().percent}, {"roc_auc", a.auc},
+                    {"angle_mae_deg", a.angle_mae_deg}});
+  return {{"samples", m.samples}, {"axis_frame", to_string(m.axis_frame)}, {"accuracy", m.accuracy}, {"roc_auc", m.auc},
+          {"ece", m.ece}, {"severity", count_rows_json(m.severity)}, {"combination", count_rows_json(m.combination)},
+          {"axes", axes}};
+}
+
+std::vector<LongRow> long_rows(const Metrics& m) {
+  std::vector<LongRow> out;
+  const auto rate = [&](const std::string& table, const std::string& category, const std::string& metric, const Rate& r) {
+    out.push_back({table, category, metric, r.percent, r.low, r.high});
   };
-  std::ostringstream out;
-  out << "{\n  \"samples\": " << m.samples << ",\n  \"axis_frame\": \"" << to_string(m.axis_frame)
-      << "\",\n  \"accuracy\": " << num(m.accuracy) << ",\n  \"roc_auc\": " << num(m.auc) << ",\n  \"ece\": " << num(m.ece)
-      << ",\n  \"severity\": " << rows(m.severity) << ",\n  \"combination\": " << rows(m.combination) << ",\n  \"axes\": [";
-  for (std::size_t i = 0; i < m.axes.size(); ++i) {
-    const auto& a = m.axes[i];
-    out << (i ? ", " : "") << "{\"axis\": \"" << a.axis << "\", \"tp\": " << a.tp << ", \"fp\": " << a.fp << ", \"tn\": " << a.tn
-        << ", \"fn\": " << a.fn << ", \"accuracy\": " << num(a.accuracy().percent) << ", \"accuracy_ci95\": " << ci(a.accuracy())
-        << ", \"precision\": " << num(a.precision().percent) << ", \"recall\": " << num(a.recall().percent)
-        << ", \"roc_auc\": " << num(a.auc) << ", \"angle_mae_deg\": " << num(a.angle_mae_deg) << "}";
+  const auto value = [&](const std::string& table, const std::string& category, const std::string& metric, double v) {
+    out.push_back({table, category, metric, v, NAN, NAN});
+  };
+  const auto counts = [&](const std::string& table, const std::vector<CountRow>& rows) {
+    for (const auto& r : rows) {
+      value(table, r.category, "correct", static_cast<double>(r.correct));
+      value(table, r.category, "incorrect", static_cast<double>(r.incorrect));
+      rate(table, r.category, "correct_percent", r.rate());
+    }
+  };
+  counts("severity", m.severity);
+  counts("combination", m.combination);
+  for (const auto& a : m.axes) {
+    rate("axes", a.axis, "accuracy_percent", a.accuracy());
+    rate("axes", a.axis, "precision_percent", a.precision());
+    rate("axes", a.axis, "recall_percent", a.recall());
+    value("axes", a.axis, "roc_auc", a.auc);
+    value("axes", a.axis, "angle_mae_deg", a.angle_mae_deg);
   }
-  out << "]\n}\n";
-  return out.str();
+  const Rate total = m.severity.empty() ? Rate{} : m.severity.back().rate();
+  value("summary", "all", "samples", static_cast<double>(m.samples));
+  rate("summary", "all", "accuracy_percent", total);
+  value("summary", "all", "roc_auc", m.auc);
+  value("summary", "all", "ece", m.ece);
+  return out;
+}
+
+std::string to_long_csv(const std::vector<std::pair<std::string, std::vector<LongRow>>>& variants) {
+  const auto number = [](double v) {
+    if (!std::isfinite(v)) return std::string();
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.10g", v);
+    return std::string(buf);
+  };
+  std::string csv = "variant,table,category,metric,value,ci95_low,ci95_high\n";
+  for (const auto& [variant, rows] : variants)
+    for (const auto& r : rows)
+      csv += csv_cell(variant) + "," + csv_cell(r.table) + "," + csv_cell(r.category) + "," + csv_cell(r.metric) + "," +
+             number(r.value) + "," + number(r.low) + "," + number(r.high) + "\n";
+  return csv;
 }
 
 }  // namespace flowcalib

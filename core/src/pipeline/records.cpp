@@ -263,6 +263,7 @@ std::vector<SampleRecord> compute_records(const Experiment& e, const Dataset& da
         SampleRecord record;
         if (cached.record) {
           record = std::move(*cached.record);
+          record.from_cache = true;
           ++resumed;
         } else {
           record = process_sample(data, specs[i], e, pre, inj, truths[i], *workers.flow[static_cast<std::size_t>(w)],

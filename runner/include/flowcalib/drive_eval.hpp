@@ -78,7 +78,8 @@ struct DriveMetrics {
 };
 DriveMetrics evaluate_drives(const std::vector<DriveOutcome>& outcomes, const std::string& mode);
 std::vector<Table> drive_tables(const DriveMetrics& m);
-std::string drive_metrics_json(const DriveMetrics& m);
+nlohmann::ordered_json drive_metrics_json(const DriveMetrics& m);  // NaN figures are null
+std::vector<LongRow> drive_long_rows(const DriveMetrics& m);  // Table 4 and the summary, long form
 // One row per keyframe of each drive: time, per axis estimate, interval, P and decision.
 std::string timeline_csv(const std::vector<DriveOutcome>& outcomes);
 // One row per drive: its truth, when it was detected, its final estimates and decisions.
