@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian packages FlowCalib needs (only those missing), configures and builds.
 # Idempotent; quick when everything is present. Usage: scripts/setup.sh [--tests] [--no-build]
-# --tests adds what only the tests need: Slurm and munge, for the one-node cluster test.
+# --tests adds what only the tests need: Slurm and munge, for the one-node cluster test;
+# Python 3 with YAML, for the strict reading of every file a run writes.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 with_tests=false; build=true
@@ -16,7 +17,7 @@ done
 packages=(cmake ninja-build g++ libeigen3-dev libpcl-dev libboost-dev
           libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libfccp-dev libnanoflann-dev libsimdjson-dev libcairo2-dev pkg-config catch2
           libopenblas-dev libceres-dev)
-$with_tests && packages+=(slurm-wlm munge)
+$with_tests && packages+=(slurm-wlm munge python3 python3-yaml)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -29,6 +29,7 @@ add_executable(flowcalib_tests
   test_cli.cpp
   test_shards.cpp
   test_drive.cpp
+  test_outputs.cpp
   test_nn.cpp
   test_nn_batch.cpp
   test_flowcalib_net.cpp
@@ -59,6 +60,8 @@ add_test(NAME install_and_build_example
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_and_build_example.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 # A real one-node Slurm cluster: 3 shards and a merge job against one process (skips, exit
 # 77, where no cluster can start).
+add_test(NAME "every file of a run, a comparison, plots, a benchmark and a detect parses strictly"
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/strict_parse/run_and_check.sh $<TARGET_FILE:flowcalib>)
 add_test(NAME "slurm: three shards and a merge job on a one-node cluster give one process's tables"
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/three_shards.sh $<TARGET_FILE:flowcalib>)
 set_tests_properties("slurm: three shards and a merge job on a one-node cluster give one process's tables"

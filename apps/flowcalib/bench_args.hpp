@@ -25,7 +25,9 @@ struct BenchArgs {
 inline void emit(const nlohmann::ordered_json& json, const std::string& out) {
   const std::string text = json.dump(2) + "\n";
   std::cout << text;
-  if (!out.empty()) write_file_atomic(out, text);
+  if (out.empty()) return;
+  if (const auto dir = std::filesystem::path(out).parent_path(); !dir.empty()) std::filesystem::create_directories(dir);
+  write_file_atomic(out, text);
 }
 
 int bench_flow(const BenchArgs& args);
