@@ -12,7 +12,7 @@
 namespace flowcalib::plot {
 namespace {
 
-constexpr double kMarginLeft = 62, kMarginRight = 16, kMarginTop = 34, kMarginBottom = 48, kTitleHeight = 40;
+constexpr double kMarginLeft = 62, kMarginRight = 16, kMarginTop = 34, kMarginBottom = 48, kTitleHeight = 40, kLegendRow = 22;
 
 // Ticks 1, 2 or 5 times a power of ten apart, about five over the range.
 std::vector<double> ticks(double lo, double hi) {
@@ -34,6 +34,25 @@ std::string tick_label(double v, double spacing) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.*f", digits, v);
   return buf;
+}
+
+// The figure's legend: its entries in a row from the left, under the title.
+void figure_legend(cairo_t* cr, const std::vector<LegendEntry>& entries, double y) {
+  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_font_size(cr, 12);
+  double x = 16;
+  for (const auto& e : entries) {
+    cairo_set_source_rgb(cr, e.colour[0], e.colour[1], e.colour[2]);
+    cairo_set_line_width(cr, 2.5);
+    cairo_move_to(cr, x, y - 4), cairo_line_to(cr, x + 24, y - 4);
+    cairo_stroke(cr);
+    cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
+    cairo_move_to(cr, x + 30, y);
+    cairo_show_text(cr, e.label.c_str());
+    cairo_text_extents_t ext;
+    cairo_text_extents(cr, e.label.c_str(), &ext);
+    x += 30 + ext.x_advance + 24;
+  }
 }
 
 }  // namespace
@@ -102,6 +121,10 @@ void Panel::frame() {
   text(title_, left_ + width_ / 2, top_ - 10, 14, 0.5, 0.0);
 }
 
+void Panel::remember(double x, double y) {
+  if (x >= left_ && x <= left_ + width_ && y >= top_ && y <= top_ + height_) drawn_.push_back({x, y});
+}
+
 void Panel::line(const std::vector<double>& xs, const std::vector<double>& ys, const Colour& c, double width, bool dashed) {
   cairo_save(cr_);
   cairo_rectangle(cr_, left_, top_, width_, height_);
@@ -116,6 +139,13 @@ void Panel::line(const std::vector<double>& xs, const std::vector<double>& ys, c
       pen_down = false;
       continue;
     }
+    if (pen_down) {  // the segment, every few pixels, as points the legend should not hide
+      const double x0 = px(xs[i - 1]), y0 = py(ys[i - 1]), x1 = px(xs[i]), y1 = py(ys[i]);
+      const int steps = 1 + static_cast<int>(std::hypot(x1 - x0, y1 - y0) / 6);
+      for (int k = 1; k <= steps; ++k) remember(x0 + (x1 - x0) * k / steps, y0 + (y1 - y0) * k / steps);
+    } else {
+      remember(px(xs[i]), py(ys[i]));
+    }
     pen_down ? cairo_line_to(cr_, px(xs[i]), py(ys[i])) : cairo_move_to(cr_, px(xs[i]), py(ys[i]));
     pen_down = true;
   }
@@ -129,6 +159,7 @@ void Panel::points(const std::vector<double>& xs, const std::vector<double>& ys,
     if (!std::isfinite(xs[i]) || !std::isfinite(ys[i])) continue;
     cairo_new_sub_path(cr_);
     cairo_arc(cr_, px(xs[i]), py(ys[i]), radius, 0, 2 * M_PI);
+    remember(px(xs[i]), py(ys[i]));
   }
   cairo_fill(cr_);
 }
@@ -139,6 +170,7 @@ void Panel::error_bars(const std::vector<double>& xs, const std::vector<double>&
   for (std::size_t i = 0; i < xs.size(); ++i) {
     if (!std::isfinite(low[i]) || !std::isfinite(high[i])) continue;
     const double x = px(xs[i]);
+    for (double y = py(high[i]); y <= py(low[i]); y += 6) remember(x, y);
     cairo_move_to(cr_, x, py(low[i])), cairo_line_to(cr_, x, py(high[i]));
     cairo_move_to(cr_, x - 3, py(low[i])), cairo_line_to(cr_, x + 3, py(low[i]));
     cairo_move_to(cr_, x - 3, py(high[i])), cairo_line_to(cr_, x + 3, py(high[i]));
@@ -163,7 +195,7 @@ void Panel::shade_x(double x0, double x1, const Colour& c, double alpha) {
   if (b > a) cairo_rectangle(cr_, a, top_, b - a, height_), cairo_fill(cr_);
 }
 
-void Panel::legend(const std::vector<LegendEntry>& entries, bool top_left) {
+void Panel::legend(const std::vector<LegendEntry>& entries) {
   if (entries.empty()) return;
   cairo_set_font_size(cr_, 11);
   double widest = 0;
@@ -173,7 +205,15 @@ void Panel::legend(const std::vector<LegendEntry>& entries, bool top_left) {
     widest = std::max(widest, ext.x_advance);
   }
   const double row = 16, w = widest + 40, h = row * static_cast<double>(entries.size()) + 8;
-  const double x = top_left ? left_ + 8 : left_ + width_ - w - 8, y = top_left ? top_ + 8 : top_ + height_ - h - 8;
+  double x = 0, y = 0;
+  long fewest = -1;
+  for (const auto& [cx, cy] : {std::pair{left_ + width_ - w - 8, top_ + height_ - h - 8}, std::pair{left_ + 8, top_ + 8},
+                               std::pair{left_ + width_ - w - 8, top_ + 8}, std::pair{left_ + 8, top_ + height_ - h - 8}}) {
+    const long covered = std::count_if(drawn_.begin(), drawn_.end(), [&](const auto& p) {
+      return p[0] >= cx - 4 && p[0] <= cx + w + 4 && p[1] >= cy - 4 && p[1] <= cy + h + 4;
+    });
+    if (fewest < 0 || covered < fewest) fewest = covered, x = cx, y = cy;
+  }
   cairo_set_source_rgba(cr_, 1, 1, 1, 0.85);
   cairo_rectangle(cr_, x, y, w, h);
   cairo_fill_preserve(cr_);
@@ -202,7 +242,8 @@ void Panel::note(const std::string& s) {
 
 std::vector<std::filesystem::path> write_figure(const FigureSpec& spec, const DrawPanels& draw, const std::filesystem::path& stem,
                                                 const std::vector<PlotFormat>& formats) {
-  const double width = spec.cols * spec.panel_width, height = spec.rows * spec.panel_height + kTitleHeight;
+  const double header = kTitleHeight + (spec.legend.empty() ? 0 : kLegendRow);
+  const double width = spec.cols * spec.panel_width, height = spec.rows * spec.panel_height + header;
   std::vector<std::filesystem::path> written;
   for (const auto format : formats) {
     const auto file = std::filesystem::path(stem.string() + "." + to_string(format));
@@ -218,8 +259,9 @@ std::vector<std::filesystem::path> write_figure(const FigureSpec& spec, const Dr
     cairo_set_font_size(cr, 16);
     cairo_move_to(cr, 14, 26);
     cairo_show_text(cr, spec.title.c_str());
+    figure_legend(cr, spec.legend, kTitleHeight + 8);
     for (int i = 0; i < spec.rows * spec.cols; ++i) {
-      Panel panel(cr, (i % spec.cols) * spec.panel_width, kTitleHeight + (i / spec.cols) * spec.panel_height, spec.panel_width,
+      Panel panel(cr, (i % spec.cols) * spec.panel_width, header + (i / spec.cols) * spec.panel_height, spec.panel_width,
                   spec.panel_height);
       cairo_save(cr);
       draw(panel, i);

@@ -38,17 +38,20 @@ class Panel {
   // A histogram outline: `counts[i]` over [edges[i], edges[i+1]).
   void steps(const std::vector<double>& edges, const std::vector<double>& counts, const Colour& c);
   void shade_x(double x0, double x1, const Colour& c, double alpha);  // a vertical band
-  void legend(const std::vector<LegendEntry>& entries, bool top_left);
+  // In the corner that covers the fewest of the points drawn so far.
+  void legend(const std::vector<LegendEntry>& entries);
   void note(const std::string& text);  // a grey line under the title, inside the panel
 
  private:
   [[nodiscard]] double px(double x) const;
   [[nodiscard]] double py(double y) const;
   void text(const std::string& s, double x, double y, double size, double align_x, double align_y, bool vertical = false);
+  void remember(double x, double y);  // a drawn point, in pixels, for the legend's placement
   cairo_t* cr_;
   double left_, top_, width_, height_;
   double x0_ = 0, x1_ = 1, y0_ = 0, y1_ = 1;
   std::string title_, x_label_, y_label_;
+  std::vector<std::array<double, 2>> drawn_;
 };
 
 // A figure of rows x cols panels with a title; `draw` fills panel (row, col).
@@ -56,6 +59,7 @@ struct FigureSpec {
   std::string title;
   int rows = 1, cols = 1;
   int panel_width = 440, panel_height = 360;
+  std::vector<LegendEntry> legend;  // one for every panel, in a row under the title
 };
 using DrawPanels = std::function<void(Panel& panel, int index)>;
 

@@ -59,7 +59,7 @@ std::pair<std::vector<double>, std::vector<double>> roc_points(const std::vector
 std::string fixed(double v, int digits) { return format_number(v, digits); }
 
 void roc_figure(const std::vector<Series>& series, const fs::path& stem, const PlotOptions& o, std::vector<fs::path>& written) {
-  const plot::FigureSpec spec{"ROC curves: P(misaligned) against the truth, test samples", 2, 2};
+  const plot::FigureSpec spec{"ROC curves: P(misaligned) against the truth, test samples", 2, 2, 440, 360, {}};
   const auto draw = [&](Panel& panel, int index) {
     const int axis = index - 1;
     panel.set_range(0, 1, 0, 1);
@@ -75,19 +75,18 @@ void roc_figure(const std::vector<Series>& series, const fs::path& stem, const P
       panel.line(fpr, tpr, plot::series_colour(i));
       legend.push_back({series[i].label + " (AUC " + fixed(auc, 3) + ")", plot::series_colour(i)});
     }
-    panel.legend(legend, false);
+    panel.legend(legend);
   };
   const auto files = plot::write_figure(spec, draw, stem, o.formats);
   written.insert(written.end(), files.begin(), files.end());
 }
 
 void reliability_figure(const std::vector<Series>& series, const fs::path& stem, const PlotOptions& o, std::vector<fs::path>& written) {
-  const plot::FigureSpec spec{"Reliability of P(misaligned): observed share against predicted, " + std::to_string(o.calibration_bins) +
-                                  " equal-width bins (points: mean P of the bin)",
-                              1, 1, 760, 560};
+  const plot::FigureSpec spec{"Reliability of P(misaligned), " + std::to_string(o.calibration_bins) + " equal-width bins", 1, 1, 760, 560, {}};
   const auto draw = [&](Panel& panel, int) {
     panel.set_range(0, 1, 0, 1);
-    panel.set_labels("global P(misaligned)", "predicted P(misaligned)", "observed share misaligned");
+    panel.set_labels("test samples; a point: a bin's mean P and its share misaligned", "predicted P(misaligned)",
+                     "observed share misaligned");
     panel.frame();
     panel.line({0, 1}, {0, 1}, {0.6, 0.6, 0.6}, 1.0, true);
     std::vector<plot::LegendEntry> legend;
@@ -105,7 +104,7 @@ void reliability_figure(const std::vector<Series>& series, const fs::path& stem,
       panel.points(xs, ys, plot::series_colour(i));
       legend.push_back({series[i].label + " (ECE " + fixed(series[i].metrics.ece, 3) + ")", plot::series_colour(i)});
     }
-    panel.legend(legend, true);
+    panel.legend(legend);
   };
   const auto files = plot::write_figure(spec, draw, stem, o.formats);
   written.insert(written.end(), files.begin(), files.end());
@@ -116,7 +115,7 @@ bool gives_angles(const Series& s) {
 }
 
 void angle_error_figure(const std::vector<Series>& series, const fs::path& stem, const PlotOptions& o, std::vector<fs::path>& written) {
-  const plot::FigureSpec spec{"Angle error per axis: estimate minus injected angle, test samples", 1, 3};
+  const plot::FigureSpec spec{"Angle error per axis: estimate minus injected angle, test samples", 1, 3, 440, 360, {}};
   const auto draw = [&](Panel& panel, int axis) {
     const auto a = static_cast<std::size_t>(axis);
     std::vector<std::vector<double>> errors(series.size());
@@ -141,24 +140,25 @@ void angle_error_figure(const std::vector<Series>& series, const fs::path& stem,
         top = std::max(top, ++counts[i][static_cast<std::size_t>(b)]);
       }
     }
-    panel.set_range(-reach, reach, 0, top * 1.1);
+    panel.set_range(-reach, reach, 0, top * 1.45);
     panel.set_labels(kAxisNames[axis], "estimate - truth (deg)", "test samples");
     panel.frame();
-    panel.line({0, 0}, {0, top * 1.1}, {0.6, 0.6, 0.6}, 1.0, true);
+    panel.line({0, 0}, {0, top * 1.45}, {0.6, 0.6, 0.6}, 1.0, true);
     std::vector<plot::LegendEntry> legend;
     for (std::size_t i = 0; i < series.size(); ++i) {
       if (errors[i].empty()) continue;
       panel.steps(edges, counts[i], plot::series_colour(i));
       legend.push_back({series[i].label + " (MAE " + fixed(series[i].metrics.axes[a].angle_mae_deg, 3) + ")", plot::series_colour(i)});
     }
-    panel.legend(legend, true);
+    panel.legend(legend);
   };
   const auto files = plot::write_figure(spec, draw, stem, o.formats);
   written.insert(written.end(), files.begin(), files.end());
 }
 
 void detection_figure(const std::vector<Series>& series, const fs::path& stem, const PlotOptions& o, std::vector<fs::path>& written) {
-  const plot::FigureSpec spec{"Axis called misaligned against the injected |angle| on it (95 % Wilson intervals; green: the aligned band)", 1, 3};
+  plot::FigureSpec spec{"Axis called misaligned against the injected |angle| on it (95 % Wilson intervals; green: the aligned band)", 1, 3, 440, 360, {}};
+  for (std::size_t i = 0; i < series.size(); ++i) spec.legend.push_back({series[i].label, plot::series_colour(i)});
   const auto draw = [&](Panel& panel, int axis) {
     double reach = 0.5;
     for (const auto& s : series)
@@ -172,7 +172,6 @@ void detection_figure(const std::vector<Series>& series, const fs::path& stem, c
     for (const auto& s : series)
       if (std::isfinite(s.aligned_max_deg)) aligned = s.aligned_max_deg;
     if (std::isfinite(aligned)) panel.shade_x(0, aligned, {0.2, 0.7, 0.3}, 0.12);
-    std::vector<plot::LegendEntry> legend;
     for (std::size_t i = 0; i < series.size(); ++i) {
       std::vector<long> called(static_cast<std::size_t>(bins)), total(called.size());
       for (const auto& r : series[i].records) {
@@ -188,9 +187,7 @@ void detection_figure(const std::vector<Series>& series, const fs::path& stem, c
       panel.error_bars(xs, low, high, plot::series_colour(i));
       panel.line(xs, ys, plot::series_colour(i));
       panel.points(xs, ys, plot::series_colour(i));
-      legend.push_back({series[i].label, plot::series_colour(i)});
     }
-    panel.legend(legend, false);
   };
   const auto files = plot::write_figure(spec, draw, stem, o.formats);
   written.insert(written.end(), files.begin(), files.end());
