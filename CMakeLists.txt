@@ -16,6 +16,7 @@ option(FLOWCALIB_WERROR "Treat warnings in the project's own code as errors" ON)
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(GNUInstallDirs)
 include(FlowcalibWarnings)
+include(FlowcalibLibrary)
 include(FlowcalibPlugin)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -1,6 +1,6 @@
 # flowcalib_core: the library every plugin and the app link (docs/ARCHITECTURE.md).
 # PCL stays private: only src/pipeline/ground_ransac.cpp includes it.
-add_library(flowcalib_core SHARED
+flowcalib_add_library(core SOURCES
   src/geometry/geometry.cpp
   src/geometry/types.cpp
   src/geometry/kdtree.cpp
@@ -48,18 +48,12 @@ add_library(flowcalib_core SHARED
   src/nn/model_file.cpp
   src/util/atomic_file.cpp
   src/util/thread_pool.cpp)
-add_library(flowcalib::core ALIAS flowcalib_core)
-target_include_directories(flowcalib_core PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_definitions(flowcalib_core PUBLIC BOOST_DLL_USE_STD_FS)
 target_link_libraries(flowcalib_core
   PUBLIC Eigen3::Eigen Boost::headers nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS} Threads::Threads
   PRIVATE yaml-cpp simdjson::simdjson ${PCL_LIBRARIES})
 target_include_directories(flowcalib_core SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenBLAS_INCLUDE_DIRS})
 target_compile_definitions(flowcalib_core PRIVATE ${PCL_DEFINITIONS})
-set_target_properties(flowcalib_core PROPERTIES OUTPUT_NAME flowcalib_core EXPORT_NAME core)
-flowcalib_set_warnings(flowcalib_core)
 # Adam's loop vectorises its square roots only where sqrt need not set errno, and gives the
 # same numbers in its vector body and scalar tail only with no multiply-adds fused.
 set_source_files_properties(src/nn/adam.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-ffp-contract=off")

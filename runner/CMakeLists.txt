@@ -1,6 +1,8 @@
-# flowcalib_runner: runs experiment files (fit, predict, the drive stage, tables) over the
-# samples core computes. A library of its own above core: the cache key of a sample is
-# core's and the plugins' build identity, so changing what only evaluates keeps a cache.
+# flowcalib_runner: runs experiment files (fit, predict, the drive stage, tables, plots,
+# provenance) over the samples core computes. A library of its own above core: the cache key
+# of a sample is core's and the plugins' build identity, so changing what only evaluates
+# keeps a cache. build_info.cpp (version, commit) is written at every build, here for that
+# reason too.
 set(build_info_cpp ${CMAKE_CURRENT_BINARY_DIR}/build_info.cpp)
 add_custom_target(flowcalib_build_info
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DVERSION=${PROJECT_VERSION}
@@ -8,17 +10,11 @@ add_custom_target(flowcalib_build_info
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/build_info.cmake
   BYPRODUCTS ${build_info_cpp}
   COMMENT "FlowCalib's version and commit")
-add_library(flowcalib_runner SHARED
+flowcalib_add_library(runner SOURCES
   ${build_info_cpp}
   src/experiment_runner.cpp
   src/provenance.cpp
   src/drive_monitor.cpp
   src/drive_eval.cpp)
-add_library(flowcalib::runner ALIAS flowcalib_runner)
-target_include_directories(flowcalib_runner PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 add_dependencies(flowcalib_runner flowcalib_build_info)
 target_link_libraries(flowcalib_runner PUBLIC flowcalib_core PRIVATE flowcalib_plot)
-set_target_properties(flowcalib_runner PROPERTIES OUTPUT_NAME flowcalib_runner EXPORT_NAME runner)
-flowcalib_set_warnings(flowcalib_runner)

@@ -13,20 +13,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const std::string kTiny = R"(name: tiny
-run: {threads: 2}
-dataset: {source: synthetic, train_scenes: 2, test_scenes: 1, seconds: 2.5}
-sample: {frames: 3}
-flow: {plugin: icp}
-features: [{plugin: geometric}, {plugin: motion_cues}]
-detector: {plugin: motion_geometry}
-)";
-
-fs::path experiment(const std::string& text) {
-  const auto dir = test::temp_dir("cli");
-  test::write(dir / "exp.yaml", text);
-  return dir / "exp.yaml";
-}
+const std::string& kTiny = test::kTinyExperiment;
+fs::path experiment(const std::string& text) { return test::experiment_file(text); }
 
 std::string last_line(const std::string& s) {
   auto end = s.find_last_not_of('\n');

@@ -40,6 +40,23 @@ inline std::string read(const std::filesystem::path& file) {
   return {std::istreambuf_iterator<char>(in), {}};
 }
 
+// A run of 12 samples in about a second: 2 training scenes, 1 test scene of 2.5 s.
+inline const std::string kTinyExperiment = R"(name: tiny
+run: {threads: 2}
+dataset: {source: synthetic, train_scenes: 2, test_scenes: 1, seconds: 2.5}
+sample: {frames: 3}
+flow: {plugin: icp}
+features: [{plugin: geometric}, {plugin: motion_cues}]
+detector: {plugin: motion_geometry}
+)";
+
+// `text` written as exp.yaml in a fresh folder; its path.
+inline std::filesystem::path experiment_file(const std::string& text) {
+  const auto dir = temp_dir("exp");
+  write(dir / "exp.yaml", text);
+  return dir / "exp.yaml";
+}
+
 struct Command {
   int status = 0;
   std::string output;  // stdout and stderr

@@ -17,20 +17,8 @@ using Json = nlohmann::ordered_json;
 
 namespace {
 
-const std::string kRun = R"(name: outputs
-run: {threads: 2}
-dataset: {source: synthetic, train_scenes: 2, test_scenes: 1, seconds: 2.5}
-sample: {frames: 3}
-flow: {plugin: icp}
-features: [{plugin: motion_cues}]
-detector: {plugin: motion_geometry}
-)";
-
-fs::path experiment(const std::string& text, const std::string& name = "exp.yaml") {
-  const auto dir = test::temp_dir("outputs");
-  test::write(dir / name, text);
-  return dir / name;
-}
+const std::string& kRun = test::kTinyExperiment;
+fs::path experiment(const std::string& text) { return test::experiment_file(text); }
 
 // Width and height of a PNG from its IHDR chunk; {0, 0} if the file is not a PNG.
 std::pair<unsigned, unsigned> png_size(const fs::path& file) {
