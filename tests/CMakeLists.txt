@@ -36,7 +36,7 @@ add_executable(flowcalib_tests
   test_nsfp.cpp
   ${PROJECT_SOURCE_DIR}/plugins/detectors/motion_geometry/calibration.cpp  # its fits, tested alone
   ${PROJECT_SOURCE_DIR}/plugins/detectors/motion_geometry/noise_model.cpp)
-target_link_libraries(flowcalib_tests PRIVATE flowcalib_runner Catch2::Catch2)
+target_link_libraries(flowcalib_tests PRIVATE flowcalib_runner flowcalib_plot Catch2::Catch2)
 target_include_directories(flowcalib_tests PRIVATE ${PROJECT_SOURCE_DIR}/plugins/detectors/motion_geometry)
 target_compile_definitions(flowcalib_tests PRIVATE
   FLOWCALIB_TEST_PLUGIN_DIR="${TEST_PLUGIN_DIR}"

@@ -196,7 +196,7 @@ TEST_CASE("a synthetic dataset written in the nuScenes layout reads back the sam
   REQUIRE(read.scenes().size() == 2);
   NuScenesOptions misspelt = o;  // a split naming a scene the log does not have fails at once
   misspelt.test_scene_names = {"synthetic-1", "synthetic-9"};
-  CHECK_THROWS_WITH(NuScenesDataset(misspelt), Catch::Contains("dataset.test_scene_names: no scene 'synthetic-9'"));
+  CHECK_THROWS_WITH(NuScenesDataset(misspelt), Catch::Contains("dataset.test_scene_names: no scene 'synthetic-9'") && Catch::Contains("did you mean 'synthetic-"));
   for (std::size_t s = 0; s < 2; ++s) {
     const auto& a = synthetic.scenes()[s];
     const auto& b = read.scenes()[s];

@@ -9,6 +9,7 @@
 #include "flowcalib/build_info.hpp"
 #include "flowcalib/experiment.hpp"
 #include "flowcalib/metrics.hpp"
+#include "flowcalib/plots.hpp"
 #include "test_helpers.hpp"
 
 using namespace flowcalib;
@@ -64,9 +65,13 @@ TEST_CASE("a run records its provenance in metrics.json and log.txt, and the cac
   CHECK(p["dataset"]["splits"]["test"]["names"] == Json::array({"synthetic-2"}));
   CHECK(p["cache"]["hit_rate"] == 0.0);
   CHECK(p["config"]["flow.plugin"] == "icp");
-  CHECK_THAT(test::read(out / "log.txt"), Catch::StartsWith("flowcalib " + build_info().describe()));
+  CHECK_THAT(test::read(out / "log.txt"), Catch::StartsWith("flowcalib " + build_info().describe()) &&
+                                            Catch::Contains("split train: 2 scenes: synthetic-0, synthetic-1\n") &&
+                                            Catch::Contains("0 of 12 samples from the cache (hit rate 0.0 %)") &&
+                                            Catch::Contains("done in ") && Catch::Contains(" (ended 20"));
   REQUIRE(test::run_flowcalib("run " + file.string() + " --out " + out.string()).status == 0);
   CHECK(Json::parse(test::read(out / "default" / "metrics.json"))["provenance"]["cache"]["hit_rate"] == 1.0);
+  CHECK_THAT(test::read(out / "log.txt"), Catch::Contains("12 of 12 samples from the cache (hit rate 100.0 %)"));
   // The long-form tables, per variant and for the run.
   const auto long_csv = test::read(out / "tables_long.csv");
   CHECK_THAT(long_csv, Catch::StartsWith("variant,table,category,metric,value,ci95_low,ci95_high\ndefault,severity,aligned,correct,"));
@@ -159,6 +164,12 @@ TEST_CASE("plots: the four figures as PNG of their size, SVG and PDF; evaluation
     CHECK_THAT(test::read(dir / "run" / "plots" / (std::string(figure) + ".svg")), Catch::Contains("<svg"));
   }
   CHECK(png_size(dir / "run" / "plots" / "roc.png") == std::pair<unsigned, unsigned>{880, 760});  // 2 x 2 panels and a title
+  // The figures' numbers are the run's: predictions.csv keeps every probability in full.
+  const auto reread = evaluate(read_predictions(dir / "run" / "b" / "predictions.csv"));
+  const auto metrics = Json::parse(test::read(dir / "run" / "b" / "metrics.json"))["metrics"];
+  CHECK(reread.auc == metrics["roc_auc"].get<double>());
+  CHECK(reread.ece == metrics["ece"].get<double>());
+  CHECK(reread.axes[2].auc == metrics["axes"][2]["roc_auc"].get<double>());
   const auto pdf = test::run_flowcalib("plot " + (dir / "run" / "a").string() + " --format pdf --out " + (dir / "pdf").string());
   INFO(pdf.output);
   CHECK(pdf.status == 0);

@@ -133,12 +133,14 @@ RunSummary run_variant(const Experiment& e, const std::vector<SampleRecord>& rec
       "p_roll,p_pitch,p_yaw,roll_pred,pitch_pred,yaw_pred,roll_pred_deg,pitch_pred_deg,yaw_pred_deg,"
       "roll_sigma_deg,pitch_sigma_deg,yaw_sigma_deg\n";
   const auto t_predict = Clock::now();
+  // Probabilities in full (%.17g reads back as the same double): a detector sure of itself
+  // gives many within 1e-6 of 1, and fewer digits would tie them and move the ROC curve.
   for (const auto* r : test) {
     EvalRecord ev{r->id, r->truth, detector->predict(r->input)};
     const auto& p = ev.prediction;
     char line[1024];
     std::snprintf(line, sizeof line,
-                  "%s,%s,%s,%s,%.4f,%.4f,%.4f,%d,%.6f,%d,%.6f,%.6f,%.6f,%d,%d,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n",
+                  "%s,%s,%s,%s,%.4f,%.4f,%.4f,%d,%.17g,%d,%.17g,%.17g,%.17g,%d,%d,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n",
                   csv_cell(r->id).c_str(), combination_name(r->truth).c_str(), severity_name(r->truth).c_str(), to_string(r->truth.frame),
                   r->truth.angles_deg[0], r->truth.angles_deg[1], r->truth.angles_deg[2], r->truth.misaligned(),
                   p.p_global, p.misaligned, p.p_axis[0], p.p_axis[1], p.p_axis[2], p.axis_misaligned[0],
@@ -180,7 +182,9 @@ RunSummary run_variant(const Experiment& e, const std::vector<SampleRecord>& rec
   write_file_atomic(dir / "tables_long.csv", to_long_csv({{e.variant, result.long_rows}}));
   log("variant " + e.variant + ": " + std::to_string(result.train_samples) + " train, " + std::to_string(result.test_samples) +
       " test samples, " + std::to_string(result.skipped) + " skipped" +
-      (stats.invalid ? ", " + std::to_string(stats.invalid) + " invalid points dropped" : ""));
+      (stats.invalid ? ", " + std::to_string(stats.invalid) + " invalid points dropped" : "") + "; " +
+      std::to_string(cache.resumed) + " of " + std::to_string(cache.samples) + " samples from the cache (hit rate " +
+      format_number(cache.samples ? 100.0 * static_cast<double>(cache.resumed) / static_cast<double>(cache.samples) : 0.0, 1) + " %)");
   return result;
 }
 
@@ -252,6 +256,17 @@ void write_manifest(const fs::path& dir, const std::string& experiment, const st
 
 namespace {
 
+// "split train: 8 scenes: a, b, ...", one line a split.
+std::vector<std::string> split_lines(const Experiment& e) {
+  std::vector<std::string> lines;
+  for (const std::string split : {"train", "val", "test"}) {
+    const auto& scenes = e.split_scenes.at(split);
+    lines.push_back("split " + split + ": " + std::to_string(scenes.size()) + " scenes" +
+                    (scenes.empty() ? "" : ": " + join(scenes)));
+  }
+  return lines;
+}
+
 // evaluation.plots of the run, into OUT/plots. A figure that cannot be drawn is a warning:
 // the tables it would show are written already.
 void write_run_plots(const Experiment& e, const fs::path& out, Log& log) {
@@ -302,6 +317,8 @@ std::vector<RunSummary> run_experiment(const RunRequest& request) {
     const auto& key = keys[v];
     for (const auto& note : e.notes)
       if (noted.insert(note).second) log("note: " + note);
+    for (const auto& line : split_lines(e))  // whole, for the record: the note above shows the first few names
+      if (noted.insert(line).second) log.detail(line);
     log.detail("variant " + e.variant + ": flow " + e.flow.library.string() + ", detector " + e.detector.library.string() +
                ", cache " + (out / "cache" / key).string());
     const fs::path cache = out / "cache" / key;

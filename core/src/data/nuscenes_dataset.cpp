@@ -12,6 +12,7 @@
 #include <thread>
 #include <unordered_set>
 
+#include "flowcalib/config.hpp"
 #include "flowcalib/error.hpp"
 #include "flowcalib/geometry.hpp"
 #include "flowcalib/point_files.hpp"
@@ -263,11 +264,14 @@ NuScenesDataset::NuScenesDataset(const NuScenesOptions& o) : index_(std::make_un
     sweeps_of_scene[lookup(scene_of_sample, r.sample, [&] { return std::string("sample_data ") + r.token + ": sample_token"; })].push_back(&r);
     lookup(poses, r.ego_pose, [&] { return std::string("sample_data ") + r.token + ": ego_pose_token"; });
   }
+  std::vector<std::string> scene_names;
+  for (const auto& s : scene_rows) scene_names.push_back(s.name);
   for (const auto& [key, names] : {std::pair{"scenes", &o.scenes}, {"val_scene_names", &o.val_scene_names},
                                     {"test_scene_names", &o.test_scene_names}})
     for (const auto& name : *names)
-      if (std::none_of(scene_rows.begin(), scene_rows.end(), [&](const SceneRow& s) { return s.name == name; }))
-        throw Error(std::string("dataset.") + key + ": no scene '" + name + "' in " + dir.string());
+      if (std::find(scene_names.begin(), scene_names.end(), name) == scene_names.end())
+        throw Error(std::string("dataset.") + key + ": no scene '" + name + "' in " + dir.string() +
+                    (scene_names.empty() ? "" : "; did you mean '" + closest_match(name, scene_names) + "'?"));
 
   TokenSet kept_samples;
   for (const auto& s : scene_rows) {
