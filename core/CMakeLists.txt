@@ -48,7 +48,9 @@ flowcalib_add_library(core SOURCES
   src/nn/model_file.cpp
   src/util/atomic_file.cpp
   src/util/thread_pool.cpp)
-target_compile_definitions(flowcalib_core PUBLIC BOOST_DLL_USE_STD_FS)
+# EIGEN_MALLOC_ALREADY_ALIGNED: Eigen allocates with plain malloc, as Debian's PCL frees
+# what it gets (src/pipeline/ground_ransac.cpp says why; a sanitizer build needs it said).
+target_compile_definitions(flowcalib_core PUBLIC BOOST_DLL_USE_STD_FS EIGEN_MALLOC_ALREADY_ALIGNED=1)
 target_link_libraries(flowcalib_core
   PUBLIC Eigen3::Eigen Boost::headers nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS} Threads::Threads
   PRIVATE yaml-cpp simdjson::simdjson ${PCL_LIBRARIES})

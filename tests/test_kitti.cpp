@@ -24,6 +24,19 @@ TEST_CASE("KITTI odometry: the ego motion between scans is Tr^-1 P_i^-1 P_j Tr")
   CHECK(data.boxes(0, 3).empty());
 }
 
+TEST_CASE("KITTI without times.txt says it assumes 10 Hz; a times.txt shorter than the scans is an error") {
+  const KittiFixture f(3, 3);
+  const KittiOdometryDataset data(f.options());
+  REQUIRE(data.assumptions().size() == 1);
+  CHECK_THAT(data.assumptions()[0], Catch::Contains("sequences/07/times.txt is missing: sweeps assumed 0.1 s apart (10 Hz)"));
+  test::write(f.root / "sequences/07/times.txt", "0.0\n0.1037\n");
+  CHECK_THROWS_WITH(KittiOdometryDataset(f.options()), Catch::Contains("times.txt: 2 times for 3 scans"));
+  test::write(f.root / "sequences/07/times.txt", "0.0\n0.1037\n0.2\n");
+  const KittiOdometryDataset timed(f.options());
+  CHECK(timed.assumptions().empty());
+  CHECK(timed.scenes()[0].sweeps[1].timestamp == 0.1037);
+}
+
 TEST_CASE("a KITTI poses file shorter than its scans is an error naming it") {
   const KittiFixture f(11, 9);
   CHECK_THROWS_WITH(KittiOdometryDataset(f.options()), Catch::Contains("poses/07.txt: 9 poses for 11 scans"));

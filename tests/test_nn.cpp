@@ -207,6 +207,9 @@ TEST_CASE("the Chamfer and distance-transform losses have the gradients of their
   CHECK(ratio > 0.3);
   CHECK(ratio < 0.7);
   CHECK_THROWS_WITH(DistanceTransformTarget(y, 2.0, 0.001), Catch::Contains("use a larger cell"));
+  Matrix3X far = y;
+  far.col(0) *= 1e30;  // coordinates past any integer cell count: refused, not overflowed
+  CHECK_THROWS_WITH(DistanceTransformTarget(far, 2.0, 0.05), Catch::Contains("use a larger cell"));
 }
 
 TEST_CASE("the Chamfer loss bounded by its last call's neighbours answers as a fresh one") {

@@ -133,3 +133,18 @@ TEST_CASE("a model file round-trips and refuses another kind, another version an
   CHECK_THROWS_WITH(load_model(dir / "text.fcm", "test_net", 3), Catch::Contains("does not start with FLOWCALIB-MODEL"));
   CHECK_THROWS_WITH(load_model(dir / "missing.fcm", "test_net", 3), Catch::Contains("missing.fcm: cannot open"));
 }
+
+TEST_CASE("a model file with non-finite weights or a shape larger than the file is refused before allocating") {
+  const auto dir = test::temp_dir("model_bad");
+  Rng rng(5);
+  ModelFile m{"test_net", 3, "", {random_tensor(3, 2, rng)}};
+  m.tensors[0](1, 1) = std::nanf("");
+  save_model(dir / "nan.fcm", m);
+  CHECK_THROWS_WITH(load_model(dir / "nan.fcm", "test_net", 3), Catch::Contains("nan.fcm: not a readable model file: tensor 0 holds non-finite values"));
+  // A shape of 46000 x 46000 (8 GB of floats) in a file of a few bytes: refused as truncated, no allocation.
+  std::string bytes = "FLOWCALIB-MODEL\nkind test_net\nversion 3\nheader 0\ntensors 1\n";
+  const std::int64_t side = 46000;
+  bytes.append(reinterpret_cast<const char*>(&side), sizeof side).append(reinterpret_cast<const char*>(&side), sizeof side);
+  test::write(dir / "huge.fcm", bytes);
+  CHECK_THROWS_WITH(load_model(dir / "huge.fcm", "test_net", 3), Catch::Contains("truncated in tensor 0"));
+}

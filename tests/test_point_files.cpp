@@ -105,10 +105,32 @@ TEST_CASE("PCD files: binary and ascii read, binary written, bad headers and tru
   CHECK(ascii.points.col(0) == Eigen::Vector3d(1, 2, 3));
   CHECK(std::isnan(ascii.points(2, 1)));  // organised clouds mark missing returns with NaN
   test::write(dir / "c.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nPOINTS 3\nDATA binary\n" + std::string(20, '\0'));
-  CHECK_THROWS_WITH(read_point_file(dir / "c.pcd"), Catch::Contains("c.pcd: truncated: 1 of 3 points"));
+  CHECK_THROWS_WITH(read_point_file(dir / "c.pcd"), Catch::Contains("c.pcd: truncated: POINTS 3 need at least 36 bytes, the file has 20"));
   test::write(dir / "d.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nPOINTS 3\nDATA binary_compressed\n");
   CHECK_THROWS_WITH(read_point_file(dir / "d.pcd"), Catch::Contains("d.pcd: DATA binary_compressed is not supported"));
   test::write(dir / "e.pcd", "FIELDS a b\nSIZE 4 4\nTYPE F F\nCOUNT 1 1\nPOINTS 0\nDATA ascii\n");
   CHECK_THROWS_WITH(read_point_file(dir / "e.pcd"), Catch::Contains("e.pcd: FIELDS lack x, y or z"));
   CHECK_THROWS_WITH(read_point_file(dir / "f.xyz"), Catch::Contains("unknown point file type"));
+}
+
+TEST_CASE("a PCD header is checked before anything is allocated, and ascii rows must be numbers") {
+  const auto dir = test::temp_dir("pcdbad");
+  const std::string head = "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {head + "POINTS 4000000000\nDATA binary\n", "POINTS 4000000000 is outside 0..2147483647"},
+      {head + "POINTS 2000000000\nDATA binary\n" + std::string(24, '\0'), "need at least 24000000000 bytes, the file has 24"},
+      {head + "POINTS -5\nDATA ascii\n", "POINTS -5 is outside 0.."},
+      {head + "POINTS many\nDATA ascii\n", "POINTS 'many' is not an integer"},
+      {"FIELDS x y z\nSIZE 4 4 x\nTYPE F F F\nCOUNT 1 1 1\nPOINTS 1\nDATA ascii\n1 2 3\n", "SIZE 'x' is not an integer"},
+      {"FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 2000000000\nPOINTS 1\nDATA ascii\n1 2 3\n", "COUNT 2000000000 is outside"},
+      {"FIELDS x y z\nSIZE 4 4 3\nTYPE F F F\nCOUNT 1 1 1\nPOINTS 1\nDATA ascii\n1 2 3\n", "field z: SIZE 3 for TYPE F"},
+      {head + "POINTS 1\nDATA ascii\nfoo bar baz\n", "point 0: 'foo' is not a number"},
+      {head + "POINTS 2\nDATA ascii\n1 2 3\n1 2\n", "point 1 has 2 values, the fields 3"},
+      {head + "POINTS 1\nDATA ascii\n1 2 3 4\n", "point 0 has 4 values, the fields 3"}};
+  for (std::size_t k = 0; k < cases.size(); ++k) {
+    const auto file = dir / (std::to_string(k) + ".pcd");
+    test::write(file, cases[k].first);
+    INFO(cases[k].first);
+    CHECK_THROWS_WITH(read_point_file(file), Catch::Contains(cases[k].second) && Catch::Contains(file.string()));
+  }
 }

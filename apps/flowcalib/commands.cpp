@@ -45,17 +45,17 @@ void add_experiment_options(CLI::App& command, RunRequest& r, bool run_options) 
   command.add_option("--set", r.overrides, "override a key of the file: key.path=value (YAML value); repeatable")
       ->type_name("KEY=VALUE")
       ->allow_extra_args(false);
+  command.add_option("--sweep", r.sweeps,
+                     "a grid of variants: key.path=a,b,c makes one variant per value (and per combination when "
+                     "repeated), named after the values; repeatable")
+      ->type_name("KEY=A,B,...")
+      ->allow_extra_args(false);
   if (!run_options) return;
   command.add_option("--out", r.out_dir, "the run folder (default runs/NAME)");
   command.add_option_function<std::string>("--variant", [&r](const std::string& v) { r.variant = v; }, "run only this variant");
   command.add_option_function<std::string>("--shard", [&r](const std::string& text) { r.shard = Shard::parse(text); },
                                            "compute only shard K of N (0 <= K < N) into OUT/cache and stop")
       ->type_name("K/N");
-  command.add_option("--sweep", r.sweeps,
-                     "a grid of variants: key.path=a,b,c makes one variant per value (and per combination when "
-                     "repeated), named after the values; repeatable")
-      ->type_name("KEY=A,B,...")
-      ->allow_extra_args(false);
 }
 
 Eigen::Vector3d parse_angles(const std::string& flag, const std::string& text) {
@@ -93,9 +93,6 @@ void add_run_commands(CLI::App& app, Globals& g) {
   auto check = std::make_shared<RunRequest>();
   auto* validate = app.add_subcommand("validate", "check an experiment file (keys, types, plugins, scenes and splits) without running it");
   add_experiment_options(*validate, *check, false);
-  validate->add_option("--sweep", check->sweeps, "as for run: the grid's variants are checked too")
-      ->type_name("KEY=A,B,...")
-      ->allow_extra_args(false);
   validate->callback([check] {
     const auto experiments = load_experiment(*check);
     std::cout << check->file.string() << ": valid; " << experiments.size() << " variant(s):";
@@ -125,6 +122,8 @@ void add_data_commands(CLI::App& app, Globals& g) {
   synth->add_option("--misalign", a->misalign, "write calibrated_sensor off by these degrees (vehicle axes)")->type_name("R,P,Y");
   synth->add_option("--set", a->overrides, "a synthetic dataset key: key=value; repeatable")->type_name("KEY=VALUE")->allow_extra_args(false);
   synth->callback([a] {
+    if (std::filesystem::exists(a->out) && !std::filesystem::is_empty(a->out))
+      throw Error("synth: --out " + a->out + " exists and is not empty; give a new folder (a dataset written over another mixes their sweeps)");
     ConfigNode dataset = ConfigNode::map({"flowcalib synth", 0});
     dataset.child("source") = ConfigNode::scalar("synthetic");
     dataset.child("test_scenes") = ConfigNode::scalar("0");

@@ -21,8 +21,8 @@ struct Globals {
   void note(const std::string& line) const;
 };
 
-// The experiment arguments of run, validate and slurm: FILE (or - for standard input) and
-// --set; with run options also --out, --variant, --shard, --sweep.
+// The experiment arguments of run, validate and slurm: FILE (or - for standard input),
+// --set and --sweep; with run options also --out, --variant, --shard.
 void add_experiment_options(CLI::App& command, RunRequest& request, bool run_options);
 
 void add_run_commands(CLI::App& app, Globals& g);      // run, validate, status (commands.cpp)

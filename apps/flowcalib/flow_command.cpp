@@ -1,12 +1,12 @@
 // flowcalib flow SRC DST --plugin NAME [--set k=v] --out FLOW: the scene flow between two
 // point files, written as float32 x3 per source point (source -> target).
 #include <chrono>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <memory>
 
 #include "commands.hpp"
+#include "flowcalib/atomic_file.hpp"
 #include "flowcalib/config.hpp"
 #include "flowcalib/error.hpp"
 #include "flowcalib/point_files.hpp"
@@ -18,8 +18,9 @@ namespace {
 Matrix3X finite_points(const std::filesystem::path& file) {
   const auto cloud = read_point_file(file);
   if (cloud.size() == 0) throw Error(file.string() + ": no points");
-  const auto bad = (!cloud.points.array().isFinite()).colwise().any().count();
-  if (bad > 0) throw Error(file.string() + ": " + std::to_string(bad) + " points with non-finite coordinates");
+  long bad = 0;
+  for (Eigen::Index i = 0; i < cloud.size(); ++i) bad += !is_valid_point(cloud.points.col(i));
+  if (bad > 0) throw Error(file.string() + ": " + std::to_string(bad) + " points with non-finite coordinates or beyond 100 km");
   return cloud.points;
 }
 
@@ -29,6 +30,10 @@ struct FlowArgs {
 };
 
 void flow(const FlowArgs& a) {
+  for (const auto* input : {&a.source, &a.target}) {
+    std::error_code ec;
+    if (std::filesystem::equivalent(a.out, *input, ec)) throw Error("flow: --out " + a.out + " is the input " + *input + "; give another file");
+  }
   ConfigNode params = ConfigNode::map({"flowcalib flow --set", 0});
   for (const auto& o : a.overrides) apply_override(params, o);
   const auto& plugin = a.plugin;
@@ -43,13 +48,7 @@ void flow(const FlowArgs& a) {
   if (result.flow.cols() != source.cols() || !result.flow.allFinite())
     throw Error(plugin + ": returned a flow of the wrong size or with non-finite values");
   const Eigen::Matrix3Xf flow = result.flow.cast<float>();
-  const auto tmp = out + ".tmp";
-  {
-    std::ofstream file(tmp, std::ios::binary | std::ios::trunc);
-    file.write(reinterpret_cast<const char*>(flow.data()), static_cast<std::streamsize>(flow.size() * sizeof(float)));
-    if (!file) throw Error(out + ": cannot write");
-  }
-  std::filesystem::rename(tmp, out);
+  write_file_atomic(out, std::string(reinterpret_cast<const char*>(flow.data()), static_cast<std::size_t>(flow.size()) * sizeof(float)));
   std::cout << std::fixed << std::setprecision(1) << out << ": " << source.cols() << " source points, "
             << target.cols() << " target points, " << plugin << ", " << result.iterations << " iterations, " << ms
             << " ms; mean |flow| " << std::setprecision(4) << result.flow.colwise().norm().mean() << " m\n";

@@ -3,6 +3,8 @@
 // argument), with a pointer to --help.
 #include <malloc.h>
 
+#include <csignal>
+
 #include <algorithm>
 #include <iostream>
 
@@ -35,6 +37,9 @@ int main(int argc, char** argv) {
   // mapping and unmapping fresh pages for every one (that cost a third of the run in sys).
   mallopt(M_MMAP_THRESHOLD, 256 << 20);
   mallopt(M_TRIM_THRESHOLD, 512 << 20);
+  // Past a file size limit (ulimit -f) a write then fails, and is reported and cleaned up,
+  // instead of the signal ending the process with a half-written temporary file.
+  std::signal(SIGXFSZ, SIG_IGN);
   flowcalib::cli::Globals g;
   g.argv.assign(argv, argv + argc);
   CLI::App app{"FlowCalib: finds a LiDAR's rotational miscalibration from the scene flow of static points.", "flowcalib"};

@@ -33,6 +33,7 @@ class Log {
   Log(const fs::path& file, Verbosity verbosity) : out_(file, std::ios::app), verbosity_(verbosity) {}
   void operator()(const std::string& line) { write(line, verbosity_ != Verbosity::Quiet); }
   void detail(const std::string& line) { write(line, verbosity_ == Verbosity::Verbose); }
+  void record(const std::string& line) { write(line, false); }  // log.txt only: the caller prints it
 
  private:
   void write(const std::string& line, bool echo) {
@@ -192,13 +193,14 @@ RunSummary run_variant(const Experiment& e, const std::vector<SampleRecord>& rec
 
 std::vector<Experiment> load_experiment(const RunRequest& request) {
   if (request.file != "-" && !fs::exists(request.file)) throw Error(request.file.string() + ": no such experiment file");
-  const ConfigNode root = load_config_file(request.file);
   const auto overridden = [&](ConfigNode config) {  // the command line has the last word, after the variant's
     for (const auto& o : request.overrides) apply_override(config, o);
     return config;
   };
+  // Before the variants are expanded too, so that `--set variants.NAME.key=value` reaches them.
+  const ConfigNode root = overridden(load_config_file(request.file));
   auto dirs = PluginRegistry::default_search_path();
-  for (auto& d : experiment_plugin_paths(overridden(root))) dirs.push_back(d);
+  for (auto& d : experiment_plugin_paths(root)) dirs.push_back(d);
   const PluginRegistry registry(dirs);
   std::vector<Experiment> out;
   bool found = !request.variant.has_value();
@@ -229,6 +231,7 @@ std::vector<Experiment> load_experiment(const RunRequest& request) {
     const auto splits = split_summary(out.back().split_scenes);
     if (out.back().split_scenes.at("test").empty()) throw Error("variant '" + name + "': the dataset has no test scene (" + splits + ")");
     out.back().notes.push_back("splits: " + splits);
+    for (const auto& assumption : data->assumptions()) out.back().notes.push_back("dataset: " + assumption);
     for (const auto& format : e.evaluation.get_strings("plots")) {
       try {
         (void)plot_format(format);
@@ -285,21 +288,18 @@ void write_run_plots(const Experiment& e, const fs::path& out, Log& log) {
 
 }  // namespace
 
-std::vector<RunSummary> run_experiment(const RunRequest& request) {
-  const auto t0 = Clock::now();
-  const auto experiments = load_experiment(request);
-  const fs::path out = request.out_dir.empty() ? fs::path("runs") / experiments.front().name : request.out_dir;
-  fs::create_directories(out);
-  const auto& shard = request.shard;
-  Log log(out / (shard ? "log.shard-" + std::to_string(shard->index) + "-of-" + std::to_string(shard->count) + ".txt" : "log.txt"),
-          request.verbosity);
-  const auto origin = RunOrigin::now(request.command_line);
-  log(provenance_line(origin, resolved_threads(experiments.front())));
-  log("experiment " + experiments.front().name + " -> " + out.string() + (shard ? ", shard " + shard->label() : ""));
-  std::string resolved;
-  for (const auto& e : experiments) resolved += "---\n" + e.resolved.to_yaml();
-  write_file_atomic(out / "config.resolved.yaml", resolved);
+namespace {
 
+// The run proper: samples computed (or a shard's), then each variant fitted and evaluated
+// into OUT/.incomplete/VARIANT, moved over the variant's folder only once every variant is
+// done, so that a run that fails leaves the previous results whole and in step with their
+// config.resolved.yaml, which is written with them.
+std::vector<RunSummary> run_experiments(const std::vector<Experiment>& experiments, const RunRequest& request, const fs::path& out,
+                                        const RunOrigin& origin, Log& log) {
+  const auto t0 = Clock::now();
+  const auto& shard = request.shard;
+  const fs::path staging = out / ".incomplete";
+  if (!shard) fs::remove_all(staging);  // what a failed run before this one left
   std::vector<std::string> keys;  // each variant's upstream hash: variants that share one share the units
   std::map<std::string, std::vector<std::string>> variants_of;
   std::map<std::string, bool> flows_read;  // by a detector of a variant of that hash
@@ -331,7 +331,7 @@ std::vector<RunSummary> run_experiment(const RunRequest& request) {
       log("variant " + e.variant + " reuses the flows of " + key);
     }
     if (shard) continue;
-    results.push_back(run_variant(e, computed[key], out / e.variant, origin, log));
+    results.push_back(run_variant(e, computed[key], staging / e.variant, origin, log));
     tables += "## Variant " + e.variant + "\n\n" + tables_markdown(results.back().metrics) + results.back().drive_tables;
     if (std::count(keys.begin() + static_cast<long>(v) + 1, keys.end(), key) == 0) computed.erase(key);  // no later variant needs them
   }
@@ -340,6 +340,14 @@ std::vector<RunSummary> run_experiment(const RunRequest& request) {
         " s; once every shard is done, the same command without --shard fits and writes the tables");
     return {};
   }
+  for (const auto& e : experiments) {
+    fs::remove_all(out / e.variant);
+    fs::rename(staging / e.variant, out / e.variant);
+  }
+  fs::remove_all(staging);
+  std::string resolved;
+  for (const auto& e : experiments) resolved += "---\n" + e.resolved.to_yaml();
+  write_file_atomic(out / "config.resolved.yaml", resolved);
   if (results.size() > 1) tables += "## Variants side by side\n\n" + to_markdown({comparison_table(results)});
   write_file_atomic(out / "tables.md", "# " + experiments.front().name + "\n\n" + tables);
   std::vector<std::pair<std::string, std::vector<LongRow>>> long_tables;
@@ -350,6 +358,26 @@ std::vector<RunSummary> run_experiment(const RunRequest& request) {
       (out / "tables.md").string());
   if (request.print_tables) std::cout << tables << std::flush;
   return results;
+}
+
+}  // namespace
+
+std::vector<RunSummary> run_experiment(const RunRequest& request) {
+  const auto experiments = load_experiment(request);  // a file that does not check touches nothing
+  const fs::path out = request.out_dir.empty() ? fs::path("runs") / experiments.front().name : request.out_dir;
+  fs::create_directories(out);
+  const auto& shard = request.shard;
+  Log log(out / (shard ? "log.shard-" + std::to_string(shard->index) + "-of-" + std::to_string(shard->count) + ".txt" : "log.txt"),
+          request.verbosity);
+  const auto origin = RunOrigin::now(request.command_line);
+  log(provenance_line(origin, resolved_threads(experiments.front())));
+  log("experiment " + experiments.front().name + " -> " + out.string() + (shard ? ", shard " + shard->label() : ""));
+  try {
+    return run_experiments(experiments, request, out, origin, log);
+  } catch (const std::exception& ex) {
+    log.record(std::string("error: ") + ex.what() + " (the results already in " + out.string() + " are as they were)");
+    throw;
+  }
 }
 
 }  // namespace flowcalib

@@ -2,6 +2,8 @@
 // A dataset is a list of scenes, each a chain of LiDAR sweeps with ego poses, the sensor
 // extrinsic and boxes (docs/ARCHITECTURE.md). Sources: synthetic (synthetic_world.hpp),
 // nuscenes (nuscenes.hpp), kitti_odometry (kitti.hpp).
+#include <cstdint>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <string>
@@ -33,7 +35,18 @@ class Dataset {
   [[nodiscard]] virtual PointCloud load_sweep(std::size_t scene, std::size_t sweep) const = 0;
   // Boxes of the objects at the sweep's time, in the world frame. Thread-safe.
   [[nodiscard]] virtual std::vector<Box> boxes(std::size_t scene, std::size_t sweep) const = 0;
+  // What the reader assumed where the data was silent, one line each, for the run's log.
+  [[nodiscard]] virtual std::vector<std::string> assumptions() const { return {}; }
+  // The files a sweep's points are read from, and the files that describe every scene
+  // (tables, poses, calibration): a cached sample is used again only while their sizes and
+  // times are those it was computed from (data_fingerprint). None for generated data.
+  [[nodiscard]] virtual std::vector<std::filesystem::path> sweep_files(std::size_t /*scene*/, std::size_t /*sweep*/) const { return {}; }
+  [[nodiscard]] virtual std::vector<std::filesystem::path> index_files() const { return {}; }
 };
+
+// A hash of the size and modification time of every file in `files` (a missing one counts
+// as such), so that data rewritten in place does not pass for what a cache was computed from.
+std::uint64_t files_fingerprint(const std::vector<std::filesystem::path>& files);
 
 // The sources `dataset.source` may name.
 const std::vector<std::string>& dataset_sources();

@@ -25,9 +25,16 @@ class KittiOdometryDataset final : public Dataset {
   [[nodiscard]] const std::vector<SceneInfo>& scenes() const override { return scenes_; }
   [[nodiscard]] PointCloud load_sweep(std::size_t scene, std::size_t sweep) const override;
   [[nodiscard]] std::vector<Box> boxes(std::size_t, std::size_t) const override { return {}; }
+  [[nodiscard]] std::vector<std::string> assumptions() const override { return assumptions_; }
+  [[nodiscard]] std::vector<std::filesystem::path> sweep_files(std::size_t scene, std::size_t sweep) const override {
+    return {files_.at(scene).at(sweep)};
+  }
+  [[nodiscard]] std::vector<std::filesystem::path> index_files() const override { return index_files_; }  // poses, calib, times
 
  private:
   std::vector<SceneInfo> scenes_;
+  std::vector<std::string> assumptions_;
+  std::vector<std::filesystem::path> index_files_;
   std::vector<std::vector<std::filesystem::path>> files_;
 };
 

@@ -38,6 +38,10 @@ class NuScenesDataset final : public Dataset {
   [[nodiscard]] std::vector<Box> boxes(std::size_t scene, std::size_t sweep) const override;
   // The point file of a sweep, relative paths resolved against dataroot.
   [[nodiscard]] std::filesystem::path sweep_file(std::size_t scene, std::size_t sweep) const;
+  [[nodiscard]] std::vector<std::filesystem::path> sweep_files(std::size_t scene, std::size_t sweep) const override {
+    return {sweep_file(scene, sweep)};
+  }
+  [[nodiscard]] std::vector<std::filesystem::path> index_files() const override;  // the version folder's tables
 
  private:
   struct Index;

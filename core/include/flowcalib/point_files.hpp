@@ -10,6 +10,12 @@ namespace flowcalib {
 
 enum class PointFormat { Auto, NuScenes, Kitti, Pcd };
 
+// The largest |coordinate| of a valid point, metres in the sensor's frame: a LiDAR sees a few
+// hundred metres; a value past 100 km is a corrupt one, dropped as a NaN is (and refused by
+// `flowcalib flow`), never fed to a registration that would square it past a double's range.
+constexpr double kMaxPointCoordinate = 1e5;
+inline bool is_valid_point(const Eigen::Vector3d& p) { return p.allFinite() && p.cwiseAbs().maxCoeff() <= kMaxPointCoordinate; }
+
 // Auto picks by name: "*.pcd.bin" is nuScenes, any other "*.bin" KITTI, "*.pcd" PCD. A
 // missing, truncated or malformed file is an Error naming the file.
 PointCloud read_point_file(const std::filesystem::path& file, PointFormat format = PointFormat::Auto);

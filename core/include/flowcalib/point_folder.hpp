@@ -25,10 +25,13 @@ class PointFolderDataset final : public Dataset {
   [[nodiscard]] const std::vector<SceneInfo>& scenes() const override { return scenes_; }
   [[nodiscard]] PointCloud load_sweep(std::size_t scene, std::size_t sweep) const override;
   [[nodiscard]] std::vector<Box> boxes(std::size_t, std::size_t) const override { return {}; }
+  [[nodiscard]] std::vector<std::filesystem::path> sweep_files(std::size_t, std::size_t sweep) const override { return {files_.at(sweep)}; }
+  [[nodiscard]] std::vector<std::filesystem::path> index_files() const override { return {poses_}; }
 
  private:
   std::vector<SceneInfo> scenes_;
   std::vector<std::filesystem::path> files_;
+  std::filesystem::path poses_;
 };
 
 std::vector<ParamSpec> point_folder_param_specs();

@@ -60,7 +60,7 @@ struct PreprocessedFrame {
 
 // Whether a vehicle-frame point lies in options.ego_box (the car's own returns).
 bool in_ego_box(const Eigen::Vector3d& p, const PreprocessOptions& options);
-// Drops points with a non-finite coordinate; returns how many.
+// Drops the points that are not valid (is_valid_point: non-finite or past 100 km); returns how many.
 long drop_invalid(PointCloud& cloud);
 // The RANSAC ground plane (PCL) of `points` and the mask of its inliers.
 Plane fit_ground(const Matrix3X& points, const PreprocessOptions& options, std::vector<bool>& inlier);

@@ -38,6 +38,7 @@ struct SampleRecord {
   std::string skip_reason;
   double seconds = 0;  // preprocessing, flow and features
   bool from_cache = false;  // read back from the run's cache, not computed by this process
+  std::uint64_t data_fingerprint = 0;  // of the files it was computed from (files_fingerprint)
 };
 
 

@@ -159,6 +159,29 @@ std::vector<std::pair<std::string, ConfigNode>> expand_variants(const ConfigNode
 
 namespace {
 
+// Core's integer keys below their least meaningful value are errors, never clamped.
+void check_lower_bounds(const Experiment& e) {
+  struct Bound {
+    const Params* section;
+    const char *name, *key;
+    long least;
+    const char* why;
+  };
+  for (const auto& b : {Bound{&e.run, "run", "threads", 0, "0: one per usable CPU"},
+                        Bound{&e.sample, "sample", "frames", 2, "the keyframe and a frame before it"},
+                        Bound{&e.sample, "sample", "keyframe_stride", 1, "1: every keyframe"},
+                        Bound{&e.sample, "sample", "max_test_samples", 0, "0 keeps every test sample"},
+                        Bound{&e.preprocessing, "preprocessing", "min_points", 0, "0: a frame is never too thin"},
+                        Bound{&e.evaluation, "evaluation", "calibration_bins", 1, "bins of the calibration error"}})
+    if (const auto v = b.section->get_int(b.key); v < b.least)
+      throw Error(std::string(b.name) + "." + b.key + ": " + std::to_string(v) + " is below " + std::to_string(b.least) + " (" + b.why + ")");
+}
+
+void check_folder_name(const std::string& name, const std::string& what) {
+  if (name.empty() || name == "." || name == ".." || name.find_first_of(std::string("/\0", 2)) != std::string::npos)
+    throw Error(what + ": '" + name + "' is not a folder name (it names the run's folder: no '/', not empty, '.' or '..')");
+}
+
 struct Sweep {
   std::string key, label;
   std::vector<std::string> values;
@@ -203,7 +226,8 @@ std::vector<std::pair<std::string, ConfigNode>> sweep_grid(std::vector<std::pair
         value.origin = origin;
         ConfigNode swept = config;
         swept.merge_at(s.key, value);
-        const std::string label = s.label + "=" + (value.kind == ConfigNode::Kind::Scalar ? value.value : v);
+        std::string label = s.label + "=" + (value.kind == ConfigNode::Kind::Scalar ? value.value : v);
+        std::replace(label.begin(), label.end(), '/', '_');  // a path as a value still names one folder
         next.emplace_back(name == "default" ? label : name + "_" + label, std::move(swept));
       }
     variants = std::move(next);
@@ -220,6 +244,9 @@ Experiment resolve_experiment(const ConfigNode& root, const std::string& variant
   e.variant = variant;
   const auto* name = root.find("name");
   e.name = name && name->kind == ConfigNode::Kind::Scalar ? name->value : "experiment";
+  // Both name folders of the run: runs/NAME/VARIANT.
+  check_folder_name(e.name, name ? name->origin.str() + ": name" : "name");
+  check_folder_name(variant, "variant name");
   e.run = Params(run_specs(), section(root, "run"), "run");
   std::string source = "synthetic";
   if (const auto* s = section(root, "dataset").find("source"); s && s->kind == ConfigNode::Kind::Scalar) {
@@ -254,8 +281,7 @@ Experiment resolve_experiment(const ConfigNode& root, const std::string& variant
   (void)preprocess_options(e.preprocessing);
   (void)injection_options(e.injection);
   (void)drive_options(e.drive);
-  if (const auto n = e.sample.get_int("max_test_samples"); n < 0)
-    throw Error("sample.max_test_samples: " + std::to_string(n) + " is below 0 (0 keeps every test sample)");
+  check_lower_bounds(e);
 
   const auto& flow = section(root, "flow");
   if (flow.kind == ConfigNode::Kind::Null) throw Error("experiment: the flow section is required");

@@ -1,5 +1,7 @@
 #include "flowcalib/dataset.hpp"
 
+#include "flowcalib/rng.hpp"
+
 #include <algorithm>
 
 #include "flowcalib/error.hpp"
@@ -32,6 +34,19 @@ std::unique_ptr<Dataset> make_dataset(const Params& params) {
   if (source == "kitti_odometry") return make_kitti_dataset(params);
   if (source == "point_folder") return make_point_folder_dataset(params);
   throw Error("dataset.source: unknown source '" + source + "'; one of: " + join(dataset_sources()));
+}
+
+std::uint64_t files_fingerprint(const std::vector<std::filesystem::path>& files) {
+  std::uint64_t h = hash_string("files");
+  for (const auto& f : files) {
+    std::error_code ec;
+    const auto size = std::filesystem::file_size(f, ec);
+    const auto time = ec ? std::filesystem::file_time_type{} : std::filesystem::last_write_time(f, ec);
+    h = mix(h, hash_string(f.string()));
+    h = mix(h, ec ? ~0ULL : static_cast<std::uint64_t>(size));
+    h = mix(h, static_cast<std::uint64_t>(time.time_since_epoch().count()));
+  }
+  return h;
 }
 
 SplitScenes scenes_by_split(const Dataset& data) {

@@ -52,7 +52,10 @@ KittiOdometryDataset::KittiOdometryDataset(const KittiOptions& o) {
     const fs::path poses_file = root / "poses" / (seq + ".txt");
     std::ifstream poses(poses_file);
     if (!poses) throw Error(poses_file.string() + ": cannot open the poses");
-    std::ifstream times_in(dir / "times.txt");
+    const fs::path times_file = dir / "times.txt";
+    std::ifstream times_in(times_file);
+    index_files_.insert(index_files_.end(), {poses_file, dir / "calib.txt", times_file});
+    if (!times_in) assumptions_.push_back(times_file.string() + " is missing: sweeps assumed 0.1 s apart (10 Hz)");
     SceneInfo scene;
     scene.name = "kitti-" + seq;
     const auto in = [&](const std::vector<std::string>& list) { return std::find(list.begin(), list.end(), seq) != list.end(); };
@@ -66,7 +69,8 @@ KittiOdometryDataset::KittiOdometryDataset(const KittiOptions& o) {
       SweepInfo sweep;
       sweep.ego_pose = Tr.inverse() * P * Tr;  // velodyne (= vehicle) -> world of the first camera
       double t = 0.1 * static_cast<double>(i);
-      if (times_in && !(times_in >> t)) t = 0.1 * static_cast<double>(i);
+      if (times_in && !(times_in >> t))
+        throw Error(times_file.string() + ": " + std::to_string(i) + " times for " + std::to_string(scans.size()) + " scans");
       sweep.timestamp = t;
       sweep.keyframe = i % static_cast<std::size_t>(o.keyframe_every) == 0;
       scene.sweeps.push_back(sweep);

@@ -138,7 +138,7 @@ const auto& lookup(const Map& map, const Key& token, const What& what) {
 }  // namespace
 
 struct NuScenesDataset::Index {
-  fs::path root;
+  fs::path root, tables;  // dataroot, and dataroot/version
   std::vector<SceneInfo> scenes;
   std::vector<std::vector<fs::path>> files;                       // per scene, per sweep
   std::vector<std::vector<std::string>> prev_sample, next_sample;  // keyframe samples around each sweep
@@ -153,6 +153,7 @@ NuScenesDataset::NuScenesDataset(const NuScenesOptions& o) : index_(std::make_un
   auto& ix = *index_;
   ix.root = o.dataroot;
   const fs::path dir = ix.root / o.version;
+  ix.tables = dir;
   if (!fs::is_directory(dir)) throw Error("dataset.dataroot: no folder '" + dir.string() + "' (dataroot/version)");
 
   // Boxes are read on a second thread while this one reads the sweep chain and the poses;
@@ -331,6 +332,14 @@ NuScenesDataset::NuScenesDataset(const NuScenesOptions& o) : index_(std::make_un
 }
 
 const std::vector<SceneInfo>& NuScenesDataset::scenes() const { return index_->scenes; }
+
+std::vector<fs::path> NuScenesDataset::index_files() const {
+  std::vector<fs::path> tables;
+  for (const auto& entry : fs::directory_iterator(index_->tables))
+    if (entry.path().extension() == ".json") tables.push_back(entry.path());
+  std::sort(tables.begin(), tables.end());
+  return tables;
+}
 
 fs::path NuScenesDataset::sweep_file(std::size_t scene, std::size_t sweep) const {
   return index_->files.at(scene).at(sweep);

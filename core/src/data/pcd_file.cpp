@@ -1,6 +1,10 @@
 // PCD files (the Point Cloud Library's format, v0.7): DATA ascii or binary, any field order;
 // x, y, z and, when present, intensity are read. binary_compressed is refused by name.
+#include <cerrno>
+#include <cstdlib>
 #include <cstring>
+#include <functional>
+#include <limits>
 #include <fstream>
 #include <sstream>
 
@@ -30,12 +34,25 @@ double decode(const char* p, const Field& f) {
   return f.size == 1 ? get(std::int8_t{}) : f.size == 2 ? get(std::int16_t{}) : get(std::int32_t{});
 }
 
+// A header integer, whole and within [low, high]; an Error naming the key otherwise.
+long header_integer(const std::string& key, const std::string& word, long low, long high, const std::function<Error(std::string)>& fail) {
+  char* end = nullptr;
+  errno = 0;
+  const long v = std::strtol(word.c_str(), &end, 10);
+  if (word.empty() || *end != '\0' || errno == ERANGE) throw fail(key + " '" + word + "' is not an integer");
+  if (v < low || v > high) throw fail(key + " " + word + " is outside " + std::to_string(low) + ".." + std::to_string(high));
+  return v;
+}
+
+// The sizes PCD allows for each type.
+bool valid_size(char type, int size) { return type == 'F' ? size == 4 || size == 8 : size == 1 || size == 2 || size == 4; }
+
 }  // namespace
 
 PointCloud read_pcd(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw Error(file.string() + ": no such point file");
-  const auto fail = [&](const std::string& why) { return Error(file.string() + ": " + why); };
+  const std::function<Error(std::string)> fail = [&](const std::string& why) { return Error(file.string() + ": " + why); };
   std::vector<Field> fields;
   long points = -1;
   std::string data, line;
@@ -50,11 +67,14 @@ PointCloud read_pcd(const fs::path& file) {
       for (auto& f : fields) {
         std::string v;
         if (!(words >> v)) throw fail(key + " has fewer entries than FIELDS");
-        if (key == "TYPE") f.type = v[0];
-        else (key == "SIZE" ? f.size : f.count) = std::stoi(v);
+        if (key == "TYPE") f.type = v.size() == 1 ? v[0] : '?';
+        else if (key == "SIZE") f.size = static_cast<int>(header_integer("SIZE", v, 1, 8, fail));
+        else f.count = static_cast<int>(header_integer("COUNT", v, 1, 1 << 16, fail));
       }
     } else if (key == "POINTS") {
-      words >> points;
+      std::string v;
+      words >> v;
+      points = header_integer("POINTS", v, 0, std::numeric_limits<int>::max(), fail);
     } else if (key == "DATA") {
       words >> data;
     }
@@ -66,7 +86,8 @@ PointCloud read_pcd(const fs::path& file) {
   const Field *x = nullptr, *y = nullptr, *z = nullptr, *intensity = nullptr;
   std::size_t columns = 0;
   for (auto& f : fields) {
-    if (f.type != 'F' && f.type != 'U' && f.type != 'I') throw fail(std::string("unknown TYPE ") + f.type);
+    if (f.type != 'F' && f.type != 'U' && f.type != 'I') throw fail("field " + f.name + ": unknown TYPE (F, U or I)");
+    if (!valid_size(f.type, f.size)) throw fail("field " + f.name + ": SIZE " + std::to_string(f.size) + " for TYPE " + f.type);
     f.offset = stride, f.column = columns;
     stride += static_cast<std::size_t>(f.size * f.count);
     columns += static_cast<std::size_t>(f.count);
@@ -78,6 +99,13 @@ PointCloud read_pcd(const fs::path& file) {
     if (f.name == "intensity") intensity = &f;
   }
   if (!x || !y || !z) throw fail("FIELDS lack x, y or z");
+  // The header's count against what the file can hold, before anything is allocated: a
+  // binary point is `stride` bytes, an ascii one at least two characters a value.
+  const auto body = static_cast<std::uintmax_t>(fs::file_size(file)) - static_cast<std::uintmax_t>(in.tellg());
+  const auto least = static_cast<std::uintmax_t>(points) * (data == "binary" ? stride : 2 * columns - 1);
+  if (least > body)
+    throw fail("truncated: POINTS " + std::to_string(points) + " need at least " + std::to_string(least) + " bytes, the file has " +
+               std::to_string(body) + " after its header");
   PointCloud c;
   c.points.resize(3, points);
   if (intensity) c.intensity.resize(static_cast<std::size_t>(points));
@@ -94,13 +122,15 @@ PointCloud read_pcd(const fs::path& file) {
     if (!std::getline(in, line)) throw fail("truncated: " + std::to_string(i) + " of " + std::to_string(points) + " points");
     std::istringstream words(line);
     values.clear();
-    for (std::string w; words >> w;) values.push_back(std::strtod(w.c_str(), nullptr));  // strtod reads nan
-    const auto at = [&](std::size_t k) {
-      if (k >= values.size()) throw fail("line of point " + std::to_string(i) + " has too few values");
-      return values[k];
-    };
-    c.points.col(i) << at(x->column), at(y->column), at(z->column);
-    if (intensity) c.intensity[static_cast<std::size_t>(i)] = static_cast<float>(at(intensity->column));
+    for (std::string w; words >> w;) {
+      char* end = nullptr;
+      values.push_back(std::strtod(w.c_str(), &end));  // strtod reads nan and inf, dropped later as invalid points
+      if (*end != '\0') throw fail("point " + std::to_string(i) + ": '" + w + "' is not a number");
+    }
+    if (values.size() != columns)
+      throw fail("point " + std::to_string(i) + " has " + std::to_string(values.size()) + " values, the fields " + std::to_string(columns));
+    c.points.col(i) << values[x->column], values[y->column], values[z->column];
+    if (intensity) c.intensity[static_cast<std::size_t>(i)] = static_cast<float>(values[intensity->column]);
   }
   return c;
 }

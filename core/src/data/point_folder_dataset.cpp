@@ -52,6 +52,7 @@ PointFolderDataset::PointFolderDataset(const PointFolderOptions& o) {
     if (entry.is_regular_file() && is_point_file(entry.path())) files_.push_back(entry.path());
   std::sort(files_.begin(), files_.end());
   if (files_.empty()) throw Error(o.folder + ": no point files (.bin, .pcd.bin, .pcd)");
+  poses_ = o.poses;
   const auto poses = read_tum_poses(o.poses);
   if (poses.size() != files_.size())
     throw Error(o.poses + ": " + std::to_string(poses.size()) + " poses for the " + std::to_string(files_.size()) +

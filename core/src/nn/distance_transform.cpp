@@ -49,12 +49,12 @@ DistanceTransformTarget::DistanceTransformTarget(const Matrix3X& y, double trunc
   const double pad = std::sqrt(truncate) + cell;
   origin_ = y.rowwise().minCoeff().array() - pad;
   const Eigen::Vector3d extent = (y.rowwise().maxCoeff().array() + pad) - origin_.array();
-  nx_ = static_cast<long>(std::ceil(extent.x() / cell)) + 1;
-  ny_ = static_cast<long>(std::ceil(extent.y() / cell)) + 1;
-  nz_ = static_cast<long>(std::ceil(extent.z() / cell)) + 1;
-  if (static_cast<double>(nx_) * static_cast<double>(ny_) * static_cast<double>(nz_) > static_cast<double>(max_cells))
+  // Counted in doubles first: coordinates of 1e30 would overflow an integer count.
+  const Eigen::Array3d cells = (extent.array() / cell).ceil() + 1;
+  if (!cells.allFinite() || cells.prod() > static_cast<double>(max_cells))
     throw Error("distance transform: a " + std::to_string(cell) + " m grid over the cloud's extent needs " +
-                std::to_string(nx_ * ny_ * nz_) + " cells (limit " + std::to_string(max_cells) + "); use a larger cell");
+                std::to_string(cells.prod()) + " cells (limit " + std::to_string(max_cells) + "); use a larger cell");
+  nx_ = static_cast<long>(cells.x()), ny_ = static_cast<long>(cells.y()), nz_ = static_cast<long>(cells.z());
   d2_.assign(static_cast<std::size_t>(nx_ * ny_ * nz_), std::numeric_limits<float>::infinity());
   for (Eigen::Index c = 0; c < y.cols(); ++c) {
     const Eigen::Vector3d g = (y.col(c) - origin_) / cell;

@@ -98,10 +98,12 @@ ModelFile load_model(const std::filesystem::path& path, const std::string& kind,
   for (long i = 0; i < count; ++i) {
     const std::string what = "tensor " + std::to_string(i);
     const auto rows = r.get<std::int64_t>(what), cols = r.get<std::int64_t>(what);
-    if (rows < 0 || cols < 0 || rows * cols > (1LL << 31)) r.fail(what + " has a shape of " + std::to_string(rows) + " x " + std::to_string(cols));
+    if (rows < 0 || cols < 0 || rows > (1LL << 31) || cols > (1LL << 31) || rows * cols > (1LL << 31))
+      r.fail(what + " has a shape of " + std::to_string(rows) + " x " + std::to_string(cols));
+    const std::string data = r.bytes(static_cast<std::size_t>(rows * cols) * sizeof(float), what);  // the file holds it: now allocate
     Tensor t(rows, cols);
-    const std::string data = r.bytes(static_cast<std::size_t>(rows * cols) * sizeof(float), what);
-    std::memcpy(t.data(), data.data(), data.size());
+    if (!data.empty()) std::memcpy(t.data(), data.data(), data.size());
+    if (!t.allFinite()) r.fail(what + " holds non-finite values");
     m.tensors.push_back(std::move(t));
   }
   if (!r.done()) r.fail("bytes after the last tensor");

@@ -9,6 +9,14 @@
 
 namespace flowcalib {
 
+// Eigen objects allocated here are freed inside Debian's prebuilt PCL and the other way
+// round, so both must allocate alike: plain malloc, which glibc aligns to 16 bytes on 64-bit
+// machines. Eigen picks that itself in a release build, but not under AddressSanitizer, hence
+// EIGEN_MALLOC_ALREADY_ALIGNED=1 on core (CMakeLists); it is right only while Eigen asks for
+// no more than 16 bytes, as PCL's build does (no -mavx).
+static_assert(EIGEN_DEFAULT_ALIGN_BYTES <= 16, "PCL's Eigen allocates with 16-byte alignment: build core without -mavx");
+static_assert(EIGEN_MALLOC_ALREADY_ALIGNED == 1, "Eigen must allocate with plain malloc, as Debian's PCL frees");
+
 Plane fit_ground(const Matrix3X& points, const PreprocessOptions& o, std::vector<bool>& inlier) {
   inlier.assign(static_cast<std::size_t>(points.cols()), false);
   auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();

@@ -6,6 +6,7 @@
 
 #include "flowcalib/error.hpp"
 #include "flowcalib/geometry.hpp"
+#include "flowcalib/point_files.hpp"
 
 namespace flowcalib {
 
@@ -97,7 +98,7 @@ long drop_invalid(PointCloud& cloud) {
   std::vector<Eigen::Index> keep;
   keep.reserve(static_cast<std::size_t>(cloud.size()));
   for (Eigen::Index i = 0; i < cloud.size(); ++i)
-    if (cloud.points.col(i).allFinite()) keep.push_back(i);
+    if (is_valid_point(cloud.points.col(i))) keep.push_back(i);
   const long dropped = static_cast<long>(cloud.size()) - static_cast<long>(keep.size());
   if (dropped > 0) cloud = cloud.select(keep);
   return dropped;

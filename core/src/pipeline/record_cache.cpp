@@ -11,7 +11,7 @@ namespace flowcalib {
 namespace {
 
 constexpr std::uint32_t kMagic = 0x46435231;  // "FCR1"
-constexpr std::uint32_t kVersion = 4;
+constexpr std::uint32_t kVersion = 5;  // 5: the data's fingerprint
 // A file: magic, version, the payload's size and hash (u64 each), the payload.
 constexpr std::size_t kHeaderSize = 2 * sizeof(std::uint32_t) + 2 * sizeof(std::uint64_t);
 
@@ -65,7 +65,7 @@ struct Reader {
 void save_record(const std::filesystem::path& file, const SampleRecord& r) {
   Writer w;
   w.str(r.id), w.str(r.split), w.str(r.skip_reason), w.pod(r.seconds);
-  w.str(r.scene), w.pod(r.time), w.pod(r.knock_time);
+  w.str(r.scene), w.pod(r.time), w.pod(r.knock_time), w.pod(r.data_fingerprint);
   w.matrix(r.truth.angles_deg);
   for (const bool p : r.truth.perturbed) w.pod(static_cast<std::uint8_t>(p));
   w.pod(static_cast<std::uint8_t>(r.truth.frame));
@@ -105,7 +105,7 @@ CachedRecord load_record(const std::filesystem::path& file) {
     Reader r{stream};
     SampleRecord s;
     s.id = r.str(), s.split = r.str(), s.skip_reason = r.str(), s.seconds = r.pod<double>();
-    s.scene = r.str(), s.time = r.pod<double>(), s.knock_time = r.pod<double>();
+    s.scene = r.str(), s.time = r.pod<double>(), s.knock_time = r.pod<double>(), s.data_fingerprint = r.pod<std::uint64_t>();
     s.truth.angles_deg = r.matrix<Eigen::Vector3d>();
     for (auto& p : s.truth.perturbed) p = r.pod<std::uint8_t>() != 0;
     const auto frame = r.pod<std::uint8_t>();

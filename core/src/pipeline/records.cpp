@@ -59,6 +59,14 @@ struct Workers {
   std::vector<std::vector<std::unique_ptr<FeatureExtractor>>> features;
 };
 
+// The fingerprint of the files a sample reads: its frames' point files and the dataset's index.
+std::uint64_t sample_fingerprint(const Dataset& data, const SampleSpec& spec, std::uint64_t index_fingerprint) {
+  std::vector<std::filesystem::path> files;
+  for (const auto sweep : spec.frames)
+    for (auto& f : data.sweep_files(spec.scene, sweep)) files.push_back(std::move(f));
+  return mix(index_fingerprint, files_fingerprint(files));
+}
+
 SampleRecord process_sample(const Dataset& data, const SampleSpec& spec, const Experiment& e, const PreprocessOptions& pre,
                             const InjectionOptions& inj, const DriveTruth& truth, FlowEstimator& flow,
                             const std::vector<std::unique_ptr<FeatureExtractor>>& extractors) {
@@ -245,6 +253,7 @@ std::vector<SampleRecord> compute_records(const Experiment& e, const Dataset& da
   }
   if (cache) fs::create_directories(cache_dir);
   std::vector<SampleRecord> records(shard ? 0 : specs.size());  // a shard keeps nothing in memory
+  const std::uint64_t index_fingerprint = files_fingerprint(data.index_files());
   std::atomic<std::size_t> next{0}, resumed{0};
   std::mutex error_mutex;
   std::string first_error;
@@ -256,9 +265,12 @@ std::vector<SampleRecord> compute_records(const Experiment& e, const Dataset& da
       const fs::path file = cache_dir / (std::to_string(i) + ".rec");
       bool computed = false;
       try {
+        const std::uint64_t fingerprint = sample_fingerprint(data, specs[i], index_fingerprint);
         auto cached = cache ? load_record(file) : CachedRecord{};
         if (cached.record && cached.record->id != specs[i].id)
           cached = {std::nullopt, file.string() + " holds " + cached.record->id + ", not " + specs[i].id};
+        else if (cached.record && cached.record->data_fingerprint != fingerprint)
+          cached = {std::nullopt, file.string() + " was computed from other data (a file " + specs[i].id + " reads has changed size or time)"};
         if (!cached.problem.empty()) log("  cache: " + cached.problem + "; computing it again");
         SampleRecord record;
         if (cached.record) {
@@ -268,6 +280,7 @@ std::vector<SampleRecord> compute_records(const Experiment& e, const Dataset& da
         } else {
           record = process_sample(data, specs[i], e, pre, inj, truths[i], *workers.flow[static_cast<std::size_t>(w)],
                                   workers.features[static_cast<std::size_t>(w)]);
+          record.data_fingerprint = fingerprint;
           if (cache) save_record(file, record);
           computed = true;
         }

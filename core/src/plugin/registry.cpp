@@ -18,10 +18,12 @@ struct LoadedLibrary {
   std::string error;
 };
 
-// Process-wide: a library once loaded is never unloaded.
+// Process-wide: a library once loaded is never unloaded, not even at exit (the map is never
+// destroyed): static objects of a plugin may outlive this file's statics, and a plugin's
+// code must stay mapped while anything it made lives.
 std::map<fs::path, LoadedLibrary>& loaded() {
-  static std::map<fs::path, LoadedLibrary> libraries;
-  return libraries;
+  static auto* libraries = new std::map<fs::path, LoadedLibrary>;
+  return *libraries;
 }
 std::mutex& loaded_mutex() {
   static std::mutex m;

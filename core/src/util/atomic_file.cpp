@@ -13,17 +13,23 @@ void write_file_atomic(const std::filesystem::path& path, const std::string& con
   // A name of this process and thread alone: writers of the same file never share one.
   const std::filesystem::path tmp = path.string() + ".tmp." + std::to_string(getpid()) + "." +
                                     std::to_string(std::hash<std::thread::id>()(std::this_thread::get_id()));
+  std::error_code ec;
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw Error(tmp.string() + ": cannot write");
+    if (!out) throw Error(path.string() + ": cannot write (cannot create " + tmp.filename().string() + " beside it)");
     out << content;
-    if (!out.flush()) {
-      std::error_code ignored;
-      std::filesystem::remove(tmp, ignored);
-      throw Error(tmp.string() + ": write failed");
+    out.close();
+    if (!out) {
+      std::filesystem::remove(tmp, ec);
+      throw Error(path.string() + ": cannot write (" + std::to_string(content.size()) + " bytes; is the disk full or a file size limit set?)");
     }
   }
-  std::filesystem::rename(tmp, path);
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw Error(path.string() + ": cannot put the written file in place (" + ec.message() + ")");
+  }
 }
 
 }  // namespace flowcalib

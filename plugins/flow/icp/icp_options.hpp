@@ -1,6 +1,11 @@
 #pragma once
 #include <Eigen/Geometry>
 
+#include <cstdio>
+#include <string>
+
+#include "flowcalib/error.hpp"
+
 #include "flowcalib/thread_pool.hpp"
 #include "flowcalib/types.hpp"
 
@@ -26,6 +31,16 @@ struct Alignment {
   Eigen::Isometry3d transform = Eigen::Isometry3d::Identity();  // target ~ T source
   int iterations = 0;
 };
+
+// An Error unless `min_points` of the source points found a target point within `radius`:
+// clouds that do not overlap (or coordinates too large to compare) have no motion to give.
+inline void require_overlap(long matched, Eigen::Index source_points, double radius, const Options& o) {
+  if (matched >= o.min_points) return;
+  char within[32];
+  std::snprintf(within, sizeof within, "%g", radius);
+  throw Error("icp: " + std::to_string(matched) + " of " + std::to_string(source_points) + " source points have a target point within " +
+              within + " m (min_points " + std::to_string(o.min_points) + "): the clouds do not overlap");
+}
 
 // One stage of ICP from `guess` with correspondences up to `radius`.
 Alignment align_point_to_plane(const Matrix3X& source, const Matrix3X& target, const Eigen::Isometry3d& guess,

@@ -1,0 +1,156 @@
+// Bad input and failures that must never lose or mix results (issue 18): each case a
+// defect found by a bad-input sweep, kept as a regression test.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <chrono>
+
+#include "flowcalib/point_files.hpp"
+#include "test_helpers.hpp"
+
+using namespace flowcalib;
+namespace fs = std::filesystem;
+
+TEST_CASE("a rerun that fails leaves the earlier results and their config as they were, and logs its error") {
+  const auto file = test::experiment_file(test::kTinyExperiment);
+  const auto out = file.parent_path() / "run";
+  REQUIRE(test::run_flowcalib("-q run " + file.string() + " --out " + out.string()).status == 0);
+  const auto config = test::read(out / "config.resolved.yaml");
+  const auto metrics = test::read(out / "default" / "metrics.json");
+  const auto failed = test::run_flowcalib("-q run " + file.string() + " --set dataset.train_scenes=0 --out " + out.string());
+  INFO(failed.output);
+  CHECK(failed.status == 1);
+  CHECK(test::read(out / "config.resolved.yaml") == config);
+  CHECK(test::read(out / "default" / "metrics.json") == metrics);
+  const auto log = test::read(out / "log.txt");
+  CHECK_THAT(log, Catch::Contains("error: ") && Catch::Contains("are as they were"));
+  CHECK_FALSE(fs::exists(out / ".incomplete" / "default" / "metrics.json"));
+}
+
+TEST_CASE("an experiment or variant name that is not one folder name is refused") {
+  for (const auto& [extra, expected] : std::vector<std::pair<std::string, std::string>>{
+           {"--set name=../../x", "name: '../../x' is not a folder name"},
+           {"--set name=..", "name: '..' is not a folder name"},
+           {"--set 'variants={a/b: {}}'", "variant name: 'a/b' is not a folder name"}}) {
+    const auto file = test::experiment_file(test::kTinyExperiment);
+    const auto c = test::run_flowcalib("validate " + file.string() + " " + extra);
+    INFO(c.output);
+    CHECK(c.status == 1);
+    CHECK_THAT(c.output, Catch::Contains(expected));
+  }
+  const auto dir = test::experiment_file(test::kTinyExperiment).parent_path();
+  const auto swept = test::run_flowcalib("validate " + (dir / "exp.yaml").string() + " --sweep detector.params.model=a/m.fcm");
+  CHECK_THAT(swept.output, Catch::Contains("model=a_m.fcm"));  // a path as a value names one folder
+}
+
+TEST_CASE("flow refuses to write over its input, and a write past the size limit leaves no temporary file") {
+  const auto dir = test::temp_dir("flowout");
+  PointCloud cloud;
+  cloud.points = Matrix3X::Random(3, 3000) * 20.0;
+  write_point_file(dir / "a.bin", cloud);
+  write_point_file(dir / "b.bin", cloud);
+  const auto before = test::read(dir / "a.bin");
+  const auto over = test::run_flowcalib("flow " + (dir / "a.bin").string() + " " + (dir / "b.bin").string() + " --plugin icp --out " +
+                                        (dir / "a.bin").string());
+  CHECK(over.status == 1);
+  CHECK_THAT(over.output, Catch::Contains("is the input"));
+  CHECK(test::read(dir / "a.bin") == before);
+  const auto limited = test::run_flowcalib("flow " + (dir / "a.bin").string() + " " + (dir / "b.bin").string() + " --plugin icp --out " +
+                                               (dir / "f.bin").string(),
+                                           "ulimit -f 8 &&");  // 8 blocks of 512 bytes: 36 kB of flow cannot be written
+  INFO(limited.output);
+  CHECK(limited.status == 1);
+  CHECK_THAT(limited.output, Catch::Contains("f.bin: cannot write"));
+  for (const auto& entry : fs::directory_iterator(dir)) CHECK(entry.path().string().find(".tmp") == std::string::npos);
+}
+
+TEST_CASE("synth does not write a dataset over another") {
+  const auto dir = test::temp_dir("synthover");
+  test::write(dir / "keep.txt", "mine");
+  const auto c = test::run_flowcalib("synth --out " + dir.string() + " --scenes 1 --seconds 1");
+  CHECK(c.status == 1);
+  CHECK_THAT(c.output, Catch::Contains("exists and is not empty"));
+  CHECK(test::read(dir / "keep.txt") == "mine");
+}
+
+TEST_CASE("an override of a variant reaches it and is checked like the file") {
+  const auto file = test::experiment_file(test::kTinyExperiment + "variants: {a: {}, b: {sample.frames: 2}}\n");
+  const auto typo = test::run_flowcalib("validate " + file.string() + " --set variants.b.dataset.nope=1");
+  INFO(typo.output);
+  CHECK(typo.status == 1);
+  CHECK_THAT(typo.output, Catch::Contains("unknown key") && Catch::Contains("nope"));
+  const auto added = test::run_flowcalib("validate " + file.string() + " --set 'variants.c={sample.frames: 4}'");
+  CHECK_THAT(added.output, Catch::Contains("3 variant(s): a b c"));
+}
+
+TEST_CASE("core's integer keys below their least value are named, never clamped") {
+  const auto file = test::experiment_file(test::kTinyExperiment);
+  for (const auto& [set, expected] : std::vector<std::pair<std::string, std::string>>{
+           {"run.threads=-1", "run.threads: -1 is below 0"},
+           {"sample.frames=1", "sample.frames: 1 is below 2"},
+           {"sample.keyframe_stride=0", "sample.keyframe_stride: 0 is below 1"},
+           {"preprocessing.min_points=-5", "preprocessing.min_points: -5 is below 0"},
+           {"evaluation.calibration_bins=0", "evaluation.calibration_bins: 0 is below 1"}}) {
+    const auto c = test::run_flowcalib("validate " + file.string() + " --set " + set);
+    INFO(c.output);
+    CHECK(c.status == 1);
+    CHECK_THAT(c.output, Catch::Contains(expected));
+  }
+}
+
+TEST_CASE("icp refuses clouds that do not overlap instead of returning no motion; flow refuses points past 100 km") {
+  const auto dir = test::temp_dir("icpfar");
+  PointCloud a, far, huge;
+  a.points = Matrix3X::Random(3, 3000) * 20.0;
+  far.points = a.points.colwise() + Eigen::Vector3d(100, 0, 0);
+  huge.points = a.points * 1e28;
+  write_point_file(dir / "a.bin", a);
+  write_point_file(dir / "far.bin", far);
+  write_point_file(dir / "huge.bin", huge);
+  const auto refused = test::run_flowcalib("flow " + (dir / "a.bin").string() + " " + (dir / "huge.bin").string() + " --plugin icp --out " +
+                                           (dir / "f.bin").string());
+  CHECK(refused.status == 1);
+  CHECK_THAT(refused.output, Catch::Contains("huge.bin: 3000 points with non-finite coordinates or beyond 100 km"));
+  for (const auto* target : {"far.bin"})
+    for (const auto* method : {"point_to_plane", "pcl_point_to_point"}) {
+      const auto c = test::run_flowcalib("flow " + (dir / "a.bin").string() + " " + (dir / target).string() + " --plugin icp --set method=" +
+                                         method + " --out " + (dir / "f.bin").string());
+      INFO(target << " " << method << "\n" << c.output);
+      CHECK(c.status == 1);
+      CHECK_THAT(c.output, Catch::Contains("the clouds do not overlap"));
+    }
+}
+
+TEST_CASE("a dataset regenerated or repaired in place is never served from a stale cache") {
+  const auto dir = test::temp_dir("stale");
+  const auto data = dir / "data";
+  const auto synth = [&](int seed) {
+    fs::remove_all(data);
+    return test::run_flowcalib("-q synth --out " + data.string() + " --scenes 3 --seconds 2.5 --seed " + std::to_string(seed)).status;
+  };
+  const auto file = test::experiment_file(test::kTinyExperiment);
+  const std::string on_data = " --set dataset.source=nuscenes --set dataset.dataroot=" + data.string() +
+                              " --set dataset.version=v1.0-synthetic --set dataset.test_scene_names=[synthetic-2]";
+  const auto run = [&](const fs::path& out) { return test::run_flowcalib("run " + file.string() + on_data + " --out " + out.string()); };
+  REQUIRE(synth(4) == 0);
+  REQUIRE(run(dir / "run").status == 0);
+  const auto first = test::read(dir / "run" / "default" / "predictions.csv");
+  REQUIRE(synth(5) == 0);  // another world at the same dataroot
+  const auto again = run(dir / "run");
+  INFO(again.output);
+  REQUIRE(again.status == 0);
+  CHECK_THAT(again.output, Catch::Contains("was computed from other data") && !Catch::Contains("resumed"));
+  REQUIRE(run(dir / "fresh").status == 0);
+  const auto regenerated = test::read(dir / "run" / "default" / "predictions.csv");
+  CHECK(regenerated != first);
+  CHECK(regenerated == test::read(dir / "fresh" / "default" / "predictions.csv"));
+  // One keyframe's file rewritten: the samples that read it are computed again, the rest resumed.
+  std::vector<fs::path> sweeps;
+  for (const auto& entry : fs::recursive_directory_iterator(data / "samples"))
+    if (entry.is_regular_file()) sweeps.push_back(entry.path());
+  std::sort(sweeps.begin(), sweeps.end());
+  REQUIRE(!sweeps.empty());
+  fs::last_write_time(sweeps[3], fs::last_write_time(sweeps[3]) + std::chrono::seconds(5));
+  const auto touched = run(dir / "run");
+  CHECK_THAT(touched.output, Catch::Contains("was computed from other data") && Catch::Contains("resumed"));
+}
