@@ -63,6 +63,8 @@ add_test(NAME install_and_build_example
 # 77, where no cluster can start).
 add_test(NAME "every file of a run, a comparison, plots, a benchmark and a detect parses strictly"
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/strict_parse/run_and_check.sh $<TARGET_FILE:flowcalib>)
+add_test(NAME "a run killed at five moments and resumed gives the results of one never interrupted"
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/crash/kill_and_resume.sh $<TARGET_FILE:flowcalib>)
 add_test(NAME "slurm: three shards and a merge job on a one-node cluster give one process's tables"
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/three_shards.sh $<TARGET_FILE:flowcalib>)
 set_tests_properties("slurm: three shards and a merge job on a one-node cluster give one process's tables"

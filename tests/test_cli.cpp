@@ -60,7 +60,7 @@ TEST_CASE("flowcalib synth writes a dataset that runs through the nuScenes reade
   CHECK_THAT(r.output, Catch::Contains("variant default: 8 train, 4 test samples"));
   const auto bad = test::run_flowcalib("synth --out " + (dir / "x").string() + " --scenes many");
   CHECK(bad.status != 0);
-  CHECK_THAT(bad.output, Catch::Contains("'many' is not a int"));
+  CHECK_THAT(bad.output, Catch::Contains("'many' is not an integer"));
 }
 
 TEST_CASE("a sample whose cloud preprocessing empties is skipped and counted") {
@@ -101,14 +101,14 @@ TEST_CASE("bad experiment files give one-line errors and a non-zero exit") {
       {"name: x\nflow: {plugin: icp\n", "", "exp.yaml:3: malformed YAML"},
       {kTiny + "preprocesing: {voxel: 0.2}\n", "", "unknown key 'preprocesing'; did you mean 'preprocessing'?"},
       {kTiny, "--set flow.params.max_iteratons=3", "did you mean 'flow.params.max_iterations'?"},
-      {kTiny, "--set flow.params.max_iterations=many", "'many' is not a int"},
+      {kTiny, "--set flow.params.max_iterations=many", "'many' is not an integer"},
       {kTiny, "--set flow.plugin=nsfp_nope", "unknown flow plugin 'nsfp_nope'; available: ceres_rigid, icp, nsfp"},
       {kTiny + "plugin_paths: [does/not/exist]\n", "", "plugin folder"},
       {kTiny, "--set detector.plugin=" + std::string(FLOWCALIB_TEST_PLUGIN_DIR) + "/flowcalib_not_a_plugin.so",
        "not a FlowCalib plugin"},
       {kTiny, "--set dataset.source=kitti", "'kitti' is not one of: synthetic"},
       {kTiny, "--set flow.params.max_iterations=0", "plugin 'icp': icp.max_iterations must be >= 1"},
-      {kTiny, "--set injection.min_deg=0.2", "injection: needs 0 <= aligned_max_deg < min_deg <= max_deg"},
+      {kTiny, "--set injection.min_deg=0.2", "injection: aligned_max_deg 0.4, min_deg 0.2, max_deg 5: needs 0 <= aligned_max_deg < min_deg <= max_deg"},
       {kTiny, "--set dataset.test_scenes=0", "variant 'default': the dataset has no test scene (train"},
   };
   for (const auto& c : cases) {

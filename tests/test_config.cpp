@@ -45,7 +45,7 @@ TEST_CASE("a command-line override sets a path and its value is type-checked") {
   ConfigNode bad = parse_yaml("max_iterations: 10", "f.yaml");
   apply_override(bad, "max_iterations=lots");
   CHECK_THROWS_WITH(Params(specs, bad, "flow.params"),
-                    Catch::Contains("--set max_iterations") && Catch::Contains("'lots' is not a int"));
+                    Catch::Contains("--set max_iterations") && Catch::Contains("'lots' is not an integer"));
 }
 
 TEST_CASE("malformed YAML is reported with its file and line") {
@@ -76,10 +76,10 @@ TEST_CASE("Params fill defaults, check types and suggest the closest key") {
   CHECK_THROWS_WITH(Params(specs, parse_yaml("voxle: 0.5", "f.yaml"), "preprocessing"),
                     Catch::Contains("f.yaml:1") && Catch::Contains("unknown key 'preprocessing.voxle'") &&
                         Catch::Contains("did you mean 'preprocessing.voxel'"));
-  CHECK_THROWS_WITH(Params(specs, parse_yaml("enabled: maybe", "f.yaml"), "pre"), Catch::Contains("not a bool"));
+  CHECK_THROWS_WITH(Params(specs, parse_yaml("enabled: maybe", "f.yaml"), "pre"), Catch::Contains("is not true or false"));
   CHECK_THROWS_WITH(Params(specs, parse_yaml("mode: slow", "f.yaml"), "pre"), Catch::Contains("not one of: fast, exact"));
   CHECK_THROWS_WITH(Params(specs, parse_yaml("mix: 3", "f.yaml"), "pre"), Catch::Contains("expected a list"));
-  CHECK_THROWS_WITH(Params(specs, parse_yaml("voxel: .nan", "f.yaml"), "pre"), Catch::Contains("not a double"));
+  CHECK_THROWS_WITH(Params(specs, parse_yaml("voxel: .nan", "f.yaml"), "pre"), Catch::Contains("is not a number"));
 }
 
 TEST_CASE("closest_match finds the nearest spelling") {

@@ -2,6 +2,10 @@
 // defect found by a bad-input sweep, kept as a regression test.
 #include <catch2/catch.hpp>
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 
@@ -39,8 +43,8 @@ TEST_CASE("an experiment or variant name that is not one folder name is refused"
     CHECK_THAT(c.output, Catch::Contains(expected));
   }
   const auto dir = test::experiment_file(test::kTinyExperiment).parent_path();
-  const auto swept = test::run_flowcalib("validate " + (dir / "exp.yaml").string() + " --sweep detector.params.model=a/m.fcm");
-  CHECK_THAT(swept.output, Catch::Contains("model=a_m.fcm"));  // a path as a value names one folder
+  const auto swept = test::run_flowcalib("validate " + (dir / "exp.yaml").string() + " --sweep dataset.dataroot=a/b");
+  CHECK_THAT(swept.output, Catch::Contains("dataroot=a_b"));  // a path as a value names one folder
 }
 
 TEST_CASE("flow refuses to write over its input, and a write past the size limit leaves no temporary file") {
@@ -153,4 +157,46 @@ TEST_CASE("a dataset regenerated or repaired in place is never served from a sta
   fs::last_write_time(sweeps[3], fs::last_write_time(sweeps[3]) + std::chrono::seconds(5));
   const auto touched = run(dir / "run");
   CHECK_THAT(touched.output, Catch::Contains("was computed from other data") && Catch::Contains("resumed"));
+}
+
+TEST_CASE("a second run into a folder another run holds stops at once, naming the first; shards share it") {
+  const auto file = test::experiment_file(test::kTinyExperiment);
+  const auto out = file.parent_path() / "run";
+  fs::create_directories(out);
+  const int fd = ::open((out / ".lock").c_str(), O_RDWR | O_CREAT, 0644);  // as a running `flowcalib run` holds it
+  REQUIRE(fd >= 0);
+  REQUIRE(::flock(fd, LOCK_EX) == 0);
+  REQUIRE(::write(fd, "4242 on elsewhere\n", 18) == 18);
+  const auto second = test::run_flowcalib("run " + file.string() + " --out " + out.string());
+  CHECK(second.status == 1);
+  CHECK_THAT(second.output, Catch::Contains("another run is writing into this folder (pid 4242 on elsewhere"));
+  CHECK_FALSE(fs::exists(out / "log.txt"));  // it touched nothing
+  REQUIRE(::flock(fd, LOCK_UN) == 0);
+  REQUIRE(::flock(fd, LOCK_SH) == 0);  // a shard holds it: other shards may run, a whole run may not
+  CHECK(test::run_flowcalib("run " + file.string() + " --out " + out.string() + " --shard 0/2").status == 0);
+  CHECK(test::run_flowcalib("run " + file.string() + " --out " + out.string()).status == 1);
+  ::close(fd);
+  CHECK(test::run_flowcalib("run " + file.string() + " --out " + out.string()).status == 0);
+}
+
+TEST_CASE("unclear inputs get errors that name the file, key or value") {
+  const auto dir = test::temp_dir("unclear");
+  test::write(dir / "empty.yaml", "");
+  test::write(dir / "binary.yaml", std::string("\x7f" "ELF\x02\x01\x01\0\0\0", 10) + "\xff\xfe");
+  const auto file = test::experiment_file(test::kTinyExperiment);
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {(dir / "empty.yaml").string(), "empty.yaml: an empty experiment file"},
+      {(dir / "binary.yaml").string(), "binary.yaml: not a text file (byte 7 is NUL)"},
+      {dir.string(), ": a folder, not an experiment file"},
+      {file.string() + " --set injection.min_deg=6", "injection: aligned_max_deg 0.4, min_deg 6, max_deg 5: needs"},
+      {file.string() + " --set flow.plugin=/usr/lib/x86_64-linux-gnu/libm.so.6", "libm.so.6: not a FlowCalib plugin"},
+      {file.string() + " --set detector.params.model=/nowhere/model.fcm", "detector.params.model: '/nowhere/model.fcm' is not a file"},
+      {file.string() + " --set flow.params.max_iterations=x", "--set flow.params.max_iterations: flow.params.max_iterations: 'x' is not an integer"}};
+  for (const auto& [args, expected] : cases) {
+    const auto c = test::run_flowcalib("validate " + args);
+    INFO(args << "\n" << c.output);
+    CHECK(c.status == 1);
+    CHECK_THAT(c.output, Catch::StartsWith("flowcalib: error: ") && Catch::Contains(expected));
+    CHECK(std::count(c.output.begin(), c.output.end(), '\n') == 1);
+  }
 }

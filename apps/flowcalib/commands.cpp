@@ -190,7 +190,7 @@ void add_info_commands(CLI::App& app, Globals& g) {
   auto* describe_cmd = plugins->add_subcommand("describe", "the parameters of one plugin, by name or as a library file (PATH.so)");
   describe_cmd->add_option("NAME", *name, "a plugin's name, or the path of its .so")->required();
   describe_cmd->callback([name] {
-    if (name->ends_with(".so")) {
+    if (names_library(*name)) {
       const auto library = std::filesystem::absolute(*name);
       describe(PluginRegistry::load_library(library), library);
       return;

@@ -6,7 +6,10 @@
 #include <csignal>
 
 #include <algorithm>
+#include <cstdio>
+#include <filesystem>
 #include <iostream>
+#include <new>
 
 #include "commands.hpp"
 #include "flowcalib/build_info.hpp"
@@ -19,6 +22,28 @@ constexpr const char* kFooter =
     "Plugins are searched in the build's and the install's plugin folder, FLOWCALIB_PLUGIN_PATH (':'-separated) and the "
     "experiment's plugin_paths.\nExit codes: 0 done, 1 an error (one line on stderr), 2 a usage error.\n"
     "`flowcalib COMMAND --help` lists a command's options.";
+
+// `text` on one line with its bytes readable: control bytes and bytes that are not UTF-8 (a
+// binary file read as text, say) as \xNN.
+std::string printable(const std::string& text) {
+  std::string out;
+  for (std::size_t i = 0; i < text.size();) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    const std::size_t length = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+    bool valid = length > 0 && i + length <= text.size() && (length > 1 || (c >= 0x20 && c != 0x7F));
+    for (std::size_t k = 1; valid && k < length; ++k) valid = (static_cast<unsigned char>(text[i + k]) >> 6) == 0x2;
+    if (valid) {
+      out.append(text, i, length);
+      i += length;
+      continue;
+    }
+    char escaped[8];
+    std::snprintf(escaped, sizeof escaped, "\\x%02X", c);
+    out += escaped;
+    ++i;
+  }
+  return out;
+}
 
 // CLI11's message, except for a misspelt command, which it reports as a missing one.
 std::string usage_problem(const CLI::App& app, const std::vector<std::string>& argv, const CLI::ParseError& e) {
@@ -73,8 +98,15 @@ int main(int argc, char** argv) {
     }
     std::cerr << "flowcalib: usage error: " << usage_problem(app, g.argv, e) << " (flowcalib --help, flowcalib COMMAND --help)\n";
     return 2;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "flowcalib: error: out of memory\n";
+    return 1;
+  } catch (const std::filesystem::filesystem_error& e) {
+    std::cerr << "flowcalib: error: " << printable(e.path1().string()) << (e.path2().empty() ? "" : " -> " + printable(e.path2().string()))
+              << ": " << e.code().message() << "\n";
+    return 1;
   } catch (const std::exception& e) {
-    std::cerr << "flowcalib: error: " << e.what() << "\n";
+    std::cerr << "flowcalib: error: " << printable(e.what()) << "\n";
     return 1;
   }
   return g.exit_code;

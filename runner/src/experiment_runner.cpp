@@ -18,6 +18,7 @@
 #include "flowcalib/injection.hpp"
 #include "flowcalib/plots.hpp"
 #include "flowcalib/provenance.hpp"
+#include "flowcalib/run_lock.hpp"
 #include "flowcalib/thread_pool.hpp"
 
 namespace flowcalib {
@@ -193,6 +194,7 @@ RunSummary run_variant(const Experiment& e, const std::vector<SampleRecord>& rec
 
 std::vector<Experiment> load_experiment(const RunRequest& request) {
   if (request.file != "-" && !fs::exists(request.file)) throw Error(request.file.string() + ": no such experiment file");
+  if (fs::is_directory(request.file)) throw Error(request.file.string() + ": a folder, not an experiment file");
   const auto overridden = [&](ConfigNode config) {  // the command line has the last word, after the variant's
     for (const auto& o : request.overrides) apply_override(config, o);
     return config;
@@ -367,6 +369,7 @@ std::vector<RunSummary> run_experiment(const RunRequest& request) {
   const fs::path out = request.out_dir.empty() ? fs::path("runs") / experiments.front().name : request.out_dir;
   fs::create_directories(out);
   const auto& shard = request.shard;
+  const RunLock lock(out, shard ? RunLock::Mode::Shared : RunLock::Mode::Alone);
   Log log(out / (shard ? "log.shard-" + std::to_string(shard->index) + "-of-" + std::to_string(shard->count) + ".txt" : "log.txt"),
           request.verbosity);
   const auto origin = RunOrigin::now(request.command_line);

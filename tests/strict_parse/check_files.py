@@ -16,6 +16,7 @@ import xml.etree.ElementTree as ET
 import yaml
 
 SKIP_DIRS = {"cache"}  # binary sample records, checked by their own reader (record_cache.cpp)
+# Hidden files are the run's machinery, not its output: .lock (the run folder's lock).
 BINARY = {".fcm"}       # model files: a YAML header and binary tensors (model_file.cpp)
 
 
@@ -114,6 +115,8 @@ def main(folders):
         for root, dirs, files in os.walk(folder):
             dirs[:] = [d for d in dirs if d not in SKIP_DIRS]
             for name in sorted(files):
+                if name.startswith("."):
+                    continue
                 path = os.path.join(root, name)
                 ext = os.path.splitext(name)[1]
                 if ext in BINARY:

@@ -220,6 +220,11 @@ struct ModelFile {
 };
 void save_model(const std::filesystem::path& path, const ModelFile& model);
 ModelFile load_model(const std::filesystem::path& path, const std::string& kind, int version);
+// A detector's `model:` parameter, checked when the detector is made (so `validate` names it):
+// empty, or an existing file; an Error naming `key` otherwise.
+void check_model_param(const std::string& path, const std::string& key);
+// A number of a model's YAML header, whole when `integer`; an Error naming the file and key otherwise.
+double header_number(const std::filesystem::path& file, const std::string& key, const std::string& text, bool integer);
 
 struct AdamOptions {
   float lr = 1e-3F;

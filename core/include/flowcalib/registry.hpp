@@ -10,6 +10,10 @@
 
 namespace flowcalib {
 
+// Whether a `plugin:` value names a library file rather than a plugin: a path (it holds a
+// '/') or a shared object's name ("x.so", "libx.so.6").
+bool names_library(const std::string& plugin);
+
 class PluginRegistry {
  public:
   // The default search path: lib/flowcalib/plugins beside the running program's bin/ (in

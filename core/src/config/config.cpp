@@ -73,8 +73,11 @@ ConfigNode load_with_bases(const std::filesystem::path& path, std::set<std::file
   // "-": standard input, its _base_ paths relative to the working folder.
   const bool from_stdin = path == "-";
   const std::string name = from_stdin ? "<stdin>" : path.string();
-  ConfigNode own = parse_yaml(from_stdin ? std::string(std::istreambuf_iterator<char>(std::cin), {}) : read_text(path), name);
-  if (own.kind == ConfigNode::Kind::Null) own = ConfigNode::map({name, 1});
+  const std::string text = from_stdin ? std::string(std::istreambuf_iterator<char>(std::cin), {}) : read_text(path);
+  if (const auto nul = text.find('\0'); nul != std::string::npos)
+    throw Error(name + ": not a text file (byte " + std::to_string(nul) + " is NUL)");
+  ConfigNode own = parse_yaml(text, name);
+  if (own.kind == ConfigNode::Kind::Null) throw Error(name + ": an empty experiment file");
   if (!own.is_map()) throw Error(name + ":" + std::to_string(own.origin.line) + ": an experiment file is a map of sections");
   ConfigNode merged = ConfigNode::map(own.origin);
   if (const auto* bases = own.find("_base_")) {

@@ -69,14 +69,14 @@ ModuleConfig resolve_module(const ConfigNode& node, const std::string& where, Pl
   // A library path is relative to the file that names it (a path given on the command line,
   // to the working folder), as _base_ and plugin_paths are.
   std::string plugin_name = plugin->value;
-  if (plugin_name.ends_with(".so")) {
+  if (names_library(plugin_name)) {
     fs::path library = plugin_name;
     if (library.is_relative() && fs::is_regular_file(plugin->origin.file)) library = fs::path(plugin->origin.file).parent_path() / library;
     plugin_name = fs::absolute(library).lexically_normal().string();
   }
   try {
     m.descriptor = &registry.find(kind, plugin_name);
-    m.library = plugin_name.ends_with(".so") ? fs::path(plugin_name) : registry.library_of(*m.descriptor);
+    m.library = names_library(plugin_name) ? fs::path(plugin_name) : registry.library_of(*m.descriptor);
   } catch (const Error& e) {
     throw Error(plugin->origin.str() + ": " + where + ".plugin: " + e.what());
   }
@@ -284,10 +284,10 @@ Experiment resolve_experiment(const ConfigNode& root, const std::string& variant
   check_lower_bounds(e);
 
   const auto& flow = section(root, "flow");
-  if (flow.kind == ConfigNode::Kind::Null) throw Error("experiment: the flow section is required");
+  if (flow.kind == ConfigNode::Kind::Null) throw Error(root.origin.file + ": no flow section (an experiment needs flow and detector)");
   e.flow = resolve_module(flow, "flow", PluginKind::Flow, registry);
   const auto& detector = section(root, "detector");
-  if (detector.kind == ConfigNode::Kind::Null) throw Error("experiment: the detector section is required");
+  if (detector.kind == ConfigNode::Kind::Null) throw Error(root.origin.file + ": no detector section (an experiment needs flow and detector)");
   e.detector = resolve_module(detector, "detector", PluginKind::Detector, registry);
   const auto& features = section(root, "features");
   if (features.kind != ConfigNode::Kind::Null) {

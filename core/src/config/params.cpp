@@ -11,6 +11,19 @@
 namespace flowcalib {
 namespace {
 
+// What a value of the type is, for errors: "an integer", "a number", "true or false".
+std::string a_value_of(ParamType type) {
+  switch (type) {
+    case ParamType::Bool: return "true or false";
+    case ParamType::Int: return "an integer";
+    case ParamType::Double:
+    case ParamType::DoubleList: return "a number";
+    case ParamType::String:
+    case ParamType::StringList: return "a string";
+  }
+  return "?";
+}
+
 bool parse_bool(const std::string& s, bool& out) {
   if (s == "true" || s == "True" || s == "yes" || s == "on") return out = true, true;
   if (s == "false" || s == "False" || s == "no" || s == "off") return out = false, true;
@@ -53,12 +66,12 @@ void check_value(const ParamSpec& spec, const ConfigNode& value, const std::stri
     if (value.kind != ConfigNode::Kind::List) fail(std::string("expected a list (") + to_string(spec.type) + ")");
     for (const auto& item : value.items)
       if (item.kind != ConfigNode::Kind::Scalar || !scalar_fits(spec.type, item.value))
-        fail("list entry '" + item.value + "' is not a " + to_string(spec.type));
+        fail("list entry '" + item.value + "' is not " + a_value_of(spec.type));
     return;
   }
   if (value.kind != ConfigNode::Kind::Scalar) fail(std::string("expected a ") + to_string(spec.type));
   if (!scalar_fits(spec.type, value.value))
-    fail("'" + value.value + "' is not a " + to_string(spec.type));
+    fail("'" + value.value + "' is not " + a_value_of(spec.type));
   if (!spec.choices.empty() &&
       std::find(spec.choices.begin(), spec.choices.end(), value.value) == spec.choices.end()) {
     fail("'" + value.value + "' is not one of: " + join(spec.choices));

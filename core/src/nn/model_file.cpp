@@ -3,6 +3,9 @@
 //   the header's YAML, "tensors <count>", and per tensor int64 rows, int64 cols and
 //   rows * cols float32 in column order; nothing after.
 #include <cstdint>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -77,6 +80,19 @@ void save_model(const std::filesystem::path& path, const ModelFile& model) {
     out.append(reinterpret_cast<const char*>(t.data()), static_cast<std::size_t>(t.size()) * sizeof(float));
   }
   write_file_atomic(path, out);
+}
+
+void check_model_param(const std::string& path, const std::string& key) {
+  if (!path.empty() && !std::filesystem::is_regular_file(path)) throw Error(key + ": '" + path + "' is not a file");
+}
+
+double header_number(const std::filesystem::path& file, const std::string& key, const std::string& text, bool integer) {
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != '\0' || errno == ERANGE || !std::isfinite(v) || (integer && v != std::floor(v)))
+    throw Error(file.string() + ": the model's header: " + key + " '" + text + "' is not " + (integer ? "an integer" : "a number"));
+  return v;
 }
 
 ModelFile load_model(const std::filesystem::path& path, const std::string& kind, int version) {

@@ -6,6 +6,7 @@
 
 #include "flowcalib/error.hpp"
 #include "flowcalib/geometry.hpp"
+#include "flowcalib/params.hpp"
 
 namespace flowcalib {
 
@@ -48,7 +49,8 @@ InjectionOptions injection_options(const Params& p) {
     if (w < 0) throw Error("injection.mix: weights must be >= 0");
   if (std::accumulate(o.mix.begin(), o.mix.end(), 0.0) <= 0) throw Error("injection.mix: all weights are 0");
   if (!(0 <= o.aligned_max_deg && o.aligned_max_deg < o.min_deg && o.min_deg <= o.max_deg))
-    throw Error("injection: needs 0 <= aligned_max_deg < min_deg <= max_deg");
+    throw Error("injection: aligned_max_deg " + param_text(o.aligned_max_deg) + ", min_deg " + param_text(o.min_deg) + ", max_deg " +
+                param_text(o.max_deg) + ": needs 0 <= aligned_max_deg < min_deg <= max_deg");
   return o;
 }
 

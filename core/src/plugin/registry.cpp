@@ -85,6 +85,10 @@ std::unique_ptr<T> instantiate(const PluginDescriptor& d, const std::function<st
 
 }  // namespace
 
+bool names_library(const std::string& plugin) {
+  return plugin.find('/') != std::string::npos || plugin.ends_with(".so") || plugin.find(".so.") != std::string::npos;
+}
+
 const char* to_string(PluginKind kind) {
   switch (kind) {
     case PluginKind::Flow: return "flow";
@@ -142,7 +146,7 @@ const PluginDescriptor& PluginRegistry::load_library(const fs::path& file) {
 }
 
 const PluginDescriptor& PluginRegistry::find(PluginKind kind, const std::string& name) const {
-  if (name.ends_with(".so")) {
+  if (names_library(name)) {
     const auto& d = load_library(name);
     if (d.kind != kind)
       throw Error(name + ": plugin '" + d.name + "' is a " + to_string(d.kind) + " plugin, expected " + to_string(kind));

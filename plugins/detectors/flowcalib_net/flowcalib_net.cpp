@@ -209,10 +209,11 @@ class FlowCalibNet final : public Detector {
     Shape got;
     got.geometric = get("geometric_branch") == "true";
     got.learned = get("learned_branch") == "true";
-    got.geometric_size = std::stoi(get("geometric_size"));
-    got.points = std::stoi(get("points"));
-    got.channels = std::stoi(get("channels"));
-    got.head_width = std::stoi(get("head_width"));
+    const auto integer = [&](const char* key) { return static_cast<int>(nn::header_number(path, key, get(key), true)); };
+    got.geometric_size = integer("geometric_size");
+    got.points = integer("points");
+    got.channels = integer("channels");
+    got.head_width = integer("head_width");
     // Checked against a train or validation sample here; without one (a dataset with a test
     // split only), each test sample's features are checked against the model as it comes.
     const bool any = !context.train.samples.empty() || !context.validation.samples.empty();
@@ -242,7 +243,7 @@ class FlowCalibNet final : public Detector {
       throw Error(path.string() + ": " + e.what());
     }
     net_->set_training(false);
-    for (std::size_t k = 0; k < thresholds_.size(); ++k) thresholds_[k] = std::stod(get(kThresholdKeys[k]));
+    for (std::size_t k = 0; k < thresholds_.size(); ++k) thresholds_[k] = nn::header_number(path, kThresholdKeys[k], get(kThresholdKeys[k]), false);
   }
 
   Options o_;
@@ -301,6 +302,7 @@ PluginDescriptor describe() {
     if (!(o.validation_fraction > 0 && o.validation_fraction < 1)) throw Error(ctx + ".validation_fraction: must be in (0, 1)");
     if (!(o.threshold > 0 && o.threshold < 1)) throw Error(ctx + ".threshold: must be in (0, 1)");
     nn::AdamOptions{.lr = o.train.lr, .weight_decay = o.train.weight_decay, .decoupled = true}.validate();
+    nn::check_model_param(o.model, ctx + ".model");
     return std::make_unique<FlowCalibNet>(std::move(o));
   };
   return p;

@@ -11,6 +11,7 @@
 #include "flowcalib/error.hpp"
 #include "flowcalib/metrics.hpp"
 #include "flowcalib/motion_cues.hpp"
+#include "flowcalib/nn.hpp"
 #include "flowcalib/plugin.hpp"
 #include "fitted.hpp"
 
@@ -203,6 +204,7 @@ PluginDescriptor describe() {
   p.make_detector = [](const Params& params) -> std::unique_ptr<Detector> {
     auto o = table().read(params);
     if (o.threshold_deg <= 0) throw Error(params.context() + ".threshold_deg must be > 0");
+    nn::check_model_param(o.model, params.context() + ".model");
     return std::make_unique<MotionGeometry>(std::move(o));
   };
   return p;

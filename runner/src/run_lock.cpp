@@ -1,0 +1,43 @@
+#include "flowcalib/run_lock.hpp"
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <array>
+#include <cerrno>
+#include <cstring>
+#include <string>
+
+#include "flowcalib/error.hpp"
+
+namespace flowcalib {
+
+RunLock::RunLock(const std::filesystem::path& run_dir, Mode mode) {
+  const auto file = run_dir / ".lock";
+  fd_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw Error(file.string() + ": cannot open the run folder's lock (" + std::strerror(errno) + ")");
+  if (::flock(fd_, (mode == Mode::Alone ? LOCK_EX : LOCK_SH) | LOCK_NB) != 0) {
+    std::array<char, 256> holder{};
+    const auto n = ::pread(fd_, holder.data(), holder.size() - 1, 0);
+    std::string who(holder.data(), n > 0 ? static_cast<std::size_t>(n) : 0);
+    while (!who.empty() && who.back() == '\n') who.pop_back();
+    ::close(fd_);
+    throw Error(run_dir.string() + ": another run is writing into this folder (" +
+                (who.empty() ? std::string("shards of a run") : "pid " + who) + ", per " + file.string() +
+                "); wait for it to end or give another --out");
+  }
+  if (mode == Mode::Alone) {  // who holds it, for the next one's message
+    std::array<char, 256> host{};
+    gethostname(host.data(), host.size() - 1);
+    const std::string who = std::to_string(getpid()) + " on " + host.data() + "\n";
+    const bool noted = ::ftruncate(fd_, 0) == 0 && ::pwrite(fd_, who.data(), who.size(), 0) == static_cast<ssize_t>(who.size());
+    (void)noted;  // the lock holds without the note: the next run's message then lacks the PID
+  }
+}
+
+RunLock::~RunLock() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+}  // namespace flowcalib
