@@ -1,11 +1,16 @@
 #include <catch2/catch.hpp>
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdio>
 #include <map>
 
 #include "flowcalib/geometry.hpp"
 #include "flowcalib/preprocess.hpp"
 #include "flowcalib/synthetic_world.hpp"
 #include "keyframe.hpp"
+#include "test_helpers.hpp"
 
 using namespace flowcalib;
 
@@ -134,4 +139,19 @@ TEST_CASE("on sloped and cambered synthetic roads, UNION's cone-wise planes keep
   // 250 points at a time, lean on what stands in the disk (up to 1 m above the road within
   // 20 m here); one plane at the same cut takes 13,692 such points.
   CHECK(wrong[-1.0] < 0.25 * removed_union);
+}
+
+TEST_CASE("a RANSAC ground that finds no plane says nothing on stderr and returns no plane") {
+  const Matrix3X two = Matrix3X::Random(3, 2);
+  std::vector<bool> inlier;
+  const auto log = test::temp_dir("pclquiet") / "stderr.txt";
+  std::fflush(stderr);
+  const int saved = ::dup(2), file = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  ::dup2(file, 2);
+  const Plane plane = fit_ground(two, PreprocessOptions{}, inlier);
+  std::fflush(stderr);
+  ::dup2(saved, 2);
+  ::close(file), ::close(saved);
+  CHECK(plane.inliers == 0);
+  CHECK(test::read(log).empty());
 }

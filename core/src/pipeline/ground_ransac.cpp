@@ -1,4 +1,5 @@
 // One RANSAC plane with PCL (`preprocessing.ground: ransac_plane`, ours); the paper's UNION scheme is ground_union.cpp.
+#include <pcl/console/print.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/sample_consensus/ransac.h>
@@ -18,6 +19,13 @@ static_assert(EIGEN_DEFAULT_ALIGN_BYTES <= 16, "PCL's Eigen allocates with 16-by
 static_assert(EIGEN_MALLOC_ALREADY_ALIGNED == 1, "Eigen must allocate with plain malloc, as Debian's PCL frees");
 
 Plane fit_ground(const Matrix3X& points, const PreprocessOptions& o, std::vector<bool>& inlier) {
+  // PCL prints its failures ("No samples could be selected!") raw on stderr; a plane not found
+  // is handled below, so its console stays quiet.
+  static const bool quiet = [] {
+    pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+    return true;
+  }();
+  (void)quiet;
   inlier.assign(static_cast<std::size_t>(points.cols()), false);
   auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
   cloud->resize(static_cast<std::size_t>(points.cols()));
