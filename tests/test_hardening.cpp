@@ -191,7 +191,10 @@ TEST_CASE("unclear inputs get errors that name the file, key or value") {
       {file.string() + " --set injection.min_deg=6", "injection: aligned_max_deg 0.4, min_deg 6, max_deg 5: needs"},
       {file.string() + " --set flow.plugin=/usr/lib/x86_64-linux-gnu/libm.so.6", "libm.so.6: not a FlowCalib plugin"},
       {file.string() + " --set detector.params.model=/nowhere/model.fcm", "detector.params.model: '/nowhere/model.fcm' is not a file"},
-      {file.string() + " --set flow.params.max_iterations=x", "--set flow.params.max_iterations: flow.params.max_iterations: 'x' is not an integer"}};
+      {file.string() + " --set flow.params.max_iterations=x", "--set flow.params.max_iterations: flow.params.max_iterations: 'x' is not an integer"},
+      {file.string() + " --set 'flow.params={max_iteratons: 3}'", "--set flow.params: unknown key 'flow.params.max_iteratons'"},
+      {file.string() + " --set 'sample.frames=[1, 2]'", "sample.frames: expected an integer"},
+      {file.string() + " --set dataset.train_scenes=-2", "dataset.train_scenes: -2 is below 0"}};
   for (const auto& [args, expected] : cases) {
     const auto c = test::run_flowcalib("validate " + args);
     INFO(args << "\n" << c.output);

@@ -98,6 +98,12 @@ ConfigNode load_with_bases(const std::filesystem::path& path, std::set<std::file
   return merged;
 }
 
+void set_origin(ConfigNode& node, const Origin& origin) {
+  node.origin = origin;
+  for (auto& item : node.items) set_origin(item, origin);
+  for (auto& [key, child] : node.keys) set_origin(child, origin);
+}
+
 }  // namespace
 
 std::string Origin::str() const {
@@ -207,7 +213,7 @@ void apply_override(ConfigNode& root, const std::string& assignment) {
     throw Error("--set '" + assignment + "': expected key.path=value");
   const std::string path = assignment.substr(0, eq);
   ConfigNode value = parse_yaml(assignment.substr(eq + 1), "--set " + path);
-  value.origin = {"--set " + path, 0};
+  set_origin(value, {"--set " + path, 0});  // its text has no lines of a file
   root.merge_at(path, value);
 }
 

@@ -69,7 +69,7 @@ void check_value(const ParamSpec& spec, const ConfigNode& value, const std::stri
         fail("list entry '" + item.value + "' is not " + a_value_of(spec.type));
     return;
   }
-  if (value.kind != ConfigNode::Kind::Scalar) fail(std::string("expected a ") + to_string(spec.type));
+  if (value.kind != ConfigNode::Kind::Scalar) fail("expected " + a_value_of(spec.type));
   if (!scalar_fits(spec.type, value.value))
     fail("'" + value.value + "' is not " + a_value_of(spec.type));
   if (!spec.choices.empty() &&

@@ -60,7 +60,8 @@ std::vector<ParamSpec> synthetic_param_specs() { return synthetic_table().specs(
 
 std::unique_ptr<Dataset> make_synthetic_dataset(const Params& p) {
   const auto o = synthetic_table().read(p);
-  if (o.train_scenes < 0 || o.val_scenes < 0 || o.test_scenes < 0) throw Error("dataset: scene counts must be >= 0");
+  for (const auto& [key, count] : {std::pair{"train_scenes", o.train_scenes}, {"val_scenes", o.val_scenes}, {"test_scenes", o.test_scenes}})
+    if (count < 0) throw Error(std::string("dataset.") + key + ": " + std::to_string(count) + " is below 0");
   if (o.seconds < 1.0) throw Error("dataset.seconds: " + param_text(o.seconds) + " is below 1 s, too short for a keyframe interval");
   if (o.lidar.azimuth_steps < 8) throw Error("dataset.azimuth_steps: must be at least 8");
   if (o.lidar.max_range <= o.lidar.min_range) throw Error("dataset.max_range must exceed the LiDAR's minimum range");
