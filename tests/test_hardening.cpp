@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 
+#include "flowcalib/atomic_file.hpp"
 #include "flowcalib/point_files.hpp"
 #include "test_helpers.hpp"
 
@@ -202,4 +203,18 @@ TEST_CASE("unclear inputs get errors that name the file, key or value") {
     CHECK_THAT(c.output, Catch::StartsWith("flowcalib: error: ") && Catch::Contains(expected));
     CHECK(std::count(c.output.begin(), c.output.end(), '\n') == 1);
   }
+}
+
+TEST_CASE("the temporaries of a process killed mid-write are removed; a live one's and another host's stay") {
+  const auto dir = test::temp_dir("stale_tmp");
+  char host[256] = {};
+  REQUIRE(gethostname(host, sizeof host - 1) == 0);
+  const std::string here = std::string("x.rec.tmp.") + host + ".";
+  test::write(dir / (here + "4000000.1"), "dead");  // above Linux's default pid_max: no such process
+  test::write(dir / (here + std::to_string(getpid()) + ".1"), "alive");
+  test::write(dir / "x.rec.tmp.another-host.4000000.1", "elsewhere");
+  CHECK(remove_stale_temporaries(dir) == 1);
+  CHECK_FALSE(fs::exists(dir / (here + "4000000.1")));
+  CHECK(fs::exists(dir / (here + std::to_string(getpid()) + ".1")));
+  CHECK(fs::exists(dir / "x.rec.tmp.another-host.4000000.1"));
 }

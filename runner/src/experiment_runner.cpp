@@ -301,7 +301,7 @@ std::vector<RunSummary> run_experiments(const std::vector<Experiment>& experimen
   const auto t0 = Clock::now();
   const auto& shard = request.shard;
   const fs::path staging = out / ".incomplete";
-  if (!shard) fs::remove_all(staging);  // what a failed run before this one left
+  if (!shard) fs::remove_all(staging), remove_stale_temporaries(out);  // what a failed or killed run before this one left
   std::vector<std::string> keys;  // each variant's upstream hash: variants that share one share the units
   std::map<std::string, std::vector<std::string>> variants_of;
   std::map<std::string, bool> flows_read;  // by a detector of a variant of that hash

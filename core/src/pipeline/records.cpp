@@ -10,6 +10,7 @@
 #include <optional>
 #include <thread>
 
+#include "flowcalib/atomic_file.hpp"
 #include "flowcalib/error.hpp"
 #include "flowcalib/flow_chain.hpp"
 #include "flowcalib/injection.hpp"
@@ -252,6 +253,7 @@ std::vector<SampleRecord> compute_records(const Experiment& e, const Dataset& da
     for (const auto& f : e.features) workers.features.back().push_back(make_features(*f.descriptor, f.params));
   }
   if (cache) fs::create_directories(cache_dir);
+  if (cache && remove_stale_temporaries(cache_dir) > 0) log("  cache: removed the temporary files of a run killed mid-write");
   std::vector<SampleRecord> records(shard ? 0 : specs.size());  // a shard keeps nothing in memory
   const std::uint64_t index_fingerprint = files_fingerprint(data.index_files());
   std::atomic<std::size_t> next{0}, resumed{0};
