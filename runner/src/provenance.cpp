@@ -1,11 +1,10 @@
 #include "flowcalib/provenance.hpp"
 
-#include <unistd.h>
-
 #include <array>
 #include <chrono>
 #include <ctime>
 
+#include "flowcalib/atomic_file.hpp"
 #include "flowcalib/build_info.hpp"
 
 namespace flowcalib {
@@ -19,11 +18,7 @@ std::string utc_timestamp() {
   return text.data();
 }
 
-RunOrigin RunOrigin::now(std::string command_line) {
-  std::array<char, 256> host{};
-  if (gethostname(host.data(), host.size() - 1) != 0) host[0] = '\0';
-  return {std::move(command_line), host.data(), utc_timestamp()};
-}
+RunOrigin RunOrigin::now(std::string command_line) { return {std::move(command_line), host_name(), utc_timestamp()}; }
 
 std::string shell_command(const std::vector<std::string>& argv) {
   std::string line;

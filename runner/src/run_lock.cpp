@@ -9,6 +9,7 @@
 #include <cstring>
 #include <string>
 
+#include "flowcalib/atomic_file.hpp"
 #include "flowcalib/error.hpp"
 
 namespace flowcalib {
@@ -28,9 +29,7 @@ RunLock::RunLock(const std::filesystem::path& run_dir, Mode mode) {
                 "); wait for it to end or give another --out");
   }
   if (mode == Mode::Alone) {  // who holds it, for the next one's message
-    std::array<char, 256> host{};
-    gethostname(host.data(), host.size() - 1);
-    const std::string who = std::to_string(getpid()) + " on " + host.data() + "\n";
+    const std::string who = std::to_string(getpid()) + " on " + host_name() + "\n";
     const bool noted = ::ftruncate(fd_, 0) == 0 && ::pwrite(fd_, who.data(), who.size(), 0) == static_cast<ssize_t>(who.size());
     (void)noted;  // the lock holds without the note: the next run's message then lacks the PID
   }

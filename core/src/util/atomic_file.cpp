@@ -13,15 +13,11 @@
 
 namespace flowcalib {
 
-namespace {
-
 std::string host_name() {
   char host[256] = {};
   if (gethostname(host, sizeof host - 1) != 0) return "host";
   return host;
 }
-
-}  // namespace
 
 void write_file_atomic(const std::filesystem::path& path, const std::string& content) {
   // A name of this host, process and thread alone: writers of the same file never share one.
