@@ -55,8 +55,9 @@ std::vector<std::string> differing_keys(const std::vector<RunSummary>& runs) {
     for (const auto& [k, v] : r.config) ++seen[k];
   std::vector<std::string> out;
   for (const auto& [key, count] : seen) {
+    const auto& k = key;  // clang 14 cannot capture a structured binding
     const bool differs = count != static_cast<int>(runs.size()) ||
-                         std::any_of(runs.begin(), runs.end(), [&](const RunSummary& r) { return r.config.at(key) != runs.front().config.at(key); });
+                         std::any_of(runs.begin(), runs.end(), [&](const RunSummary& r) { return r.config.at(k) != runs.front().config.at(k); });
     if (differs) out.push_back(key);
   }
   return out;

@@ -65,8 +65,13 @@ bool kernels_serve(long rows) {
 }
 
 #ifdef FLOWCALIB_AVX2_KERNELS
+// The kernels are compiled for AVX2 and FMA (called only where the CPU has them).
+#if defined(__clang__)
+#pragma clang attribute push(__attribute__((target("avx2,fma"))), apply_to = function)
+#else
 #pragma GCC push_options
 #pragma GCC target("avx2,fma")
+#endif
 #define FLOWCALIB_INLINE __attribute__((always_inline))  // lambdas too
 
 // Calls tile(std::integral_constant<int, width>, first column) over n columns.
@@ -191,7 +196,11 @@ void outer_kernel(const float* dz, long rows, long cols, ConstView x, float* dw)
 }
 
 #undef FLOWCALIB_INLINE
+#if defined(__clang__)
+#pragma clang attribute pop
+#else
 #pragma GCC pop_options
+#endif
 #else
 void affine_kernel(const float*, long, long, long, const float*, ConstView, bool, float*, const float* = nullptr, long = 0) {}
 void row_sums_kernel(float*, const float*, long, long, float*) {}
