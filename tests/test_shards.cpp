@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <set>
 
+#include "flowcalib/provenance.hpp"
 #include "test_helpers.hpp"
 
 using namespace flowcalib;
@@ -182,9 +183,9 @@ TEST_CASE("flowcalib slurm writes an array job and a merge job, and says so when
   const auto shards = test::read(out / "slurm" / "shards.sbatch");
   CHECK_THAT(shards, Catch::Contains("#SBATCH --array=0-2") && Catch::Contains("#SBATCH --cpus-per-task=1") &&
                          Catch::Contains("#SBATCH --mem=2G") && Catch::Contains("--shard \"${SLURM_ARRAY_TASK_ID}/3\"") &&
-                         Catch::Contains("--set 'run.seed=9'"));
+                         Catch::Contains("--set run.seed=9"));
   const auto merge = test::read(out / "slurm" / "merge.sbatch");
-  CHECK_THAT(merge, Catch::Contains(" run '" + experiment_file().string() + "' --out '" + out.string() + "'"));
+  CHECK_THAT(merge, Catch::Contains(" run " + shell_word(experiment_file().string()) + " --out " + shell_word(out.string())));
   CHECK_THAT(merge, !Catch::Contains("--shard"));
   CHECK_THAT(test::read(out / "slurm" / "submit.sh"), Catch::Contains("--dependency=afterok:"));
   // Usage errors (exit 2) name the flag; --shard belongs to the array job (exit 1).

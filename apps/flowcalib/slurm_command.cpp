@@ -13,6 +13,7 @@
 #include "commands.hpp"
 #include "flowcalib/atomic_file.hpp"
 #include "flowcalib/error.hpp"
+#include "flowcalib/provenance.hpp"
 
 namespace flowcalib::cli {
 namespace {
@@ -25,13 +26,6 @@ struct SlurmOptions {
   bool submit = false;
 };
 
-// A word the shell reads back as itself.
-std::string quoted(const std::string& word) {
-  std::string out = "'";
-  for (const char c : word) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
 std::string header(const SlurmOptions& o, const std::string& name, const fs::path& log) {
   std::ostringstream s;
   s << "#!/bin/bash\n#SBATCH --job-name=" << name << "\n#SBATCH --cpus-per-task=" << o.cpus_per_task << "\n#SBATCH --mem=" << o.mem
@@ -43,11 +37,11 @@ std::string header(const SlurmOptions& o, const std::string& name, const fs::pat
 
 // The `flowcalib run` command of every job: absolute paths, the same --set and --variant.
 std::string run_command(const RunRequest& r, const fs::path& out) {
-  std::string cmd = quoted(boost::dll::program_location().string()) + " run " + quoted(fs::absolute(r.file).string()) +
-                    " --out " + quoted(out.string());
-  for (const auto& o : r.overrides) cmd += " --set " + quoted(o);
-  for (const auto& sweep : r.sweeps) cmd += " --sweep " + quoted(sweep);
-  if (r.variant) cmd += " --variant " + quoted(*r.variant);
+  std::string cmd = shell_word(boost::dll::program_location().string()) + " run " + shell_word(fs::absolute(r.file).string()) +
+                    " --out " + shell_word(out.string());
+  for (const auto& o : r.overrides) cmd += " --set " + shell_word(o);
+  for (const auto& sweep : r.sweeps) cmd += " --sweep " + shell_word(sweep);
+  if (r.variant) cmd += " --variant " + shell_word(*r.variant);
   return cmd;
 }
 
@@ -87,7 +81,7 @@ void write_slurm_jobs(const SlurmOptions& o, const RunRequest& request) {
   const std::string submit =
       "#!/bin/bash\n# Submits the shards, then the merge once they all end well. To run some shards again (those\n"
       "# `flowcalib status` reports missing): " + dir.string() + "/submit.sh K[,K...]\n"
-      "set -euo pipefail\ncd " + quoted(dir.string()) + "\narray=()\n[[ $# -gt 0 ]] && array=(--array=\"$1\")\n"
+      "set -euo pipefail\ncd " + shell_word(dir.string()) + "\narray=()\n[[ $# -gt 0 ]] && array=(--array=\"$1\")\n"
       "shards=$(sbatch --parsable \"${array[@]}\" shards.sbatch)\nshards=${shards%%;*}\n"
       "merge=$(sbatch --parsable --dependency=afterok:\"$shards\" merge.sbatch)\necho \"shards $shards merge ${merge%%;*}\"\n";
   write_file_atomic(dir / "shards.sbatch", shards);
@@ -103,7 +97,7 @@ void write_slurm_jobs(const SlurmOptions& o, const RunRequest& request) {
   if (!on_path("sbatch"))
     throw Error("slurm: sbatch is not on the PATH; the scripts were still written: submit them with " + (dir / "submit.sh").string() +
                 " where Slurm is");
-  const auto jobs = output_of(quoted((dir / "submit.sh").string()));
+  const auto jobs = output_of(shell_word((dir / "submit.sh").string()));
   write_file_atomic(dir / "jobs.txt", jobs + "\n");
   std::cout << "submitted: " << jobs << " (array 0-" << o.shards - 1 << "; the merge runs afterok)\n";
 }

@@ -20,15 +20,18 @@ std::string utc_timestamp() {
 
 RunOrigin RunOrigin::now(std::string command_line) { return {std::move(command_line), host_name(), utc_timestamp()}; }
 
+std::string shell_word(const std::string& word) {
+  const bool plain = !word.empty() && word.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789"
+                                                             "-_./=:,+@%") == std::string::npos;
+  if (plain) return word;
+  std::string quoted = "'";
+  for (const char c : word) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return quoted + "'";
+}
+
 std::string shell_command(const std::vector<std::string>& argv) {
   std::string line;
-  for (const auto& arg : argv) {
-    const bool plain = !arg.empty() && arg.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789"
-                                                             "-_./=:,+@%") == std::string::npos;
-    std::string quoted = "'";
-    for (const char c : arg) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    line += (line.empty() ? "" : " ") + (plain ? arg : quoted + "'");
-  }
+  for (const auto& arg : argv) line += (line.empty() ? "" : " ") + shell_word(arg);
   return line;
 }
 

@@ -20,7 +20,10 @@ struct RunOrigin {
   static RunOrigin now(std::string command_line);
 };
 std::string utc_timestamp();  // "2026-12-17T08:01:02Z"
-// argv as one line a shell reads back: arguments with spaces or quotes single-quoted.
+// A word as a shell reads it back: single-quoted when it holds anything but letters, digits
+// and -_./=:,+@%.
+std::string shell_word(const std::string& word);
+// argv as one line a shell reads back, each argument a shell_word.
 std::string shell_command(const std::vector<std::string>& argv);
 // A config as "dotted.key" -> value text (lists of scalars as "[a, b]", lists of maps by
 // index: "features.0.plugin"), the form in which runs' configs are compared.
