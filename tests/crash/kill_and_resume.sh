@@ -6,18 +6,8 @@
 # Usage: kill_and_resume.sh FLOWCALIB
 set -euo pipefail
 flowcalib=$1
-work=$(mktemp -d /tmp/flowcalib-crash.XXXXXX)
-trap 'rm -rf "$work"' EXIT
-cat > "$work/exp.yaml" <<'YAML'
-name: crash
-run: {threads: 2}
-dataset: {source: synthetic, train_scenes: 3, test_scenes: 3, seconds: 6}
-sample: {frames: 3}
-flow: {plugin: icp, params: {threads: 1}}
-features: [{plugin: motion_cues}]
-detector: {plugin: motion_geometry}
-variants: {with_ground: {}, motion_only: {detector.params.use_ground: false}}
-YAML
+source "$(dirname "$0")/../lib.sh" crash
+{ tiny_experiment crash 3 6; echo "variants: {with_ground: {}, motion_only: {detector.params.use_ground: false}}"; } > "$work/exp.yaml"
 "$flowcalib" -q run "$work/exp.yaml" --out "$work/whole" > /dev/null
 for delay in 0.3 0.7 1.2 1.8 2.5; do
   "$flowcalib" -q run "$work/exp.yaml" --out "$work/killed" > /dev/null 2>&1 &

@@ -6,16 +6,8 @@
 set -euo pipefail
 flowcalib=$1
 here=$(cd "$(dirname "$0")" && pwd)
-work=$(mktemp -d /tmp/flowcalib-strict.XXXXXX)
-trap 'rm -rf "$work"' EXIT
-cat > "$work/exp.yaml" <<'YAML'
-name: strict
-run: {threads: 2}
-dataset: {source: synthetic, train_scenes: 2, test_scenes: 2, seconds: 4.5}
-sample: {frames: 3}
-flow: {plugin: icp, params: {threads: 1}}
-features: [{plugin: motion_cues}]
-detector: {plugin: motion_geometry}
+source "$here/../lib.sh" strict
+{ tiny_experiment strict 2 4.5; cat <<'YAML'; } > "$work/exp.yaml"
 evaluation: {plots: [png, svg, pdf]}
 variants:
   'say "hi", & $x_{1}^~\ 100%': {}
