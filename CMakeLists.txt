@@ -44,5 +44,8 @@ if(FLOWCALIB_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+if(FLOWCALIB_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
 
 include(FlowcalibInstall)

@@ -1,16 +1,18 @@
 #!/usr/bin/env bash
 # Installs the Debian packages FlowCalib needs (only those missing), configures and builds.
-# Idempotent; quick when everything is present. Usage: scripts/setup.sh [--tests] [--no-build]
+# Idempotent; quick when everything is present. Usage: scripts/setup.sh [--tests] [--fuzz] [--no-build]
 # --tests adds what only the tests need: Slurm and munge, for the one-node cluster test;
-# Python 3 with YAML, for the strict reading of every file a run writes.
+# Python 3 with YAML, for the strict reading of every file a run writes. --fuzz adds clang
+# and its libFuzzer and sanitizer runtimes (scripts/fuzz.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-with_tests=false; build=true
+with_tests=false; with_fuzz=false; build=true
 for arg in "$@"; do
   case $arg in
     --tests) with_tests=true ;;
+    --fuzz) with_fuzz=true ;;
     --no-build) build=false ;;
-    *) echo "setup: unknown option '$arg' (--tests, --no-build)" >&2; exit 2 ;;
+    *) echo "setup: unknown option '$arg' (--tests, --fuzz, --no-build)" >&2; exit 2 ;;
   esac
 done
 
@@ -18,6 +20,7 @@ packages=(cmake ninja-build g++ libeigen3-dev libpcl-dev libboost-dev
           libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libfccp-dev libnanoflann-dev libsimdjson-dev libcairo2-dev pkg-config catch2
           libopenblas-dev libceres-dev)
 $with_tests && packages+=(slurm-wlm munge python3 python3-yaml)
+$with_fuzz && packages+=(clang-14 libclang-rt-14-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

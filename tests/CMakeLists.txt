@@ -31,6 +31,7 @@ add_executable(flowcalib_tests
   test_drive.cpp
   test_outputs.cpp
   test_hardening.cpp
+  test_fuzz_findings.cpp
   test_nn.cpp
   test_nn_batch.cpp
   test_flowcalib_net.cpp

@@ -184,11 +184,14 @@ TEST_CASE("unclear inputs get errors that name the file, key or value") {
   const auto dir = test::temp_dir("unclear");
   test::write(dir / "empty.yaml", "");
   test::write(dir / "binary.yaml", std::string("\x7f" "ELF\x02\x01\x01\0\0\0", 10) + "\xff\xfe");
+  test::write(dir / "device_base.yaml", "_base_: /dev/zero\n");  // read whole, it would fill memory
   const auto file = test::experiment_file(test::kTinyExperiment);
   const std::vector<std::pair<std::string, std::string>> cases = {
       {(dir / "empty.yaml").string(), "empty.yaml: an empty experiment file"},
       {(dir / "binary.yaml").string(), "binary.yaml: not a text file (byte 7 is NUL)"},
       {dir.string(), ": a folder, not an experiment file"},
+      {"/dev/zero", "/dev/zero: not a regular file"},
+      {(dir / "device_base.yaml").string(), "/dev/zero: not a regular file"},
       {file.string() + " --set injection.min_deg=6", "injection: aligned_max_deg 0.4, min_deg 6, max_deg 5: needs"},
       {file.string() + " --set flow.plugin=/usr/lib/x86_64-linux-gnu/libm.so.6", "libm.so.6: not a FlowCalib plugin"},
       {file.string() + " --set detector.params.model=/nowhere/model.fcm", "detector.params.model: '/nowhere/model.fcm' is not a file"},

@@ -194,7 +194,6 @@ RunSummary run_variant(const Experiment& e, const std::vector<SampleRecord>& rec
 
 std::vector<Experiment> load_experiment(const RunRequest& request) {
   if (request.file != "-" && !fs::exists(request.file)) throw Error(request.file.string() + ": no such experiment file");
-  if (fs::is_directory(request.file)) throw Error(request.file.string() + ": a folder, not an experiment file");
   const auto overridden = [&](ConfigNode config) {  // the command line has the last word, after the variant's
     for (const auto& o : request.overrides) apply_override(config, o);
     return config;

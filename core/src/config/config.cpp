@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <array>
 #include <fstream>
 #include <iostream>
 #include <iterator>
@@ -58,12 +59,29 @@ YAML::Node to_yaml_node(const ConfigNode& node) {
   }
 }
 
+// An experiment file is text of a few kilobytes: a device or an endless pipe is refused, not
+// read until memory runs out.
+constexpr std::size_t kMaxConfigBytes = std::size_t{16} << 20;
+
+std::string read_stream(std::istream& in, const std::string& name) {
+  std::string text;
+  std::array<char, 1 << 16> chunk{};
+  while (in.read(chunk.data(), chunk.size()) || in.gcount() > 0) {
+    text.append(chunk.data(), static_cast<std::size_t>(in.gcount()));
+    if (text.size() > kMaxConfigBytes) throw Error(name + ": over 16 MiB, not an experiment file");
+  }
+  return text;
+}
+
 std::string read_text(const std::filesystem::path& path) {
+  namespace fs = std::filesystem;
+  const auto type = fs::status(path).type();
+  if (type == fs::file_type::directory) throw Error(path.string() + ": a folder, not an experiment file");
+  if (type != fs::file_type::regular && type != fs::file_type::fifo && type != fs::file_type::not_found)
+    throw Error(path.string() + ": not a regular file");
   std::ifstream in(path);
   if (!in) throw Error(path.string() + ": cannot open file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  return read_stream(in, path.string());
 }
 
 ConfigNode load_with_bases(const std::filesystem::path& path, std::set<std::filesystem::path>& stack) {
@@ -73,7 +91,7 @@ ConfigNode load_with_bases(const std::filesystem::path& path, std::set<std::file
   // "-": standard input, its _base_ paths relative to the working folder.
   const bool from_stdin = path == "-";
   const std::string name = from_stdin ? "<stdin>" : path.string();
-  const std::string text = from_stdin ? std::string(std::istreambuf_iterator<char>(std::cin), {}) : read_text(path);
+  const std::string text = from_stdin ? read_stream(std::cin, name) : read_text(path);
   if (const auto nul = text.find('\0'); nul != std::string::npos)
     throw Error(name + ": not a text file (byte " + std::to_string(nul) + " is NUL)");
   ConfigNode own = parse_yaml(text, name);

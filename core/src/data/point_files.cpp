@@ -1,6 +1,7 @@
 #include "flowcalib/point_files.hpp"
 
 #include <fstream>
+#include <limits>
 #include <vector>
 
 #include "flowcalib/error.hpp"
@@ -50,7 +51,13 @@ PointCloud read_point_file(const fs::path& file, PointFormat format) {
     const float* p = raw.data() + static_cast<std::size_t>(i) * k;
     c.points.col(i) << p[0], p[1], p[2];
     c.intensity[static_cast<std::size_t>(i)] = p[3];
-    if (format == PointFormat::NuScenes) c.ring[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(p[4]);
+    if (format != PointFormat::NuScenes) continue;
+    // A ring that is no laser's number (NaN, negative, past 255) marks a corrupt point: it is
+    // made invalid, and dropped and counted with the others.
+    if (p[4] >= 0.0F && p[4] <= 255.0F)
+      c.ring[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(p[4]);
+    else
+      c.points.col(i).setConstant(std::numeric_limits<double>::quiet_NaN());
   }
   return c;
 }

@@ -31,31 +31,41 @@ struct Writer {
   }
 };
 
+// Reads a payload from its front; a count is checked against the bytes left before anything
+// is allocated for it.
 struct Reader {
-  std::istream& in;
+  std::string_view in;
+  void take(void* out, std::size_t n) {
+    if (n > in.size()) throw std::runtime_error("truncated");
+    if (n) std::memcpy(out, in.data(), n);
+    in.remove_prefix(n);
+  }
   template <class T>
   T pod() {
     T v{};
-    if (!in.read(reinterpret_cast<char*>(&v), sizeof v)) throw std::runtime_error("truncated");
+    take(&v, sizeof v);
     return v;
   }
   std::string str() {
     const auto n = pod<std::uint64_t>();
     if (n > (1u << 20)) throw std::runtime_error("bad string");
+    if (n > in.size()) throw std::runtime_error("truncated");
     std::string s(n, '\0');
-    if (!in.read(s.data(), static_cast<std::streamsize>(n))) throw std::runtime_error("truncated");
+    take(s.data(), n);
     return s;
   }
   template <class M>
   M matrix() {
     const auto rows = pod<std::int64_t>(), cols = pod<std::int64_t>();
-    if (rows < 0 || cols < 0 || rows * cols > (1LL << 30)) throw std::runtime_error("bad matrix");
+    constexpr std::int64_t kMaxValues = std::int64_t{1} << 30;  // each bound first: the product must not overflow
+    if (rows < 0 || cols < 0 || rows > kMaxValues || cols > kMaxValues || rows * cols > kMaxValues) throw std::runtime_error("bad matrix");
     if ((M::RowsAtCompileTime != Eigen::Dynamic && rows != M::RowsAtCompileTime) ||
         (M::ColsAtCompileTime != Eigen::Dynamic && cols != M::ColsAtCompileTime))
       throw std::runtime_error("bad matrix shape");
+    const auto bytes = sizeof(typename M::Scalar) * static_cast<std::size_t>(rows * cols);
+    if (bytes > in.size()) throw std::runtime_error("truncated");
     Eigen::Matrix<typename M::Scalar, Eigen::Dynamic, Eigen::Dynamic> m(rows, cols);
-    if (!in.read(reinterpret_cast<char*>(m.data()), static_cast<std::streamsize>(sizeof(typename M::Scalar) * m.size())))
-      throw std::runtime_error("truncated");
+    take(m.data(), bytes);
     return M(m);
   }
 };
@@ -100,9 +110,8 @@ CachedRecord load_record(const std::filesystem::path& file) {
   const std::string_view payload(bytes.data() + kHeaderSize, bytes.size() - kHeaderSize);
   if (payload.size() != size) return bad("truncated: " + std::to_string(payload.size()) + " of " + std::to_string(size) + " bytes");
   if (hash_string(payload) != hash) return bad("checksum mismatch");
-  std::istringstream stream{std::string(payload)};
   try {
-    Reader r{stream};
+    Reader r{payload};
     SampleRecord s;
     s.id = r.str(), s.split = r.str(), s.skip_reason = r.str(), s.seconds = r.pod<double>();
     s.scene = r.str(), s.time = r.pod<double>(), s.knock_time = r.pod<double>(), s.data_fingerprint = r.pod<std::uint64_t>();
@@ -134,7 +143,7 @@ CachedRecord load_record(const std::filesystem::path& file) {
       g.inliers = r.pod<Eigen::Index>();
       s.input.ground.push_back(g);
     }
-    if (stream.peek() != std::char_traits<char>::eof()) throw std::runtime_error("trailing bytes");
+    if (!r.in.empty()) throw std::runtime_error("trailing bytes");
     return {std::move(s), {}};
   } catch (const std::exception& ex) {
     return bad(ex.what());
