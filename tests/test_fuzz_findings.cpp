@@ -6,6 +6,7 @@
 #include <cstring>
 #include <limits>
 
+#include "flowcalib/nn.hpp"
 #include "flowcalib/point_files.hpp"
 #include "flowcalib/preprocess.hpp"
 #include "flowcalib/record_cache.hpp"
@@ -48,4 +49,18 @@ TEST_CASE("a cache record whose matrix claims more values than an int64 holds is
   const auto back = load_record(file);
   CHECK_FALSE(back.record);
   CHECK_THAT(back.problem, Catch::Contains("1.rec: bad matrix"));
+}
+
+// model_file: a tensor of 0 x 2^31 holds no value, but its finiteness check walked every
+// column: 64 of them took minutes. An empty tensor is not scanned.
+TEST_CASE("a model file of empty tensors with two billion columns loads at once") {
+  const auto file = test::temp_dir("model") / "model.fcm";
+  std::string bytes = "FLOWCALIB-MODEL\nkind k\nversion 1\nheader 0\ntensors 64\n";
+  const std::int64_t shape[2] = {0, std::int64_t{1} << 31};
+  for (int i = 0; i < 64; ++i) bytes.append(reinterpret_cast<const char*>(shape), sizeof shape);
+  test::write(file, bytes);
+  const auto model = nn::load_model(file, "k", 1);
+  REQUIRE(model.tensors.size() == 64);
+  CHECK(model.tensors[63].cols() == shape[1]);
+  CHECK(model.tensors[63].size() == 0);
 }

@@ -119,7 +119,8 @@ ModelFile load_model(const std::filesystem::path& path, const std::string& kind,
     const std::string data = r.bytes(static_cast<std::size_t>(rows * cols) * sizeof(float), what);  // the file holds it: now allocate
     Tensor t(rows, cols);
     if (!data.empty()) std::memcpy(t.data(), data.data(), data.size());
-    if (!t.allFinite()) r.fail(what + " holds non-finite values");
+    // An empty tensor is not scanned: Eigen would walk all of a 0 x 2^31 shape's columns.
+    if (t.size() > 0 && !t.allFinite()) r.fail(what + " holds non-finite values");
     m.tensors.push_back(std::move(t));
   }
   if (!r.done()) r.fail("bytes after the last tensor");
