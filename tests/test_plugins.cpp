@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include "flowcalib/error.hpp"
+#include "flowcalib/library_identity.hpp"
 #include "flowcalib/registry.hpp"
 #include "test_helpers.hpp"
 
@@ -66,4 +67,21 @@ TEST_CASE("a plugin whose factory throws is reported with its name") {
   const auto& d = registry.find(PluginKind::Detector, "test_throwing");
   CHECK_THROWS_WITH(make_detector(d, Params(d.params, ConfigNode(), "detector.params")),
                     Catch::Contains("plugin 'test_throwing' failed to start: out of coffee"));
+}
+
+TEST_CASE("a library's identity is its build-id, wherever it lies; a file without one is keyed on its bytes") {
+  const fs::path core = fs::path(FLOWCALIB_BUILD_DIR) / "lib" / "libflowcalib_core.so";
+  const auto id = library_identity(core);
+  REQUIRE(id.rfind("build-id:", 0) == 0);
+  CHECK(id.size() == std::string("build-id:").size() + 40);  // GNU ld's default: a SHA-1
+  CHECK(id.find_first_not_of("0123456789abcdef", 9) == std::string::npos);
+  const auto dir = test::temp_dir("identity");
+  fs::copy_file(core, dir / "copy.so");
+  CHECK(library_identity(dir / "copy.so") == id);
+  test::write(dir / "script.so", "not an ELF file");
+  const auto content = library_identity(dir / "script.so");
+  CHECK(content.rfind("content:", 0) == 0);
+  test::write(dir / "script.so", "not an ELF file either");
+  CHECK(library_identity(dir / "script.so") != content);
+  CHECK_THROWS_WITH(library_identity(dir / "none.so"), Catch::Contains("none.so: cannot read the library"));
 }
