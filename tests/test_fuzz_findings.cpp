@@ -52,7 +52,7 @@ TEST_CASE("a cache record whose matrix claims more values than an int64 holds is
 }
 
 // model_file: a tensor of 0 x 2^31 holds no value, but its finiteness check walked every
-// column: 64 of them took minutes. An empty tensor is not scanned.
+// column: one such input ran past the fuzzer's 10-second limit. An empty tensor is not scanned.
 TEST_CASE("a model file of empty tensors with two billion columns loads at once") {
   const auto file = test::temp_dir("model") / "model.fcm";
   std::string bytes = "FLOWCALIB-MODEL\nkind k\nversion 1\nheader 0\ntensors 64\n";
