@@ -220,6 +220,7 @@ TEST_CASE("a shard killed mid-run leaves no cache file half written") {
   const auto merge = run(out);
   INFO(merge.output);
   REQUIRE(merge.status == 0);
-  CHECK_THAT(merge.output, !Catch::Contains("cache: "));  // every file there read back whole
+  // Every file there read back whole (a kill mid-write leaves only a temporary, removed).
+  CHECK_THAT(merge.output, !Catch::Contains("computing it again"));
   CHECK(test::read(out / "with_ground" / "predictions.csv") == test::read(one_process_run() / "with_ground" / "predictions.csv"));
 }
