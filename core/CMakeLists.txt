@@ -16,13 +16,10 @@ flowcalib_add_library(core SOURCES
   src/data/synthetic_lidar.cpp
   src/data/synthetic_dataset.cpp
   src/data/point_files.cpp
+  src/data/pose_files.cpp
   src/data/pcd_file.cpp
   src/data/dataset.cpp
-  src/data/nuscenes_dataset.cpp
-  src/data/nuscenes_splits.cpp
   src/data/nuscenes_writer.cpp
-  src/data/kitti_dataset.cpp
-  src/data/point_folder_dataset.cpp
   src/pipeline/preprocess.cpp
   src/pipeline/ground_ransac.cpp
   src/pipeline/ground_union.cpp

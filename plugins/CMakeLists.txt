@@ -6,3 +6,8 @@ add_subdirectory(features/flow_points)
 add_subdirectory(features/motion_cues)
 add_subdirectory(detectors/motion_geometry)
 add_subdirectory(detectors/flowcalib_net)
+add_subdirectory(datasets/synthetic)
+add_subdirectory(datasets/nuscenes)
+add_subdirectory(datasets/kitti_odometry)
+# The example of a dataset plugin is also the reader `flowcalib detect --points` uses.
+add_subdirectory(${PROJECT_SOURCE_DIR}/examples/point_folder_dataset ${CMAKE_CURRENT_BINARY_DIR}/datasets/point_folder)

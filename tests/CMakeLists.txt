@@ -36,10 +36,17 @@ add_executable(flowcalib_tests
   test_nn_batch.cpp
   test_flowcalib_net.cpp
   test_nsfp.cpp
-  ${PROJECT_SOURCE_DIR}/plugins/detectors/motion_geometry/calibration.cpp  # its fits, tested alone
-  ${PROJECT_SOURCE_DIR}/plugins/detectors/motion_geometry/noise_model.cpp)
-target_link_libraries(flowcalib_tests PRIVATE flowcalib_runner flowcalib_plot Catch2::Catch2)
-target_include_directories(flowcalib_tests PRIVATE ${PROJECT_SOURCE_DIR}/plugins/detectors/motion_geometry)
+  # Plugins' parts tested alone: motion_geometry's fits, the dataset readers' classes.
+  ${PROJECT_SOURCE_DIR}/plugins/detectors/motion_geometry/calibration.cpp
+  ${PROJECT_SOURCE_DIR}/plugins/detectors/motion_geometry/noise_model.cpp
+  ${PROJECT_SOURCE_DIR}/plugins/datasets/nuscenes/nuscenes_dataset.cpp
+  ${PROJECT_SOURCE_DIR}/plugins/datasets/nuscenes/nuscenes_splits.cpp
+  ${PROJECT_SOURCE_DIR}/plugins/datasets/kitti_odometry/kitti_dataset.cpp
+  ${PROJECT_SOURCE_DIR}/examples/point_folder_dataset/point_folder_dataset.cpp)
+target_link_libraries(flowcalib_tests PRIVATE flowcalib_runner flowcalib_plot Catch2::Catch2 simdjson::simdjson)
+target_include_directories(flowcalib_tests PRIVATE
+  ${PROJECT_SOURCE_DIR}/plugins/detectors/motion_geometry ${PROJECT_SOURCE_DIR}/plugins/datasets/nuscenes
+  ${PROJECT_SOURCE_DIR}/plugins/datasets/kitti_odometry ${PROJECT_SOURCE_DIR}/examples/point_folder_dataset)
 target_compile_definitions(flowcalib_tests PRIVATE
   FLOWCALIB_TEST_PLUGIN_DIR="${TEST_PLUGIN_DIR}"
   FLOWCALIB_PLUGIN_DIR="${FLOWCALIB_PLUGIN_OUTPUT_DIR}"
@@ -48,7 +55,8 @@ target_compile_definitions(flowcalib_tests PRIVATE
   FLOWCALIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 flowcalib_set_warnings(flowcalib_tests)
 add_dependencies(flowcalib_tests flowcalib flowcalib_test_zero_flow flowcalib_test_throwing flowcalib_test_wrong_abi flowcalib_test_nan_features
-                 flowcalib_not_a_plugin flowcalib_icp flowcalib_nsfp flowcalib_ceres_rigid flowcalib_geometric flowcalib_motion_geometry)
+                 flowcalib_not_a_plugin flowcalib_icp flowcalib_nsfp flowcalib_ceres_rigid flowcalib_geometric flowcalib_motion_geometry
+                 flowcalib_synthetic flowcalib_nuscenes flowcalib_kitti_odometry flowcalib_point_folder)
 catch_discover_tests(flowcalib_tests)
 # The same products through each path, whichever the machine picks by itself.
 add_test(NAME "Linear's products through BLAS" COMMAND flowcalib_tests "Linear's products*")

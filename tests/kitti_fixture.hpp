@@ -4,7 +4,7 @@
 #include <cstdio>
 
 #include "flowcalib/geometry.hpp"
-#include "flowcalib/kitti.hpp"
+#include "kitti_dataset.hpp"
 #include "flowcalib/point_files.hpp"
 #include "flowcalib/synthetic_world.hpp"
 #include "test_helpers.hpp"

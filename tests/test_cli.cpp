@@ -63,6 +63,30 @@ TEST_CASE("flowcalib synth writes a dataset that runs through the nuScenes reade
   CHECK_THAT(bad.output, Catch::Contains("'many' is not an integer"));
 }
 
+TEST_CASE("a run reads its dataset once for all variants with the same dataset section") {
+  const auto dir = test::temp_dir("one_dataset");
+  REQUIRE(test::run_flowcalib("-q synth --out " + (dir / "data").string() + " --scenes 3 --seconds 2.5 --seed 4").status == 0);
+  const auto file = experiment(kTiny);
+  const std::string nuscenes = " --set dataset.source=nuscenes --set dataset.dataroot=" + (dir / "data").string() +
+                               " --set dataset.version=v1.0-synthetic --set dataset.test_scene_names=[synthetic-2]";
+  const auto reads = [](const std::string& text) {  // the note of each time the tables are read
+    const std::string note = "dataset nuscenes: 3 scenes read in";
+    std::size_t n = 0;
+    for (auto at = text.find(note); at != std::string::npos; at = text.find(note, at + 1)) ++n;
+    return n;
+  };
+  const auto r = test::run_flowcalib("run " + file.string() + " --out " + (dir / "run").string() + nuscenes +
+                                     " --sweep detector.params.observable_sigma_deg=0.8,1,1.2");
+  INFO(r.output);
+  REQUIRE(r.status == 0);
+  CHECK(reads(test::read(dir / "run" / "log.txt")) == 1);
+  CHECK_THAT(r.output, Catch::Contains("variant observable_sigma_deg=1.2: 8 train, 4 test samples"));
+  const auto v = test::run_flowcalib("validate " + file.string() + nuscenes + " --sweep dataset.val_fraction=0.1,0.2 --sweep detector.params.observable_sigma_deg=0.8,1");
+  INFO(v.output);
+  CHECK(v.status == 0);
+  CHECK(reads(v.output) == 2);  // two dataset sections among four variants
+}
+
 TEST_CASE("a sample whose cloud preprocessing empties is skipped and counted") {
   const auto file = experiment(kTiny + "preprocessing: {min_range: 50, max_range: 51}\n");
   const auto out = file.parent_path() / "run";
@@ -106,7 +130,8 @@ TEST_CASE("bad experiment files give one-line errors and a non-zero exit") {
       {kTiny + "plugin_paths: [does/not/exist]\n", "", "plugin folder"},
       {kTiny, "--set detector.plugin=" + std::string(FLOWCALIB_TEST_PLUGIN_DIR) + "/flowcalib_not_a_plugin.so",
        "not a FlowCalib plugin"},
-      {kTiny, "--set dataset.source=kitti", "'kitti' is not one of: synthetic"},
+      {kTiny, "--set dataset.source=kitti",
+       "dataset.source: unknown dataset plugin 'kitti'; available: kitti_odometry, nuscenes, point_folder, synthetic"},
       {kTiny, "--set flow.params.max_iterations=0", "plugin 'icp': icp.max_iterations must be >= 1"},
       {kTiny, "--set injection.min_deg=0.2", "injection: aligned_max_deg 0.4, min_deg 0.2, max_deg 5: needs 0 <= aligned_max_deg < min_deg <= max_deg"},
       {kTiny, "--set dataset.test_scenes=0", "variant 'default': the dataset has no test scene (train"},
@@ -140,7 +165,12 @@ TEST_CASE("flowcalib plugins lists the shipped plugins and describes their param
   const auto list = test::run_flowcalib("plugins");
   CHECK(list.status == 0);
   CHECK_THAT(list.output, Catch::Contains("flow\ticp") && Catch::Contains("features\tgeometric") &&
-                              Catch::Contains("detector\tmotion_geometry"));
+                              Catch::Contains("detector\tmotion_geometry") && Catch::Contains("dataset\tnuscenes") &&
+                              Catch::Contains("dataset\tsynthetic") && Catch::Contains("dataset\tkitti_odometry") &&
+                              Catch::Contains("dataset\tpoint_folder"));
+  const auto n = test::run_flowcalib("plugins describe nuscenes");
+  CHECK(n.status == 0);
+  CHECK_THAT(n.output, Catch::Contains("dataroot (string") && Catch::Contains("official_splits (bool, default true)"));
   const auto d = test::run_flowcalib("plugins describe motion_geometry");
   CHECK(d.status == 0);
   CHECK_THAT(d.output, Catch::Contains("use_ground (bool, default true)"));

@@ -6,7 +6,7 @@
 #include "flowcalib/config.hpp"
 #include "flowcalib/error.hpp"
 #include "flowcalib/geometry.hpp"
-#include "flowcalib/nuscenes.hpp"
+#include "nuscenes_dataset.hpp"
 #include "flowcalib/nuscenes_writer.hpp"
 #include "flowcalib/synthetic_world.hpp"
 #include "flowcalib/point_files.hpp"

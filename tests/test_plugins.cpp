@@ -23,7 +23,25 @@ TEST_CASE("the shipped plugins load from shared libraries in the build's plugin 
   const auto& detector = registry.find(PluginKind::Detector, "motion_geometry");
   CHECK(registry.library_of(detector).filename() == "flowcalib_motion_geometry.so");
   CHECK_FALSE(detector.params.empty());
+  for (const auto* name : {"synthetic", "nuscenes", "kitti_odometry", "point_folder"})
+    CHECK(registry.find(PluginKind::Dataset, name).make_dataset);
   CHECK(registry.problems().empty());
+}
+
+TEST_CASE("a dataset plugin makes its scenes from the dataset section, and checks its options") {
+  const PluginRegistry registry({FLOWCALIB_PLUGIN_DIR});
+  const auto& d = registry.find(PluginKind::Dataset, "synthetic");
+  ConfigNode section = ConfigNode::map();
+  section.child("train_scenes") = ConfigNode::scalar("2");
+  section.child("test_scenes") = ConfigNode::scalar("1");
+  section.child("seconds") = ConfigNode::scalar("2");
+  const auto data = make_dataset(d, Params(d.params, section, "dataset"));
+  REQUIRE(data->scenes().size() == 3);
+  CHECK(data->scenes()[2].split == "test");
+  CHECK(data->load_sweep(0, 0).size() > 1000);
+  section.child("seconds") = ConfigNode::scalar("0.5");
+  CHECK_THROWS_WITH(make_dataset(d, Params(d.params, section, "dataset")),
+                    "plugin 'synthetic': dataset.seconds: 0.5 is below 1 s, too short for a keyframe interval");
 }
 
 TEST_CASE("a plugin dropped into a folder of the user's is loaded by name and works") {

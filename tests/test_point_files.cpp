@@ -5,6 +5,7 @@
 #include "flowcalib/geometry.hpp"
 #include "flowcalib/point_files.hpp"
 #include "flowcalib/preprocess.hpp"
+#include "point_folder_dataset.hpp"
 #include "keyframe.hpp"
 #include "test_helpers.hpp"
 
@@ -133,4 +134,32 @@ TEST_CASE("a PCD header is checked before anything is allocated, and ascii rows 
     INFO(cases[k].first);
     CHECK_THROWS_WITH(read_point_file(file), Catch::Contains(cases[k].second) && Catch::Contains(file.string()));
   }
+}
+
+TEST_CASE("a point folder with KITTI-format poses: one pose a file, sweeps rate_hz apart, and a pose that is no rotation named") {
+  const auto dir = test::temp_dir("point_folder_kitti");
+  fs::create_directories(dir / "scans");
+  PointCloud cloud;
+  cloud.points = Matrix3X::Random(3, 50) * 10.0;
+  cloud.intensity.assign(50, 1.0F);
+  std::string poses;
+  for (int i = 0; i < 3; ++i) {
+    write_point_file(dir / "scans" / ("00000" + std::to_string(i) + ".bin"), cloud);
+    poses += "1 0 0 " + std::to_string(2 * i) + " 0 1 0 0.5 0 0 1 0\n";
+  }
+  test::write(dir / "poses.txt", poses);
+  PointFolderOptions o;
+  o.folder = (dir / "scans").string(), o.poses = (dir / "poses.txt").string();
+  o.poses_format = PoseFormat::Kitti, o.rate_hz = 20, o.keyframe_every = 2;
+  const PointFolderDataset data(o);
+  const auto& sweeps = data.scenes().at(0).sweeps;
+  REQUIRE(sweeps.size() == 3);
+  CHECK(sweeps[2].timestamp == Approx(0.1));
+  CHECK(sweeps[2].ego_pose.translation().isApprox(Eigen::Vector3d(4, 0.5, 0)));
+  CHECK((sweeps[0].keyframe && !sweeps[1].keyframe && sweeps[2].keyframe));
+  CHECK_THAT(data.assumptions().at(0), Catch::Contains("KITTI poses carry no times; sweeps taken 0.05 s apart"));
+  test::write(dir / "poses.txt", poses + "2 0 0 0 0 1 0 0 0 0 1 0\n");
+  CHECK_THROWS_WITH(PointFolderDataset(o), Catch::Contains("poses.txt:4: the 3x3 part is not a rotation"));
+  test::write(dir / "poses.txt", poses.substr(0, poses.size() - 3) + "\n");
+  CHECK_THROWS_WITH(PointFolderDataset(o), Catch::Contains("poses.txt:3: expected 12 finite numbers"));
 }

@@ -2,7 +2,7 @@
 #include <map>
 
 #include "flowcalib/injection.hpp"
-#include "flowcalib/nuscenes.hpp"
+#include "nuscenes_dataset.hpp"
 #include "flowcalib/nuscenes_writer.hpp"
 #include "flowcalib/runner.hpp"
 #include "flowcalib/synthetic_world.hpp"

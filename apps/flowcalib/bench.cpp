@@ -20,7 +20,7 @@
 #include "bench_args.hpp"
 #include "commands.hpp"
 #include "flowcalib/error.hpp"
-#include "flowcalib/nuscenes.hpp"
+#include "flowcalib/registry.hpp"
 #include "flowcalib/rng.hpp"
 #include "flowcalib/synthetic_world.hpp"
 #include "flowcalib/thread_pool.hpp"
@@ -163,17 +163,20 @@ int bench_nuscenes(const BenchArgs& a) {
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) throw Error("bench: writing the tables failed");
     write_seconds = since(t0);
   }
-  NuScenesOptions o;
-  o.dataroot = root.string();
-  o.version = "v1.0-trainval";
+  // Through the plugin, as a run reads them.
+  const PluginRegistry registry(PluginRegistry::default_search_path());
+  const auto& plugin = registry.find(PluginKind::Dataset, "nuscenes");
+  ConfigNode section = ConfigNode::map({"bench nuscenes", 0});
+  section.child("dataroot") = ConfigNode::scalar(root.string());
+  section.child("version") = ConfigNode::scalar("v1.0-trainval");
   const auto t0 = Clock::now();
-  const NuScenesDataset data(o);
+  const auto data = make_dataset(plugin, Params(plugin.params, section, "dataset"));
   const double seconds = since(t0);
   long sweeps = 0;
-  for (const auto& s : data.scenes()) sweeps += static_cast<long>(s.sweeps.size());
+  for (const auto& s : data->scenes()) sweeps += static_cast<long>(s.sweeps.size());
   std::uintmax_t bytes = 0;
   for (const auto& e : std::filesystem::directory_iterator(tables)) bytes += e.file_size();
-  emit({{"benchmark", "nuscenes_index"}, {"scenes", data.scenes().size()}, {"lidar_sweeps", sweeps}, {"table_bytes", bytes},
+  emit({{"benchmark", "nuscenes_index"}, {"scenes", data->scenes().size()}, {"lidar_sweeps", sweeps}, {"table_bytes", bytes},
         {"write_seconds", write_seconds}, {"load_seconds", seconds}, {"peak_rss_mib", static_cast<double>(peak_rss_kib()) / 1024.0}},
        a.out);
   return 0;

@@ -125,7 +125,6 @@ void add_data_commands(CLI::App& app, Globals& g) {
     if (std::filesystem::exists(a->out) && !std::filesystem::is_empty(a->out))
       throw Error("synth: --out " + a->out + " exists and is not empty; give a new folder (a dataset written over another mixes their sweeps)");
     ConfigNode dataset = ConfigNode::map({"flowcalib synth", 0});
-    dataset.child("source") = ConfigNode::scalar("synthetic");
     dataset.child("test_scenes") = ConfigNode::scalar("0");
     for (const auto& [flag, key, value] : {std::tuple{"--scenes", "train_scenes", &a->scenes}, std::tuple{"--seconds", "seconds", &a->seconds},
                                            std::tuple{"--seed", "seed", &a->seed}})
@@ -133,7 +132,7 @@ void add_data_commands(CLI::App& app, Globals& g) {
     for (const auto& o : a->overrides) apply_override(dataset, o);
     SampleTruth error;
     if (!a->misalign.empty()) error.angles_deg = parse_angles("--misalign", a->misalign);
-    const Params params(dataset_param_specs("synthetic"), dataset, "dataset");
+    const Params params(synthetic_param_specs(), dataset, "dataset");
     const auto data = make_synthetic_dataset(params);
     const auto stats = write_nuscenes(*data, a->out, "v1.0-synthetic", "LIDAR_TOP", injection_transform(error, {}));
     std::cout << a->out << ": " << stats.scenes << " scenes, " << stats.keyframes << " keyframes, " << stats.sweeps << " sweeps, "

@@ -22,7 +22,7 @@ namespace {
 
 struct DetectArgs {
   fs::path model, out;
-  std::string nuscenes, version, scene, kitti, sequence, points, poses, extrinsic;
+  std::string nuscenes, version, scene, kitti, sequence, points, poses, poses_format, extrinsic;
   int keyframe_every = 0, threads = 0;
   std::vector<std::string> overrides;
 };
@@ -48,7 +48,7 @@ ConfigNode log_dataset(const DetectArgs& a) {
     if (a.sequence.empty()) throw Error("detect: --kitti needs --sequence NN");
     d.child("sequences") = list_of(a.sequence);
   } else {
-    set("source", "point_folder"), set("folder", a.points), set("poses", a.poses);
+    set("source", "point_folder"), set("folder", a.points), set("poses", a.poses), set("poses_format", a.poses_format);
     if (a.poses.empty()) throw Error("detect: --points needs --poses FILE");
     if (!a.extrinsic.empty()) d.child("extrinsic") = parse_yaml("[" + a.extrinsic + "]", "--extrinsic");
     if (a.keyframe_every > 0) set("keyframe_every", std::to_string(a.keyframe_every));
@@ -157,7 +157,7 @@ std::string verdict(const DriveOutcome& o, const Eigen::Isometry3d& extrinsic, A
 void detect(const DetectArgs& a, const Globals& g) {
   const PluginRegistry registry(PluginRegistry::default_search_path());
   const auto e = detect_experiment(a, registry);
-  const auto data = make_dataset(e.dataset);
+  const auto data = make_dataset(*e.dataset.descriptor, e.dataset.params);
   auto detector = make_detector(*e.detector.descriptor, e.detector.params);
   fs::create_directories(a.out);
   const auto log = [&g](const std::string& line) { g.note(line); };
@@ -205,7 +205,9 @@ void add_detect_command(CLI::App& app, Globals& g) {
   auto* kitti = detect_cmd->add_option("--kitti", a->kitti, "a KITTI odometry root")->group("Log (one of)");
   detect_cmd->add_option("--sequence", a->sequence, "its sequence, NN")->needs(kitti)->group("Log (one of)");
   auto* points = detect_cmd->add_option("--points", a->points, "a folder of point files in time order")->group("Log (one of)");
-  detect_cmd->add_option("--poses", a->poses, "their poses, TUM format")->needs(points)->group("Log (one of)");
+  detect_cmd->add_option("--poses", a->poses, "their poses, one a file: the vehicle in the world")->needs(points)->group("Log (one of)");
+  detect_cmd->add_option("--poses-format", a->poses_format, "tum (time x y z qx qy qz qw) or kitti (3x4 [R|t], 10 Hz apart)")
+      ->needs(points)->group("Log (one of)");
   detect_cmd->add_option("--extrinsic", a->extrinsic, "sensor->vehicle, metres and degrees")->type_name("x,y,z,r,p,y")->needs(points)->group("Log (one of)");
   detect_cmd->add_option("--keyframe-every", a->keyframe_every, "a keyframe every K point files")->needs(points)->group("Log (one of)");
   nuscenes->excludes(kitti)->excludes(points);

@@ -190,6 +190,20 @@ RunSummary run_variant(const Experiment& e, const std::vector<SampleRecord>& rec
   return result;
 }
 
+// The dataset of `e`, read once for every variant whose dataset section is the same (the
+// nuScenes tables of v1.0-trainval take seconds and gigabytes to index); the first to read
+// it notes how long that took.
+std::shared_ptr<const Dataset> shared_dataset(Experiment& e, std::map<std::string, std::shared_ptr<const Dataset>>& datasets) {
+  auto& data = datasets[e.dataset.params.node().to_yaml()];
+  if (!data) {
+    const auto t0 = Clock::now();
+    data = make_dataset(*e.dataset.descriptor, e.dataset.params);
+    e.notes.push_back("dataset " + e.dataset.name + ": " + std::to_string(data->scenes().size()) + " scenes read in " +
+                      format_number(seconds_since(t0), 2) + " s, for every variant with this dataset section");
+  }
+  return data;
+}
+
 }  // namespace
 
 std::vector<Experiment> load_experiment(const RunRequest& request) {
@@ -210,6 +224,7 @@ std::vector<Experiment> load_experiment(const RunRequest& request) {
     return sweep_grid(std::move(variants), sweeps);
   };
   std::vector<std::string> names;
+  std::map<std::string, std::shared_ptr<const Dataset>> datasets;
   for (auto& [name, config] : sweep_variants(expand_variants(root), request.sweeps)) {
     names.push_back(name);
     if (request.variant && *request.variant != name) continue;
@@ -227,7 +242,8 @@ std::vector<Experiment> load_experiment(const RunRequest& request) {
                     needed + "', which `features` does not list (it lists: " + (listed.empty() ? "none" : join(listed)) + ")");
     }
     // Fail before computing: a dataset with no test scene ends every run after its flows.
-    const auto data = make_dataset(e.dataset);
+    out.back().data = shared_dataset(out.back(), datasets);
+    const auto& data = out.back().data;
     out.back().split_scenes = scenes_by_split(*data);
     const auto splits = split_summary(out.back().split_scenes);
     if (out.back().split_scenes.at("test").empty()) throw Error("variant '" + name + "': the dataset has no test scene (" + splits + ")");
@@ -324,10 +340,10 @@ std::vector<RunSummary> run_experiments(const std::vector<Experiment>& experimen
                ", cache " + (out / "cache" / key).string());
     const fs::path cache = out / "cache" / key;
     if (!computed.count(key)) {
-      const auto data = make_dataset(e.dataset);
+      const auto& data = *e.data;
       if (e.run.get_bool("cache") && (shard || !fs::exists(cache / "manifest.json")))
-        write_manifest(cache, e.name, variants_of[key], experiment_samples(e, *data).size(), shard ? shard->count : 1);
-      computed[key] = compute_records(e, *data, cache, [&](const std::string& l) { log(l); }, {shard, flows_read[key]});
+        write_manifest(cache, e.name, variants_of[key], experiment_samples(e, data).size(), shard ? shard->count : 1);
+      computed[key] = compute_records(e, data, cache, [&](const std::string& l) { log(l); }, {shard, flows_read[key]});
     } else if (!shard) {
       log("variant " + e.variant + " reuses the flows of " + key);
     }

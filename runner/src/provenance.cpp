@@ -78,7 +78,7 @@ nlohmann::ordered_json provenance_json(const RunOrigin& origin, const Experiment
           {"started", origin.started},
           {"written", utc_timestamp()},
           {"threads", threads},
-          {"dataset", {{"source", e.dataset.get_string("source")}, {"splits", splits}}},
+          {"dataset", {{"source", e.dataset.params.get_string("source")}, {"splits", splits}}},
           {"cache", {{"samples", cache.samples},
                      {"resumed", cache.resumed},
                      {"hit_rate", cache.samples > 0 ? static_cast<double>(cache.resumed) / static_cast<double>(cache.samples) : NAN}}},

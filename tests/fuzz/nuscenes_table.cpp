@@ -4,7 +4,7 @@
 #include <array>
 
 #include "flowcalib/error.hpp"
-#include "flowcalib/nuscenes.hpp"
+#include "nuscenes_dataset.hpp"
 #include "fuzz_input.hpp"
 
 namespace {

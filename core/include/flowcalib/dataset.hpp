@@ -1,7 +1,7 @@
 #pragma once
 // A dataset is a list of scenes, each a chain of LiDAR sweeps with ego poses, the sensor
-// extrinsic and boxes (docs/ARCHITECTURE.md). Sources: synthetic (synthetic_world.hpp),
-// nuscenes (nuscenes.hpp), kitti_odometry (kitti.hpp).
+// extrinsic and boxes (docs/ARCHITECTURE.md). Dataset plugins make them (plugin.hpp,
+// plugins/datasets/); `dataset.source` names the plugin.
 #include <cstdint>
 #include <filesystem>
 #include <map>
@@ -48,11 +48,6 @@ class Dataset {
 // as such), so that data rewritten in place does not pass for what a cache was computed from.
 std::uint64_t files_fingerprint(const std::vector<std::filesystem::path>& files);
 
-// The sources `dataset.source` may name.
-const std::vector<std::string>& dataset_sources();
-// The parameters of the `dataset` section for `source` (they differ by source).
-std::vector<ParamSpec> dataset_param_specs(const std::string& source);
-std::unique_ptr<Dataset> make_dataset(const Params& params);
 using SplitScenes = std::map<std::string, std::vector<std::string>>;
 // The scene names of each split (train, val, test: always all three), in scene order.
 SplitScenes scenes_by_split(const Dataset& data);

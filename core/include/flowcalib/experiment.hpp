@@ -3,6 +3,7 @@
 // sections here, plugins' from their descriptors), defaults filled in, variants expanded.
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -11,25 +12,28 @@
 
 namespace flowcalib {
 
+class Dataset;
+
 struct ModuleConfig {
   const PluginDescriptor* descriptor = nullptr;
   std::filesystem::path library;  // the file it was loaded from
   Params params;
-  std::string name;  // a feature module's block (`name:`, default the plugin's name)
+  std::string name;  // the plugin's; a feature module's block (`name:`, default the plugin's name)
 };
 
 struct Experiment {
   std::string name;
   std::string variant;
   ConfigNode resolved;  // what ran, defaults included
-  Params run, dataset, sample, preprocessing, injection, evaluation, drive;
-  ModuleConfig flow, detector;
+  Params run, sample, preprocessing, injection, evaluation, drive;
+  ModuleConfig dataset, flow, detector;  // dataset.params: the section, `source` first
   std::vector<ModuleConfig> features;
   std::vector<std::string> notes;  // what the resolution set aside, for the log
   std::map<std::string, std::vector<std::string>> split_scenes;  // the dataset's scenes per split, once loaded (SplitScenes)
+  std::shared_ptr<const Dataset> data;  // once loaded: one per run for the variants whose dataset sections are the same
 };
 
-// Core's sections and their parameters (dataset as for the synthetic source), for docs.
+// Core's sections and their parameters (of dataset only `source`: the rest are its plugin's), for docs.
 std::vector<std::pair<std::string, std::vector<ParamSpec>>> core_sections();
 // The top-level keys an experiment file may have.
 const std::vector<std::string>& experiment_sections();

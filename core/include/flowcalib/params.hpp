@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "flowcalib/config.hpp"
+#include "flowcalib/error.hpp"
 
 namespace flowcalib {
 
@@ -93,9 +94,18 @@ class ParamTable {
   }
 
   [[nodiscard]] const std::vector<ParamSpec>& specs() const { return specs_; }
+  // The filled options, checked by their validate() where they have one: it throws an
+  // Error "KEY: what is wrong", which comes out prefixed with the section ("dataset.KEY: ...").
   [[nodiscard]] Options read(const Params& p) const {
     Options o;
     for (const auto& r : readers_) r(p, o);
+    if constexpr (requires { o.validate(); }) {
+      try {
+        o.validate();
+      } catch (const Error& e) {
+        throw Error(p.context() + "." + e.what());
+      }
+    }
     return o;
   }
 

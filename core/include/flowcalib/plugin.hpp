@@ -1,5 +1,5 @@
 #pragma once
-// The three plugin kinds (README: writing a plugin) and the descriptor a plugin library exports.
+// The four plugin kinds (README: writing a plugin) and the descriptor a plugin library exports.
 #include <boost/dll/alias.hpp>
 #include <filesystem>
 #include <functional>
@@ -8,15 +8,16 @@
 #include <string>
 #include <vector>
 
+#include "flowcalib/dataset.hpp"
 #include "flowcalib/params.hpp"
 #include "flowcalib/types.hpp"
 
 namespace flowcalib {
 
-// Bump when any type below or in types.hpp changes layout.
-inline constexpr int kPluginAbiVersion = 6;
+// Bump when any type below or in types.hpp or dataset.hpp changes layout.
+inline constexpr int kPluginAbiVersion = 7;
 
-enum class PluginKind { Flow, Features, Detector };
+enum class PluginKind { Flow, Features, Detector, Dataset };
 const char* to_string(PluginKind kind);
 
 struct PairFlow {
@@ -86,7 +87,22 @@ struct PluginDescriptor {
   std::function<std::unique_ptr<FlowEstimator>(const Params&)> make_flow;
   std::function<std::unique_ptr<FeatureExtractor>(const Params&)> make_features;
   std::function<std::unique_ptr<Detector>(const Params&)> make_detector;
+  // A dataset plugin's params are the keys of the experiment's `dataset` section besides
+  // `source` (its name); it reads every scene before it returns (dataset.hpp).
+  std::function<std::unique_ptr<Dataset>(const Params&)> make_dataset;
 };
+
+// The descriptor of a dataset plugin whose factory reads its options from `params`.
+inline PluginDescriptor dataset_descriptor(std::string name, std::string description, std::vector<ParamSpec> params,
+                                           std::function<std::unique_ptr<Dataset>(const Params&)> make) {
+  PluginDescriptor d;
+  d.kind = PluginKind::Dataset;
+  d.name = std::move(name);
+  d.description = std::move(description);
+  d.params = std::move(params);
+  d.make_dataset = std::move(make);
+  return d;
+}
 
 }  // namespace flowcalib
 

@@ -46,5 +46,6 @@ class PluginRegistry {
 std::unique_ptr<FlowEstimator> make_flow(const PluginDescriptor& d, const Params& params);
 std::unique_ptr<FeatureExtractor> make_features(const PluginDescriptor& d, const Params& params);
 std::unique_ptr<Detector> make_detector(const PluginDescriptor& d, const Params& params);
+std::unique_ptr<Dataset> make_dataset(const PluginDescriptor& d, const Params& params);
 
 }  // namespace flowcalib

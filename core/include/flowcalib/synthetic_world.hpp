@@ -40,6 +40,8 @@ struct SyntheticOptions {
   // Sensor -> vehicle: nuScenes LIDAR_TOP, 1.84 m up, turned -90 degrees in yaw.
   Eigen::Vector3d mount_translation{0.943713, 0.0, 1.84023};
   double mount_yaw_deg = -90.0;
+  // Throws an Error naming the first key out of range ("seconds: 0.5 is below 1 s, ...").
+  void validate() const;
 };
 
 // One primitive of the world; boxes turn about z only.

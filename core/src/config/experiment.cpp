@@ -2,7 +2,6 @@
 
 #include <algorithm>
 
-#include "flowcalib/dataset.hpp"
 #include "flowcalib/drive_options.hpp"
 #include "flowcalib/error.hpp"
 #include "flowcalib/injection.hpp"
@@ -51,6 +50,33 @@ const ConfigNode& section(const ConfigNode& root, const std::string& name) {
   return node ? *node : null;
 }
 
+// The plugin a `plugin:` (or `dataset.source:`) value names. A library path is relative to
+// the file that names it (a path given on the command line, to the working folder), as
+// _base_ and plugin_paths are.
+ModuleConfig find_plugin(const ConfigNode& value, const std::string& where, PluginKind kind, const PluginRegistry& registry) {
+  ModuleConfig m;
+  std::string plugin_name = value.value;
+  if (names_library(plugin_name)) {
+    fs::path library = plugin_name;
+    if (library.is_relative() && fs::is_regular_file(value.origin.file)) library = fs::path(value.origin.file).parent_path() / library;
+    plugin_name = fs::absolute(library).lexically_normal().string();
+  }
+  try {
+    m.descriptor = &registry.find(kind, plugin_name);
+    m.library = names_library(plugin_name) ? fs::path(plugin_name) : registry.library_of(*m.descriptor);
+  } catch (const Error& e) {
+    throw Error(value.origin.str() + ": " + where + ": " + e.what());
+  }
+  m.name = m.descriptor->name;
+  return m;
+}
+
+// A plugin given as a library keeps its absolute path in the resolved config, so that it
+// loads again from anywhere.
+std::string plugin_reference(const ModuleConfig& m, const PluginRegistry& registry) {
+  return registry.library_of(*m.descriptor) == m.library ? m.descriptor->name : m.library.string();
+}
+
 // `{plugin, params}`; a feature module may also give its block a `name`, so that one plugin
 // can run twice with other params side by side.
 ModuleConfig resolve_module(const ConfigNode& node, const std::string& where, PluginKind kind,
@@ -65,24 +91,9 @@ ModuleConfig resolve_module(const ConfigNode& node, const std::string& where, Pl
   const auto* plugin = node.find("plugin");
   if (plugin == nullptr || plugin->kind != ConfigNode::Kind::Scalar)
     throw Error(node.origin.str() + ": " + where + ".plugin: a plugin name is required");
-  ModuleConfig m;
-  // A library path is relative to the file that names it (a path given on the command line,
-  // to the working folder), as _base_ and plugin_paths are.
-  std::string plugin_name = plugin->value;
-  if (names_library(plugin_name)) {
-    fs::path library = plugin_name;
-    if (library.is_relative() && fs::is_regular_file(plugin->origin.file)) library = fs::path(plugin->origin.file).parent_path() / library;
-    plugin_name = fs::absolute(library).lexically_normal().string();
-  }
-  try {
-    m.descriptor = &registry.find(kind, plugin_name);
-    m.library = names_library(plugin_name) ? fs::path(plugin_name) : registry.library_of(*m.descriptor);
-  } catch (const Error& e) {
-    throw Error(plugin->origin.str() + ": " + where + ".plugin: " + e.what());
-  }
+  ModuleConfig m = find_plugin(*plugin, where + ".plugin", kind, registry);
   const auto* params = node.find("params");
   m.params = Params(m.descriptor->params, params ? *params : ConfigNode(), where + ".params");
-  m.name = m.descriptor->name;
   if (const auto* name = node.find("name")) {
     if (name->kind != ConfigNode::Kind::Scalar || name->value.empty())
       throw Error(name->origin.str() + ": " + where + ".name: expected the name of the feature block");
@@ -91,25 +102,57 @@ ModuleConfig resolve_module(const ConfigNode& node, const std::string& where, Pl
   return m;
 }
 
-// The module as resolved; a plugin given as a library keeps its absolute path, so that the
-// resolved config loads it again from anywhere.
+// The module as resolved.
 ConfigNode module_node(const ModuleConfig& m, const PluginRegistry& registry) {
   ConfigNode n = ConfigNode::map();
-  const bool on_path = registry.library_of(*m.descriptor) == m.library;
-  n.child("plugin") = ConfigNode::scalar(on_path ? m.descriptor->name : m.library.string());
+  n.child("plugin") = ConfigNode::scalar(plugin_reference(m, registry));
   if (m.name != m.descriptor->name) n.child("name") = ConfigNode::scalar(m.name);
   n.child("params") = m.params.node();
   return n;
+}
+
+const ParamSpec& source_spec() {
+  static const ParamSpec spec{"source", ParamType::String, "synthetic",
+                              "the dataset plugin the scenes come from (`flowcalib plugins` lists them, `plugins describe "
+                              "SOURCE` their keys), or the path of its .so",
+                              {}};
+  return spec;
+}
+
+// `dataset: {source: PLUGIN, KEY: VALUE...}`: the plugin's keys beside its name. Keys of
+// another dataset plugin may stay in the file (switching is one --set dataset.source=...):
+// they are set aside and named in the run's log.
+ModuleConfig resolve_dataset(const ConfigNode& node, const PluginRegistry& registry, std::vector<std::string>& notes) {
+  if (node.kind != ConfigNode::Kind::Null && !node.is_map()) throw Error(node.origin.str() + ": dataset: expected a map of keys");
+  ConfigNode dataset = node.kind == ConfigNode::Kind::Null ? ConfigNode::map() : node;
+  const auto* source = dataset.find("source");
+  if (source && source->kind != ConfigNode::Kind::Scalar) throw Error(source->origin.str() + ": dataset.source: expected a plugin name");
+  ModuleConfig m = find_plugin(source ? *source : ConfigNode::scalar(source_spec().default_value, node.origin), "dataset.source",
+                               PluginKind::Dataset, registry);
+  std::vector<ParamSpec> own = {source_spec()};
+  own.insert(own.end(), m.descriptor->params.begin(), m.descriptor->params.end());
+  const auto owns = [](const std::vector<ParamSpec>& specs, const std::string& key) {
+    return std::any_of(specs.begin(), specs.end(), [&](const ParamSpec& p) { return p.name == key; });
+  };
+  for (const auto* other : registry.plugins()) {
+    if (other->kind != PluginKind::Dataset || other == m.descriptor) continue;
+    for (const auto& [key, value] : std::vector(dataset.keys))
+      if (!owns(own, key) && owns(other->params, key)) {
+        notes.push_back(value.origin.str() + ": dataset." + key + " belongs to source " + other->name + "; ignored");
+        dataset.erase(key);
+      }
+  }
+  const Origin origin = source ? source->origin : node.origin;
+  dataset.child("source") = ConfigNode::scalar(plugin_reference(m, registry), origin);
+  m.params = Params(own, dataset, "dataset");
+  return m;
 }
 
 }  // namespace
 
 std::vector<std::pair<std::string, std::vector<ParamSpec>>> core_sections() {
   return {{"run", run_specs()},
-          {"dataset (source: synthetic)", dataset_param_specs("synthetic")},
-          {"dataset (source: nuscenes)", dataset_param_specs("nuscenes")},
-          {"dataset (source: kitti_odometry)", dataset_param_specs("kitti_odometry")},
-          {"dataset (source: point_folder)", dataset_param_specs("point_folder")},
+          {"dataset", {source_spec()}},
           {"sample", sample_specs()},
           {"preprocessing", preprocess_param_specs()},
           {"injection", injection_param_specs()},
@@ -248,30 +291,7 @@ Experiment resolve_experiment(const ConfigNode& root, const std::string& variant
   check_folder_name(e.name, name ? name->origin.str() + ": name" : "name");
   check_folder_name(variant, "variant name");
   e.run = Params(run_specs(), section(root, "run"), "run");
-  std::string source = "synthetic";
-  if (const auto* s = section(root, "dataset").find("source"); s && s->kind == ConfigNode::Kind::Scalar) {
-    const auto& known = dataset_sources();
-    if (std::find(known.begin(), known.end(), s->value) == known.end())
-      throw Error(s->origin.str() + ": dataset.source: '" + s->value + "' is not one of: " + join(known));
-    source = s->value;
-  }
-  // Keys of another source may stay in the file (switching is one --set dataset.source=...);
-  // they are set aside and named in the run's log.
-  ConfigNode dataset = section(root, "dataset");
-  const auto own = dataset_param_specs(source);
-  const auto owns = [](const std::vector<ParamSpec>& specs, const std::string& key) {
-    return std::any_of(specs.begin(), specs.end(), [&](const ParamSpec& p) { return p.name == key; });
-  };
-  for (const auto& other : dataset_sources()) {
-    if (other == source) continue;
-    const auto theirs = dataset_param_specs(other);
-    for (const auto& [key, value] : std::vector(dataset.keys))
-      if (!owns(own, key) && owns(theirs, key)) {
-        e.notes.push_back(value.origin.str() + ": dataset." + key + " belongs to source " + other + "; ignored");
-        dataset.erase(key);
-      }
-  }
-  e.dataset = Params(own, dataset, "dataset");
+  e.dataset = resolve_dataset(section(root, "dataset"), registry, e.notes);
   e.sample = Params(sample_specs(), section(root, "sample"), "sample");
   e.preprocessing = Params(preprocess_param_specs(), section(root, "preprocessing"), "preprocessing");
   e.injection = Params(injection_param_specs(), section(root, "injection"), "injection");
@@ -307,7 +327,7 @@ Experiment resolve_experiment(const ConfigNode& root, const std::string& variant
   e.resolved.child("name") = ConfigNode::scalar(e.name);
   e.resolved.child("variant") = ConfigNode::scalar(variant);
   for (const auto& [key, p] : std::vector<std::pair<std::string, const Params*>>{
-           {"run", &e.run}, {"dataset", &e.dataset}, {"sample", &e.sample}, {"preprocessing", &e.preprocessing},
+           {"run", &e.run}, {"dataset", &e.dataset.params}, {"sample", &e.sample}, {"preprocessing", &e.preprocessing},
            {"injection", &e.injection}})
     e.resolved.child(key) = p->node();
   e.resolved.child("flow") = module_node(e.flow, registry);

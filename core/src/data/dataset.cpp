@@ -1,40 +1,10 @@
 #include "flowcalib/dataset.hpp"
 
-#include "flowcalib/rng.hpp"
-
 #include <algorithm>
 
-#include "flowcalib/error.hpp"
-#include "flowcalib/kitti.hpp"
-#include "flowcalib/nuscenes.hpp"
-#include "flowcalib/point_folder.hpp"
-#include "flowcalib/synthetic_world.hpp"
+#include "flowcalib/rng.hpp"
 
 namespace flowcalib {
-
-const std::vector<std::string>& dataset_sources() {
-  static const std::vector<std::string> sources = {"synthetic", "nuscenes", "kitti_odometry", "point_folder"};
-  return sources;
-}
-
-std::vector<ParamSpec> dataset_param_specs(const std::string& source) {
-  std::vector<ParamSpec> specs = {{"source", ParamType::String, "synthetic", "where the scenes come from", dataset_sources()}};
-  const auto more = source == "nuscenes"         ? nuscenes_param_specs()
-                    : source == "kitti_odometry" ? kitti_param_specs()
-                    : source == "point_folder"   ? point_folder_param_specs()
-                                                 : synthetic_param_specs();
-  specs.insert(specs.end(), more.begin(), more.end());
-  return specs;
-}
-
-std::unique_ptr<Dataset> make_dataset(const Params& params) {
-  const auto source = params.get_string("source");
-  if (source == "synthetic") return make_synthetic_dataset(params);
-  if (source == "nuscenes") return make_nuscenes_dataset(params);
-  if (source == "kitti_odometry") return make_kitti_dataset(params);
-  if (source == "point_folder") return make_point_folder_dataset(params);
-  throw Error("dataset.source: unknown source '" + source + "'; one of: " + join(dataset_sources()));
-}
 
 std::uint64_t files_fingerprint(const std::vector<std::filesystem::path>& files) {
   std::uint64_t h = hash_string("files");

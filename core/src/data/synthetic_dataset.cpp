@@ -25,6 +25,14 @@ std::vector<Box> SyntheticDataset::boxes(std::size_t scene, std::size_t sweep) c
   return out;
 }
 
+void SyntheticOptions::validate() const {
+  for (const auto& [key, count] : {std::pair{"train_scenes", train_scenes}, {"val_scenes", val_scenes}, {"test_scenes", test_scenes}})
+    if (count < 0) throw Error(std::string(key) + ": " + std::to_string(count) + " is below 0");
+  if (seconds < 1.0) throw Error("seconds: " + param_text(seconds) + " is below 1 s, too short for a keyframe interval");
+  if (lidar.azimuth_steps < 8) throw Error("azimuth_steps: must be at least 8");
+  if (lidar.max_range <= lidar.min_range) throw Error("max_range: must exceed the LiDAR's minimum range");
+}
+
 namespace {
 
 const ParamTable<SyntheticOptions>& synthetic_table() {
@@ -58,14 +66,6 @@ const ParamTable<SyntheticOptions>& synthetic_table() {
 
 std::vector<ParamSpec> synthetic_param_specs() { return synthetic_table().specs(); }
 
-std::unique_ptr<Dataset> make_synthetic_dataset(const Params& p) {
-  const auto o = synthetic_table().read(p);
-  for (const auto& [key, count] : {std::pair{"train_scenes", o.train_scenes}, {"val_scenes", o.val_scenes}, {"test_scenes", o.test_scenes}})
-    if (count < 0) throw Error(std::string("dataset.") + key + ": " + std::to_string(count) + " is below 0");
-  if (o.seconds < 1.0) throw Error("dataset.seconds: " + param_text(o.seconds) + " is below 1 s, too short for a keyframe interval");
-  if (o.lidar.azimuth_steps < 8) throw Error("dataset.azimuth_steps: must be at least 8");
-  if (o.lidar.max_range <= o.lidar.min_range) throw Error("dataset.max_range must exceed the LiDAR's minimum range");
-  return std::make_unique<SyntheticDataset>(o);
-}
+std::unique_ptr<Dataset> make_synthetic_dataset(const Params& p) { return std::make_unique<SyntheticDataset>(synthetic_table().read(p)); }
 
 }  // namespace flowcalib

@@ -38,7 +38,7 @@ std::string upstream_key(const Experiment& e) {
                                      e.flow.descriptor->name + " " + library_identity(e.flow.library)};
   for (const auto& f : e.features) builds.push_back(f.descriptor->name + " " + library_identity(f.library));
   key.child("code") = ConfigNode::scalar(join(builds, ";"));
-  key.child("dataset") = e.dataset.node();
+  key.child("dataset") = e.dataset.params.node();
   key.child("sample") = e.sample.node();
   key.child("preprocessing") = e.preprocessing.node();
   key.child("injection") = e.injection.node();

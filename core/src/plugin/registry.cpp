@@ -94,6 +94,7 @@ const char* to_string(PluginKind kind) {
     case PluginKind::Flow: return "flow";
     case PluginKind::Features: return "features";
     case PluginKind::Detector: return "detector";
+    case PluginKind::Dataset: return "dataset";
   }
   return "?";
 }
@@ -178,6 +179,9 @@ std::unique_ptr<FeatureExtractor> make_features(const PluginDescriptor& d, const
 }
 std::unique_ptr<Detector> make_detector(const PluginDescriptor& d, const Params& params) {
   return instantiate(d, d.make_detector, params);
+}
+std::unique_ptr<Dataset> make_dataset(const PluginDescriptor& d, const Params& params) {
+  return instantiate(d, d.make_dataset, params);
 }
 
 }  // namespace flowcalib

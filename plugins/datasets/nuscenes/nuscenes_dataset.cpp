@@ -1,4 +1,4 @@
-#include "flowcalib/nuscenes.hpp"
+#include "nuscenes_dataset.hpp"
 
 #include <fcntl.h>
 #include <simdjson.h>
@@ -399,12 +399,13 @@ const ParamTable<NuScenesOptions>& nuscenes_table() {
 
 std::vector<ParamSpec> nuscenes_param_specs() { return nuscenes_table().specs(); }
 
-std::unique_ptr<Dataset> make_nuscenes_dataset(const Params& p) {
-  const auto o = nuscenes_table().read(p);
-  if (o.dataroot.empty()) throw Error("dataset.dataroot: required for source nuscenes");
-  if (o.val_fraction < 0 || o.test_fraction < 0 || o.val_fraction + o.test_fraction > 1)
-    throw Error("dataset: val_fraction and test_fraction must be >= 0 and sum to at most 1");
-  return std::make_unique<NuScenesDataset>(o);
+void NuScenesOptions::validate() const {
+  if (dataroot.empty()) throw Error("dataroot: required for source nuscenes");
+  if (val_fraction < 0 || test_fraction < 0 || val_fraction + test_fraction > 1)
+    throw Error("val_fraction, test_fraction: each must be >= 0 and both sum to at most 1 (" + param_text(val_fraction) + ", " +
+                param_text(test_fraction) + ")");
 }
+
+std::unique_ptr<Dataset> make_nuscenes_dataset(const Params& p) { return std::make_unique<NuScenesDataset>(nuscenes_table().read(p)); }
 
 }  // namespace flowcalib

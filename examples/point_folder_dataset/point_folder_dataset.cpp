@@ -1,13 +1,11 @@
-#include "flowcalib/point_folder.hpp"
+#include "point_folder_dataset.hpp"
 
 #include <algorithm>
-#include <cmath>
-#include <fstream>
-#include <sstream>
 
 #include "flowcalib/error.hpp"
 #include "flowcalib/geometry.hpp"
 #include "flowcalib/point_files.hpp"
+#include "flowcalib/pose_files.hpp"
 
 namespace flowcalib {
 namespace fs = std::filesystem;
@@ -18,32 +16,22 @@ bool is_point_file(const fs::path& p) {
   return name.ends_with(".bin") || name.ends_with(".pcd");
 }
 
-// The poses of the file, one per non-comment line; `what` lines name file:line.
-std::vector<std::pair<double, Eigen::Isometry3d>> read_tum_poses(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) throw Error(file.string() + ": cannot open the poses");
-  std::vector<std::pair<double, Eigen::Isometry3d>> poses;
-  std::string line;
-  for (int n = 1; std::getline(in, line); ++n) {
-    if (line.empty() || line.front() == '#') continue;
-    std::istringstream s(line);
-    double v[8];
-    for (auto& x : v)
-      if (!(s >> x) || !std::isfinite(x))
-        throw Error(file.string() + ":" + std::to_string(n) + ": expected 8 finite numbers: time x y z qx qy qz qw");
-    const Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);
-    if (std::abs(q.norm() - 1) > 1e-3) throw Error(file.string() + ":" + std::to_string(n) + ": the quaternion is not of unit length");
-    if (!poses.empty() && v[0] <= poses.back().first)
-      throw Error(file.string() + ":" + std::to_string(n) + ": times must increase");
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.linear() = q.normalized().toRotationMatrix();
-    T.translation() = Eigen::Vector3d(v[1], v[2], v[3]);
-    poses.emplace_back(v[0], T);
-  }
-  return poses;
+std::vector<StampedPose> read_poses(const PointFolderOptions& o) {
+  if (o.poses_format == PoseFormat::Tum) return read_tum_poses(o.poses);
+  std::vector<StampedPose> out;
+  for (const auto& pose : read_kitti_poses(o.poses)) out.push_back({static_cast<double>(out.size()) / o.rate_hz, pose});
+  return out;
 }
 
 }  // namespace
+
+void PointFolderOptions::validate() const {
+  if (folder.empty()) throw Error("folder: required for source point_folder");
+  if (poses.empty()) throw Error("poses: required for source point_folder");
+  if (extrinsic.size() != 6) throw Error("extrinsic: expected 6 numbers (x, y, z, roll, pitch, yaw)");
+  if (keyframe_every < 1) throw Error("keyframe_every: " + std::to_string(keyframe_every) + " is below 1");
+  if (!(rate_hz > 0)) throw Error("rate_hz: " + param_text(rate_hz) + " is not above 0");
+}
 
 PointFolderDataset::PointFolderDataset(const PointFolderOptions& o) {
   const fs::path folder = o.folder;
@@ -53,10 +41,12 @@ PointFolderDataset::PointFolderDataset(const PointFolderOptions& o) {
   std::sort(files_.begin(), files_.end());
   if (files_.empty()) throw Error(o.folder + ": no point files (.bin, .pcd.bin, .pcd)");
   poses_ = o.poses;
-  const auto poses = read_tum_poses(o.poses);
+  const auto poses = read_poses(o);
   if (poses.size() != files_.size())
     throw Error(o.poses + ": " + std::to_string(poses.size()) + " poses for the " + std::to_string(files_.size()) +
                 " point files of " + o.folder + " (one pose a file, in name order)");
+  if (o.poses_format == PoseFormat::Kitti)
+    assumptions_.push_back(o.poses + ": KITTI poses carry no times; sweeps taken " + param_text(1.0 / o.rate_hz) + " s apart (rate_hz)");
   SceneInfo scene;
   scene.name = folder.filename().empty() ? folder.parent_path().filename().string() : folder.filename().string();
   scene.split = "test";
@@ -64,7 +54,7 @@ PointFolderDataset::PointFolderDataset(const PointFolderOptions& o) {
   scene.extrinsic.linear() = rotation_from_rpy(Eigen::Vector3d(e[3], e[4], e[5]) * kDegToRad);
   scene.extrinsic.translation() = Eigen::Vector3d(e[0], e[1], e[2]);
   for (std::size_t i = 0; i < poses.size(); ++i)
-    scene.sweeps.push_back({poses[i].first, poses[i].second, i % static_cast<std::size_t>(o.keyframe_every) == 0});
+    scene.sweeps.push_back({poses[i].time, poses[i].pose, i % static_cast<std::size_t>(o.keyframe_every) == 0});
   scenes_.push_back(std::move(scene));
 }
 
@@ -76,8 +66,10 @@ const ParamTable<PointFolderOptions>& table() {
   static const auto instance = [] {
     ParamTable<PointFolderOptions> t;
     t.add("folder", [](auto& o) -> auto& { return o.folder; }, "the point files (.bin, .pcd.bin, .pcd), one sweep each in name order")
-        .add("poses", [](auto& o) -> auto& { return o.poses; },
-             "TUM poses file: `time x y z qx qy qz qw` a line, the vehicle in the world, one a point file")
+        .add("poses", [](auto& o) -> auto& { return o.poses; }, "the poses file: the vehicle in the world, one pose a point file")
+        .add_enum("poses_format", [](auto& o) -> auto& { return o.poses_format; }, {{PoseFormat::Tum, "tum"}, {PoseFormat::Kitti, "kitti"}},
+                  "tum: `time x y z qx qy qz qw` a line; kitti: 12 numbers, the 3x4 row-major [R|t], no times")
+        .add("rate_hz", [](auto& o) -> auto& { return o.rate_hz; }, "sweeps per second, for kitti poses (they carry no times)")
         .add("extrinsic", [](auto& o) -> auto& { return o.extrinsic; },
              "sensor -> vehicle: x, y, z metres, roll, pitch, yaw degrees (R = Rz Ry Rx)")
         .add("keyframe_every", [](auto& o) -> auto& { return o.keyframe_every; }, "every k-th file is a keyframe");
@@ -90,13 +82,6 @@ const ParamTable<PointFolderOptions>& table() {
 
 std::vector<ParamSpec> point_folder_param_specs() { return table().specs(); }
 
-std::unique_ptr<Dataset> make_point_folder_dataset(const Params& p) {
-  const auto o = table().read(p);
-  if (o.folder.empty()) throw Error("dataset.folder: required for source point_folder");
-  if (o.poses.empty()) throw Error("dataset.poses: required for source point_folder");
-  if (o.extrinsic.size() != 6) throw Error("dataset.extrinsic: expected 6 numbers (x, y, z, roll, pitch, yaw)");
-  if (o.keyframe_every < 1) throw Error("dataset.keyframe_every must be >= 1");
-  return std::make_unique<PointFolderDataset>(o);
-}
+std::unique_ptr<Dataset> make_point_folder_dataset(const Params& p) { return std::make_unique<PointFolderDataset>(table().read(p)); }
 
 }  // namespace flowcalib

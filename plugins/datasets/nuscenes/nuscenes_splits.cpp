@@ -5,7 +5,7 @@
 #include <charconv>
 #include <utility>
 
-#include "flowcalib/nuscenes.hpp"
+#include "nuscenes_dataset.hpp"
 
 namespace flowcalib {
 namespace {

@@ -1,4 +1,4 @@
-#include "flowcalib/kitti.hpp"
+#include "kitti_dataset.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,21 +7,11 @@
 
 #include "flowcalib/error.hpp"
 #include "flowcalib/point_files.hpp"
+#include "flowcalib/pose_files.hpp"
 
 namespace flowcalib {
 namespace fs = std::filesystem;
 namespace {
-
-// 12 numbers of a 3x4 row-major matrix as an isometry; `what` names the file and line.
-Eigen::Isometry3d read_3x4(std::istringstream& in, const std::string& what) {
-  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 4; ++c)
-      if (!(in >> m(r, c)) || !std::isfinite(m(r, c))) throw Error(what + ": expected 12 finite numbers");
-  Eigen::Isometry3d T;
-  T.matrix() = m;
-  return T;
-}
 
 Eigen::Isometry3d read_calibration(const fs::path& file) {
   std::ifstream in(file);
@@ -50,8 +40,9 @@ KittiOdometryDataset::KittiOdometryDataset(const KittiOptions& o) {
     if (scans.empty()) throw Error(velodyne.string() + ": no scans");
     const Eigen::Isometry3d Tr = read_calibration(dir / "calib.txt");
     const fs::path poses_file = root / "poses" / (seq + ".txt");
-    std::ifstream poses(poses_file);
-    if (!poses) throw Error(poses_file.string() + ": cannot open the poses");
+    const auto poses = read_kitti_poses(poses_file);
+    if (poses.size() < scans.size())
+      throw Error(poses_file.string() + ": " + std::to_string(poses.size()) + " poses for " + std::to_string(scans.size()) + " scans");
     const fs::path times_file = dir / "times.txt";
     std::ifstream times_in(times_file);
     index_files_.insert(index_files_.end(), {poses_file, dir / "calib.txt", times_file});
@@ -60,14 +51,9 @@ KittiOdometryDataset::KittiOdometryDataset(const KittiOptions& o) {
     scene.name = "kitti-" + seq;
     const auto in = [&](const std::vector<std::string>& list) { return std::find(list.begin(), list.end(), seq) != list.end(); };
     scene.split = in(o.test_sequences) ? "test" : in(o.val_sequences) ? "val" : "train";
-    std::string line;
     for (std::size_t i = 0; i < scans.size(); ++i) {
-      if (!std::getline(poses, line))
-        throw Error(poses_file.string() + ": " + std::to_string(i) + " poses for " + std::to_string(scans.size()) + " scans");
-      std::istringstream s(line);
-      const Eigen::Isometry3d P = read_3x4(s, poses_file.string() + ":" + std::to_string(i + 1));
       SweepInfo sweep;
-      sweep.ego_pose = Tr.inverse() * P * Tr;  // velodyne (= vehicle) -> world of the first camera
+      sweep.ego_pose = Tr.inverse() * poses[i] * Tr;  // velodyne (= vehicle) -> world of the first camera
       double t = 0.1 * static_cast<double>(i);
       if (times_in && !(times_in >> t))
         throw Error(times_file.string() + ": " + std::to_string(i) + " times for " + std::to_string(scans.size()) + " scans");
@@ -103,16 +89,16 @@ const ParamTable<KittiOptions>& kitti_table() {
 
 std::vector<ParamSpec> kitti_param_specs() { return kitti_table().specs(); }
 
-std::unique_ptr<Dataset> make_kitti_dataset(const Params& p) {
-  const auto o = kitti_table().read(p);
-  if (o.root.empty()) throw Error("dataset.root: required for source kitti_odometry");
-  if (o.keyframe_every < 1) throw Error("dataset.keyframe_every must be >= 1");
-  if (o.sequences.empty()) throw Error("dataset.sequences: name at least one sequence");
-  for (const auto& [key, list] : {std::pair{"val_sequences", &o.val_sequences}, {"test_sequences", &o.test_sequences}})
+void KittiOptions::validate() const {
+  if (root.empty()) throw Error("root: required for source kitti_odometry");
+  if (keyframe_every < 1) throw Error("keyframe_every: " + std::to_string(keyframe_every) + " is below 1");
+  if (sequences.empty()) throw Error("sequences: name at least one sequence");
+  for (const auto& [key, list] : {std::pair{"val_sequences", &val_sequences}, {"test_sequences", &test_sequences}})
     for (const auto& seq : *list)
-      if (std::find(o.sequences.begin(), o.sequences.end(), seq) == o.sequences.end())
-        throw Error(std::string("dataset.") + key + ": '" + seq + "' is not one of dataset.sequences (" + join(o.sequences) + ")");
-  return std::make_unique<KittiOdometryDataset>(o);
+      if (std::find(sequences.begin(), sequences.end(), seq) == sequences.end())
+        throw Error(std::string(key) + ": '" + seq + "' is not one of dataset.sequences (" + join(sequences) + ")");
 }
+
+std::unique_ptr<Dataset> make_kitti_dataset(const Params& p) { return std::make_unique<KittiOdometryDataset>(kitti_table().read(p)); }
 
 }  // namespace flowcalib

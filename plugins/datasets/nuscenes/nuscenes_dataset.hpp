@@ -27,6 +27,7 @@ struct NuScenesOptions {
   bool official_splits = true;
   double val_fraction = 0.1, test_fraction = 0.2;
   int seed = 1;
+  void validate() const;  // an Error naming the first broken constraint
 };
 
 class NuScenesDataset final : public Dataset {

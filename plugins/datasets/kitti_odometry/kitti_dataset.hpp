@@ -17,6 +17,7 @@ struct KittiOptions {
   std::vector<std::string> sequences = {"00"};
   std::vector<std::string> val_sequences, test_sequences;  // the rest are train
   int keyframe_every = 5;                                  // 10 Hz scans -> 2 Hz keyframes
+  void validate() const;  // an Error naming the first broken constraint
 };
 
 class KittiOdometryDataset final : public Dataset {

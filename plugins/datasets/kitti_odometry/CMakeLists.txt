@@ -1,0 +1,1 @@
+flowcalib_add_plugin(kitti_odometry SOURCES kitti_dataset.cpp kitti_plugin.cpp)

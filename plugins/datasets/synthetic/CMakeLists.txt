@@ -1,0 +1,1 @@
+flowcalib_add_plugin(synthetic SOURCES synthetic_plugin.cpp)
