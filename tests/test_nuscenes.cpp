@@ -6,7 +6,9 @@
 #include "flowcalib/config.hpp"
 #include "flowcalib/error.hpp"
 #include "flowcalib/geometry.hpp"
+#include "flowcalib/thread_pool.hpp"
 #include "nuscenes_dataset.hpp"
+#include "table_rows.hpp"
 #include "flowcalib/nuscenes_writer.hpp"
 #include "flowcalib/synthetic_world.hpp"
 #include "flowcalib/point_files.hpp"
@@ -326,4 +328,63 @@ TEST_CASE("written tables carry every field and reference the devkit reads") {
   refers("scene", "first_sample_token", "sample");
   for (const auto& row : tables["sample_data"].items)
     CHECK(fs::exists(root / row.find("filename")->value));
+}
+
+namespace {
+
+// The (token, n) of every row of `text` read in chunks of `bytes`.
+std::vector<std::pair<std::string, long>> chunked_rows(const std::string& text, std::size_t bytes) {
+  const auto file = test::temp_dir("table_rows") / "t.json";
+  test::write(file, text);
+  ThreadPool pool(2);
+  using Rows = std::vector<std::pair<std::string, long>>;
+  std::vector<std::pair<std::string, long>> out;
+  for (auto& part : nuscenes::read_table<Rows>(file, pool, [](auto& r, Rows& rows) {
+         rows.emplace_back(std::string(std::string_view(r["token"].get_string())), static_cast<long>(r["n"].get_int64()));
+       }, bytes))
+    out.insert(out.end(), part.begin(), part.end());
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("a table read in chunks of whole rows gives every row once, in order, in any layout") {
+  std::vector<std::pair<std::string, long>> expected;
+  std::string one_per_line = "[\n", pretty = "[\n", one_line = "[";
+  for (long i = 0; i < 200; ++i) {
+    // Strings with braces, escaped quotes and a '{' after an escaped backslash: no row starts there.
+    const std::string token = "t" + std::to_string(i) + (i % 3 ? "{x}" : "\\\"{") + (i % 5 ? "" : "\\\\");
+    expected.emplace_back("t" + std::to_string(i) + (i % 3 ? "{x}" : "\"{") + (i % 5 ? "" : "\\"), i);
+    const std::string row = "{\"token\": \"" + token + "\", \"v\": [1, [2, 3]], \"n\": " + std::to_string(i) + "}";
+    one_per_line += (i ? "," : "") + row + "\n";
+    pretty += std::string(i ? ",\n" : "") + "{\n\"token\": \"" + token + "\",\n\"v\": [\n1,\n[\n2,\n3\n]\n],\n\"n\": " + std::to_string(i) + "\n}";
+    one_line += (i ? ", " : "") + row;
+  }
+  one_per_line += "]\n", pretty += "\n]", one_line += "]";
+  for (const auto& text : {one_per_line, pretty, one_line})
+    for (const std::size_t bytes : {std::size_t{7}, std::size_t{64}, std::size_t{1000}, std::size_t{1} << 20}) {
+      INFO(bytes << " bytes a chunk, layout: " << text.substr(0, 30));
+      CHECK(chunked_rows(text, bytes) == expected);
+    }
+  CHECK(chunked_rows("  [ ]  ", 4).empty());
+  CHECK_THROWS_WITH(chunked_rows("", 64), Catch::Contains("t.json: empty, not a JSON array of rows"));
+  CHECK_THROWS_WITH(chunked_rows("{\"token\": \"a\", \"n\": 1}", 64), Catch::Contains("t.json: not a JSON array of rows"));
+  CHECK_THROWS_WITH(chunked_rows(one_per_line.substr(0, one_per_line.size() / 2), 64),
+                    Catch::Contains("t.json: truncated: the array of rows does not end in ']'"));
+  CHECK_THROWS_WITH(chunked_rows("[\n{\"token\": \"a\", \"n\": 1}\n{\"token\": \"b\", \"n\": 2}\n]", 8),
+                    Catch::Contains("t.json: rows not separated by ','"));
+  CHECK_THROWS_WITH(chunked_rows("[\n{\"token\": \"a\", \"n\": 1},\n{\"token\": \"b\", \"n\": \"two\"}\n]", 1 << 20),
+                    Catch::Contains("t.json: row 1: "));
+}
+
+TEST_CASE("tokens are their 128 bits: nuScenes' 32 hex digits exactly, Lyft's 64 folded, other text hashed") {
+  using nuscenes::token_of;
+  const auto t = token_of("0123456789abcdef0123456789ABCDEF");
+  CHECK(t.hi == 0x0123456789abcdefULL);
+  CHECK(t.lo == 0x0123456789abcdefULL);
+  CHECK(token_of("") == nuscenes::Token{});
+  const std::string a = "b14dc8ee452c4c2c86de52ab585c19841660b231c3026ec51a392fbd3ee80ee3";
+  CHECK(token_of(a) != token_of(a.substr(32) + a.substr(0, 32)));  // halves swapped
+  CHECK(token_of("s1") != token_of("s2"));
+  CHECK(token_of("0123456789abcdef0123456789abcdeg") != token_of("0123456789abcdef0123456789abcdef"));
 }

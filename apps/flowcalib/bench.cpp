@@ -165,7 +165,7 @@ int bench_nuscenes(const BenchArgs& a) {
   }
   // Through the plugin, as a run reads them.
   const PluginRegistry registry(PluginRegistry::default_search_path());
-  const auto& plugin = registry.find(PluginKind::Dataset, "nuscenes");
+  const auto& plugin = registry.find(PluginKind::Dataset, names_library(a.source) ? std::filesystem::absolute(a.source).string() : a.source);
   ConfigNode section = ConfigNode::map({"bench nuscenes", 0});
   section.child("dataroot") = ConfigNode::scalar(root.string());
   section.child("version") = ConfigNode::scalar("v1.0-trainval");
@@ -176,7 +176,7 @@ int bench_nuscenes(const BenchArgs& a) {
   for (const auto& s : data->scenes()) sweeps += static_cast<long>(s.sweeps.size());
   std::uintmax_t bytes = 0;
   for (const auto& e : std::filesystem::directory_iterator(tables)) bytes += e.file_size();
-  emit({{"benchmark", "nuscenes_index"}, {"scenes", data->scenes().size()}, {"lidar_sweeps", sweeps}, {"table_bytes", bytes},
+  emit({{"benchmark", "nuscenes_index"}, {"source", a.source}, {"threads", usable_cpus()}, {"scenes", data->scenes().size()}, {"lidar_sweeps", sweeps}, {"table_bytes", bytes},
         {"write_seconds", write_seconds}, {"load_seconds", seconds}, {"peak_rss_mib", static_cast<double>(peak_rss_kib()) / 1024.0}},
        a.out);
   return 0;
@@ -200,6 +200,7 @@ void add_bench_command(CLI::App& app, Globals&) {
                                                             "v1.0-trainval size (written once into --dir)"));
   nuscenes->add_option("--dir", a->dir, "where the tables are written")->capture_default_str();
   nuscenes->add_option("--scenes", a->scenes, "scenes of the tables")->capture_default_str();
+  nuscenes->add_option("--source", a->source, "the dataset plugin that reads them, or its .so (to compare builds)")->capture_default_str();
   nuscenes->callback([a] { bench_nuscenes(*a); });
   auto* flow = common(bench->add_subcommand("flow", "accuracy and speed of the flow plugins on synthetic pairs"));
   flow->add_option("--plugins", a->plugins, "plugins or run labels, comma-separated")->capture_default_str();

@@ -19,7 +19,7 @@ inline double since(Clock::time_point t) { return std::chrono::duration<double>(
 // The options of every benchmark; each `bench` subcommand registers those it reads.
 struct BenchArgs {
   int sweeps = 200, threads = 0, scenes = 850, pairs = 4, samples = 5000, seed = 1;
-  std::string dir = "build/bench-nuscenes", plugins = "icp,ceres_rigid,nsfp", nsfp, params = "{}", out;
+  std::string dir = "build/bench-nuscenes", source = "nuscenes", plugins = "icp,ceres_rigid,nsfp", nsfp, params = "{}", out;
 };
 
 inline void emit(const nlohmann::ordered_json& json, const std::string& out) {

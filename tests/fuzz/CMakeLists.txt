@@ -16,7 +16,7 @@ flowcalib_add_fuzzer(nuscenes_bin point_file.cpp FLOWCALIB_FUZZ_POINT_FILE="poin
 flowcalib_add_fuzzer(pcd point_file.cpp FLOWCALIB_FUZZ_POINT_FILE="points.pcd")
 set(nuscenes ${PROJECT_SOURCE_DIR}/plugins/datasets/nuscenes)
 flowcalib_add_fuzzer(nuscenes_table nuscenes_table.cpp FLOWCALIB_FUZZ_DATA="${PROJECT_SOURCE_DIR}/tests/data")
-target_sources(fuzz_nuscenes_table PRIVATE ${nuscenes}/nuscenes_dataset.cpp ${nuscenes}/nuscenes_splits.cpp)
+target_sources(fuzz_nuscenes_table PRIVATE ${nuscenes}/table_rows.cpp ${nuscenes}/nuscenes_dataset.cpp ${nuscenes}/nuscenes_splits.cpp)
 target_include_directories(fuzz_nuscenes_table PRIVATE ${nuscenes})
 target_link_libraries(fuzz_nuscenes_table PRIVATE simdjson::simdjson)
 flowcalib_add_fuzzer(experiment_yaml experiment_yaml.cpp)

@@ -1,1 +1,1 @@
-flowcalib_add_plugin(nuscenes SOURCES nuscenes_dataset.cpp nuscenes_splits.cpp nuscenes_plugin.cpp LIBS simdjson::simdjson)
+flowcalib_add_plugin(nuscenes SOURCES table_rows.cpp nuscenes_dataset.cpp nuscenes_splits.cpp nuscenes_plugin.cpp LIBS simdjson::simdjson)

@@ -1,138 +1,293 @@
 #include "nuscenes_dataset.hpp"
 
-#include <fcntl.h>
-#include <simdjson.h>
-#include <sys/mman.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
-#include <unordered_map>
-#include <thread>
-#include <unordered_set>
+#include <numeric>
+#include <span>
 
 #include "flowcalib/config.hpp"
 #include "flowcalib/error.hpp"
 #include "flowcalib/geometry.hpp"
 #include "flowcalib/point_files.hpp"
 #include "flowcalib/rng.hpp"
+#include "table_rows.hpp"
 
 namespace flowcalib {
 namespace fs = std::filesystem;
-namespace od = simdjson::ondemand;
 namespace {
 
+using nuscenes::read_table;
+using nuscenes::RowError;
+using nuscenes::Token;
+using nuscenes::token_of;
+using nuscenes::TokenMap;
+namespace od = simdjson::ondemand;
+
 constexpr double kMicro = 1e-6;
+constexpr std::uint32_t kNone = ~0U;
 
-// A table file mapped into memory (no copy, no fresh pages: the tables of v1.0-trainval are
-// 2.3 GB). simdjson reads SIMDJSON_PADDING bytes past the end: the rest of the last page
-// serves when it is long enough, else the file is read into a padded buffer.
-class TableFile {
- public:
-  explicit TableFile(const fs::path& file) {
-    const int fd = ::open(file.c_str(), O_RDONLY);
-    if (fd < 0) throw Error(file.string() + ": cannot read");
-    struct stat st {};
-    ::fstat(fd, &st);
-    size_ = static_cast<std::size_t>(st.st_size);
-    const auto page = static_cast<std::size_t>(::sysconf(_SC_PAGESIZE));
-    if (size_ > 0 && size_ % page != 0 && page - size_ % page >= simdjson::SIMDJSON_PADDING) {
-      void* m = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
-      if (m != MAP_FAILED) map_ = static_cast<const char*>(m);
-    }
-    ::close(fd);
-    if (!map_ && simdjson::padded_string::load(file.string()).get(copy_)) throw Error(file.string() + ": cannot read");
-  }
-  ~TableFile() {
-    if (map_) ::munmap(const_cast<char*>(map_), size_);
-  }
-  TableFile(const TableFile&) = delete;
-  TableFile& operator=(const TableFile&) = delete;
-  [[nodiscard]] simdjson::padded_string_view view() const {
-    return map_ ? simdjson::padded_string_view(map_, size_, size_ + simdjson::SIMDJSON_PADDING)
-                : simdjson::padded_string_view(copy_);
-  }
-
- private:
-  const char* map_ = nullptr;
-  std::size_t size_ = 0;
-  simdjson::padded_string copy_;
-};
-
-// Calls `row(object)` for each object of `<dir>/<table>.json`; errors name the file and row.
-template <class Row>
-void for_each_row(const fs::path& dir, const std::string& table, Row&& row) {
-  const fs::path file = dir / (table + ".json");
-  if (!fs::exists(file)) throw Error(file.string() + ": missing table '" + table + "'");
-  const TableFile json(file);
-  od::parser parser;
-  std::size_t index = 0;
-  try {
-    od::document doc = parser.iterate(json.view());
-    for (auto item : doc.get_array()) {
-      od::object object = item.get_object();
-      row(object);
-      ++index;
-    }
-  } catch (const simdjson::simdjson_error& e) {
-    throw Error(file.string() + ": row " + std::to_string(index) + ": " + e.what());
-  }
-}
-
-std::string_view view(od::object& o, const char* key) { return o[key].get_string(); }
-std::string text(od::object& o, const char* key) { return std::string(view(o, key)); }
-
-// Hash maps and sets keyed by token that look up string_views without a copy.
-struct TokenHash {
-  using is_transparent = void;
-  std::size_t operator()(std::string_view s) const { return std::hash<std::string_view>()(s); }
-};
-template <class V>
-using TokenMap = std::unordered_map<std::string, V, TokenHash, std::equal_to<>>;
-using TokenSet = std::unordered_set<std::string, TokenHash, std::equal_to<>>;
+std::string_view text_of(od::value v) { return v.get_string(); }
+std::string_view text_of(od::object& o, const char* key) { return o[key].get_string(); }
+Token token(od::object& o, const char* key) { return token_of(text_of(o, key)); }
 
 template <std::size_t N>
-std::array<double, N> numbers(od::object& o, const char* key) {
+std::array<double, N> numbers(od::value v, const char* key) {
   std::array<double, N> out{};
   std::size_t i = 0;
-  for (auto v : o[key].get_array()) {
-    if (i >= N) throw Error(std::string(key) + ": more than " + std::to_string(N) + " values");
-    out[i++] = v.get_double();
+  for (auto x : v.get_array()) {
+    if (i >= N) throw RowError(std::string(key) + ": more than " + std::to_string(N) + " values");
+    out[i++] = x.get_double();
   }
-  if (i != N) throw Error(std::string(key) + ": expected " + std::to_string(N) + " values, got " + std::to_string(i));
+  if (i != N) throw RowError(std::string(key) + ": expected " + std::to_string(N) + " values, got " + std::to_string(i));
   return out;
 }
 
-// `what()` names the row in an error; it is only called when there is one.
-template <class What>
-Eigen::Isometry3d pose_of(od::object& o, const What& what) {
-  const auto t = numbers<3>(o, "translation");
-  const auto q = numbers<4>(o, "rotation");
-  for (const double v : t)
-    if (!std::isfinite(v)) throw Error(what() + ": translation is not finite");
-  for (const double v : q)
-    if (!std::isfinite(v)) throw Error(what() + ": rotation is not finite");
-  return make_isometry({t[0], t[1], t[2]}, quaternion_from_wxyz({q[0], q[1], q[2], q[3]}));
+// A pose's translation and rotation (w, x, y, z), read as the row's fields come.
+struct PoseFields {
+  std::array<double, 3> t{};
+  std::array<double, 4> q{};
+  int seen = 0;
+  bool take(std::string_view key, od::value v) {
+    if (key == "translation") return t = numbers<3>(v, "translation"), ++seen, true;
+    if (key == "rotation") return q = numbers<4>(v, "rotation"), ++seen, true;
+    return false;
+  }
+  // `what()` names the row in an error; it is only called when there is one.
+  template <class What>
+  [[nodiscard]] Eigen::Isometry3d pose(const What& what) const {
+    if (seen != 2) throw RowError("no translation or rotation");
+    for (const double v : t)
+      if (!std::isfinite(v)) throw Error(what() + ": translation is not finite");
+    for (const double v : q)
+      if (!std::isfinite(v)) throw Error(what() + ": rotation is not finite");
+    return make_isometry({t[0], t[1], t[2]}, quaternion_from_wxyz({q[0], q[1], q[2], q[3]}));
+  }
+};
+
+// Calls take(key, value) for each field of the row, in the row's order; throws unless
+// `required` of them were taken (the fields it reads are there).
+template <class Take>
+int fields(od::object& row, int required, Take&& take) {
+  int taken = 0;
+  for (auto field : row) taken += take(std::string_view(field.unescaped_key()), field.value()) ? 1 : 0;
+  if (taken < required) throw RowError("a field the reader needs is missing");
+  return taken;
 }
 
-struct SweepRow {
-  std::string token, sample, ego_pose, filename;
-  double timestamp = 0;
+template <class Map, class What>
+const auto& lookup(const Map& map, Token token, std::string_view text, const What& what) {
+  const auto* found = map.find(token);
+  if (found == nullptr) throw Error(what() + " '" + std::string(text) + "' points nowhere");
+  return *found;
+}
+
+struct SampleRow {
+  Token scene;
+  double time = 0;
+};
+
+struct SweepRow {  // a sample_data row of the channel
+  Token token, sample, ego_pose, scene;
+  double timestamp = 0, sample_time = 0;
   bool keyframe = false;
-  Eigen::Isometry3d extrinsic;
+  const Eigen::Isometry3d* extrinsic = nullptr;
+  std::string filename;
 };
 
 struct Annotation {
-  std::string token, instance, next;
-  Box box;
+  Token token, sample, next;
+  Eigen::Vector3d center, size;  // size l, w, h
+  Eigen::Quaterniond rotation;
+  std::uint32_t category = 0, instance = 0, next_index = kNone;
+  bool moving = false;
 };
 
-template <class Map, class Key, class What>
-const auto& lookup(const Map& map, const Key& token, const What& what) {
-  const auto it = map.find(token);
-  if (it == map.end()) throw Error(what() + " '" + std::string(token) + "' points nowhere");
-  return it->second;
+template <class T>
+std::vector<T> concat(std::vector<std::vector<T>>&& parts) {
+  std::size_t n = 0;
+  for (const auto& p : parts) n += p.size();
+  std::vector<T> out;
+  out.reserve(n);
+  for (auto& p : parts) std::move(p.begin(), p.end(), std::back_inserter(out));
+  return out;
+}
+
+// The text of `field` in the row of `table` whose token is `token`: for error messages, as
+// the index keeps tokens as numbers.
+std::string field_text(const fs::path& table, ThreadPool& pool, Token wanted, const char* field) {
+  const auto found = concat(read_table<std::vector<std::string>>(table, pool, [&](od::object& r, std::vector<std::string>& out) {
+    if (token(r, "token") == wanted) out.emplace_back(text_of(r, field));
+  }));
+  return found.empty() ? "?" : found.front();
+}
+
+// The small tables a row of the big ones is checked against as it is read.
+struct SmallTables {
+  TokenMap<Eigen::Isometry3d> extrinsic;  // calibrated sensors of the channel
+  TokenMap<SampleRow> samples;
+  TokenMap<char> moving_attribute;  // nuScenes' *.moving attributes and cycle.with_rider
+  TokenMap<std::uint32_t> category_of_instance, instance_index;
+  std::vector<std::string> categories, instances;  // interned names and tokens
+  std::vector<std::pair<Token, std::string>> scenes;  // token, name
+};
+
+SmallTables read_small_tables(const fs::path& dir, const std::string& channel, ThreadPool& pool) {
+  SmallTables t;
+  TokenMap<std::string> channel_of_sensor;
+  for (auto& part : read_table<std::vector<std::pair<Token, std::string>>>(dir / "sensor.json", pool, [](od::object& r, auto& out) {
+         out.emplace_back(token(r, "token"), std::string(text_of(r, "channel")));
+       }))
+    for (auto& [k, v] : part) channel_of_sensor.insert(k, std::move(v));
+  for (auto& part : read_table<std::vector<std::pair<Token, Eigen::Isometry3d>>>(dir / "calibrated_sensor.json", pool, [&](od::object& r, auto& out) {
+         const auto text = std::string(text_of(r, "token"));
+         const auto sensor = text_of(r, "sensor_token");
+         const auto what = [&] { return "calibrated_sensor " + text; };
+         if (lookup(channel_of_sensor, token_of(sensor), sensor, [&] { return what() + ": sensor_token"; }) != channel) return;
+         PoseFields p;
+         p.take("translation", r["translation"]), p.take("rotation", r["rotation"]);
+         out.emplace_back(token_of(text), p.pose(what));
+       }))
+    for (auto& [k, v] : part) t.extrinsic.insert(k, v);
+  TokenMap<std::uint32_t> category_index;
+  for (auto& part : read_table<std::vector<std::pair<Token, std::string>>>(dir / "category.json", pool, [](od::object& r, auto& out) {
+         out.emplace_back(token(r, "token"), std::string(text_of(r, "name")));
+       }))
+    for (auto& [k, v] : part) category_index.insert(k, static_cast<std::uint32_t>(t.categories.size())), t.categories.push_back(std::move(v));
+  for (auto& part : read_table<std::vector<std::pair<Token, bool>>>(dir / "attribute.json", pool, [](od::object& r, auto& out) {
+         const auto k = token(r, "token");
+         const auto name = text_of(r, "name");
+         out.emplace_back(k, name.find("moving") != std::string_view::npos || name == "cycle.with_rider");
+       }))
+    for (auto& [k, v] : part) t.moving_attribute.insert(k, v);
+  for (auto& part : read_table<std::vector<std::tuple<Token, std::string, std::uint32_t>>>(dir / "instance.json", pool, [&](od::object& r, auto& out) {
+         auto text = std::string(text_of(r, "token"));
+         const auto category = text_of(r, "category_token");
+         const auto c = lookup(category_index, token_of(category), category, [&] { return "instance " + text + ": category_token"; });
+         out.emplace_back(token_of(text), std::move(text), c);
+       }))
+    for (auto& [k, text, c] : part) {
+      t.category_of_instance.insert(k, c);
+      t.instance_index.insert(k, static_cast<std::uint32_t>(t.instances.size()));
+      t.instances.push_back(std::move(text));
+    }
+  for (auto& part : read_table<std::vector<std::pair<Token, SampleRow>>>(dir / "sample.json", pool, [](od::object& r, auto& out) {
+         SampleRow s;
+         Token k;
+         fields(r, 3, [&](std::string_view key, od::value v) {
+           if (key == "token") return k = token_of(text_of(v)), true;
+           if (key == "scene_token") return s.scene = token_of(text_of(v)), true;
+           if (key == "timestamp") return s.time = v.get_double() * kMicro, true;
+           return false;
+         });
+         out.emplace_back(k, s);
+       }))
+    for (auto& [k, v] : part) t.samples.insert(k, v);
+  // Scenes gather their sweeps through sample_data -> sample -> scene; the first and last
+  // sample tokens are not needed (and point outside cut-down databases).
+  t.scenes = concat(read_table<std::vector<std::pair<Token, std::string>>>(dir / "scene.json", pool, [](od::object& r, auto& out) {
+    out.emplace_back(token(r, "token"), std::string(text_of(r, "name")));
+  }));
+  return t;
+}
+
+std::vector<SweepRow> read_sweeps(const fs::path& dir, const SmallTables& t, ThreadPool& pool) {
+  return concat(read_table<std::vector<SweepRow>>(dir / "sample_data.json", pool, [&](od::object& r, std::vector<SweepRow>& out) {
+    SweepRow row;
+    std::string_view token_text, sample_text, ego_pose_text, filename;
+    bool keep = true;
+    const int taken = fields(r, 0, [&](std::string_view key, od::value v) {
+      if (key == "calibrated_sensor_token") {
+        row.extrinsic = t.extrinsic.find(token_of(text_of(v)));
+        keep = row.extrinsic != nullptr;  // another channel (or a dangling token: then no channel has it)
+        return true;
+      }
+      if (!keep) return false;
+      if (key == "token") return token_text = text_of(v), true;
+      if (key == "sample_token") return sample_text = text_of(v), true;
+      if (key == "ego_pose_token") return ego_pose_text = text_of(v), true;
+      if (key == "filename") return filename = text_of(v), true;
+      if (key == "timestamp") return row.timestamp = v.get_double() * kMicro, true;
+      if (key == "is_key_frame") return row.keyframe = v.get_bool(), true;
+      return false;
+    });
+    if (!keep) return;  // the tokens of other channels' rows are never converted
+    if (taken < 7) throw RowError("a field the reader needs is missing");
+    row.token = token_of(token_text), row.sample = token_of(sample_text), row.ego_pose = token_of(ego_pose_text);
+    row.filename = filename;
+    const auto& sample = lookup(t.samples, row.sample, sample_text, [&] { return "sample_data " + std::string(token_text) + ": sample_token"; });
+    row.scene = sample.scene, row.sample_time = sample.time;
+    out.push_back(std::move(row));
+  }));
+}
+
+// The poses sweeps of the channel name, of all the table holds.
+TokenMap<Eigen::Isometry3d> read_ego_poses(const fs::path& dir, const std::vector<SweepRow>& sweeps, ThreadPool& pool) {
+  TokenMap<char> wanted(sweeps.size());
+  for (const auto& s : sweeps) wanted.insert(s.ego_pose, 0);
+  TokenMap<Eigen::Isometry3d> poses;
+  for (auto& part : read_table<std::vector<std::pair<Token, Eigen::Isometry3d>>>(dir / "ego_pose.json", pool, [&](od::object& r, auto& out) {
+         std::string_view text;
+         Token k;
+         PoseFields p;
+         for (auto field : r) {
+           const std::string_view key = field.unescaped_key();
+           if (key != "token") {
+             p.take(key, field.value());
+             continue;
+           }
+           text = text_of(field.value()), k = token_of(text);
+           if (!wanted.contains(k)) return;  // the rest of the row is skipped unread
+         }
+         if (text.empty()) throw RowError("no token");
+         out.emplace_back(k, p.pose([&] { return "ego_pose " + std::string(text); }));
+       }))
+    for (auto& [k, v] : part) poses.insert(k, v);
+  return poses;
+}
+
+std::vector<Annotation> read_annotations(const fs::path& dir, const SmallTables& t, ThreadPool& pool) {
+  auto all = concat(read_table<std::vector<Annotation>>(dir / "sample_annotation.json", pool, [&](od::object& r, std::vector<Annotation>& out) {
+    Annotation a;
+    std::string_view text, instance;
+    std::array<double, 3> size{};  // w, l, h
+    PoseFields p;
+    fields(r, 7, [&](std::string_view key, od::value v) {
+      if (key == "token") return text = text_of(v), a.token = token_of(text), true;
+      if (key == "sample_token") return a.sample = token_of(text_of(v)), true;
+      if (key == "instance_token") return instance = text_of(v), true;
+      if (key == "next") return a.next = token_of(text_of(v)), true;
+      if (key == "size") return size = numbers<3>(v, "size"), true;
+      if (key == "attribute_tokens") {
+        for (auto item : v.get_array()) {
+          const auto attribute = text_of(item.value());
+          a.moving = lookup(t.moving_attribute, token_of(attribute), attribute,
+                            [&] { return "sample_annotation " + std::string(text) + ": attribute token"; }) || a.moving;
+        }
+        return false;  // optional
+      }
+      return p.take(key, v);
+    });
+    const auto what = [&] { return "sample_annotation " + std::string(text); };
+    const auto pose = p.pose(what);
+    a.center = pose.translation(), a.rotation = Eigen::Quaterniond(pose.linear());
+    a.size = {size[1], size[0], size[2]};
+    const auto k = token_of(instance);
+    a.category = lookup(t.category_of_instance, k, instance, [&] { return what() + ": instance_token"; });
+    a.instance = *t.instance_index.find(k);
+    out.push_back(a);
+  }));
+  // Grouped by sample (nuScenes' tables come so; else a stable sort keeps each sample's
+  // order), and each linked to the annotation that follows it, to interpolate boxes.
+  TokenMap<char> seen;
+  bool grouped = true;
+  for (std::size_t i = 0; grouped && i < all.size(); ++i)
+    if (i == 0 || all[i].sample != all[i - 1].sample) grouped = seen.insert(all[i].sample, 0);
+  if (!grouped) std::stable_sort(all.begin(), all.end(), [](const Annotation& a, const Annotation& b) { return a.sample < b.sample; });
+  TokenMap<std::uint32_t> index_of;
+  for (std::size_t i = 0; i < all.size(); ++i) index_of.insert(all[i].token, static_cast<std::uint32_t>(i));
+  for (auto& a : all)
+    if (const auto* next = index_of.find(a.next)) a.next_index = *next;
+  return all;
 }
 
 }  // namespace
@@ -140,11 +295,12 @@ const auto& lookup(const Map& map, const Key& token, const What& what) {
 struct NuScenesDataset::Index {
   fs::path root, tables;  // dataroot, and dataroot/version
   std::vector<SceneInfo> scenes;
-  std::vector<std::vector<fs::path>> files;                       // per scene, per sweep
-  std::vector<std::vector<std::string>> prev_sample, next_sample;  // keyframe samples around each sweep
+  std::vector<std::vector<fs::path>> files;                 // per scene, per sweep
+  std::vector<std::vector<Token>> prev_sample, next_sample;  // keyframe samples around each sweep
   std::vector<std::vector<double>> prev_time, next_time;
-  std::unordered_map<std::string, std::vector<Annotation>> annotations;  // by sample token
-  std::unordered_map<std::string, const Annotation*> by_token;
+  std::vector<Annotation> annotations;  // grouped by sample
+  TokenMap<std::pair<std::uint32_t, std::uint32_t>> annotations_of_sample;  // [first, end)
+  std::vector<std::string> categories, instances;
 };
 
 NuScenesDataset::~NuScenesDataset() = default;
@@ -155,118 +311,27 @@ NuScenesDataset::NuScenesDataset(const NuScenesOptions& o) : index_(std::make_un
   const fs::path dir = ix.root / o.version;
   ix.tables = dir;
   if (!fs::is_directory(dir)) throw Error("dataset.dataroot: no folder '" + dir.string() + "' (dataroot/version)");
-
-  // Boxes are read on a second thread while this one reads the sweep chain and the poses;
-  // the samples of scenes not kept are dropped after.
-  std::unordered_map<std::string, std::vector<Annotation>> all_boxes;
-  std::exception_ptr boxes_failed;
-  const auto read_boxes = [&] {
-    std::unordered_map<std::string, std::string> category_name;
-    TokenMap<std::string> category_of_instance;
-    for_each_row(dir, "category", [&](od::object& r) { category_name[text(r, "token")] = text(r, "name"); });
-    TokenMap<bool> moving_attribute;  // nuScenes' *.moving attributes and cycle.with_rider
-    for_each_row(dir, "attribute", [&](od::object& r) {
-      const auto token = text(r, "token");
-      const auto name = text(r, "name");
-      moving_attribute[token] = name.find("moving") != std::string::npos || name == "cycle.with_rider";
-    });
-    for_each_row(dir, "instance", [&](od::object& r) {
-      const auto token = text(r, "token");
-      category_of_instance[token] = lookup(category_name, text(r, "category_token"), [&] { return std::string("instance ") + token + ": category_token"; });
-    });
-    std::string last_sample;
-    std::vector<Annotation>* last_list = nullptr;
-    for_each_row(dir, "sample_annotation", [&](od::object& r) {
-      const auto sample_view = view(r, "sample_token");
-      Annotation a;
-      a.token = text(r, "token");
-      a.instance = text(r, "instance_token");
-      a.next = text(r, "next");
-      const auto size = numbers<3>(r, "size");  // w, l, h
-      const Eigen::Isometry3d pose = pose_of(r, [&] { return std::string("sample_annotation ") + a.token; });
-      a.box.center = pose.translation();
-      a.box.rotation = Eigen::Quaterniond(pose.linear());
-      a.box.size = {size[1], size[0], size[2]};
-      a.box.category = lookup(category_of_instance, a.instance, [&] { return std::string("sample_annotation ") + a.token + ": instance_token"; });
-      a.box.instance = a.instance;
-      for (auto t : r["attribute_tokens"].get_array()) {
-        const std::string_view token = t.get_string();
-        a.box.moving = lookup(moving_attribute, token, [&] { return "sample_annotation " + a.token + ": attribute token"; }) || a.box.moving;
-      }
-      if (last_sample != sample_view) {  // annotations come grouped by sample
-        last_sample = sample_view;
-        last_list = &all_boxes[std::string(sample_view)];
-      }
-      last_list->push_back(std::move(a));
-    });
-  };
-  std::thread box_reader([&] {
-    try {
-      read_boxes();
-    } catch (...) {
-      boxes_failed = std::current_exception();
+  ThreadPool pool(0);
+  auto small = read_small_tables(dir, o.channel, pool);
+  auto sweeps = read_sweeps(dir, small, pool);
+  const auto poses = read_ego_poses(dir, sweeps, pool);
+  for (const auto& r : sweeps)
+    if (!poses.contains(r.ego_pose)) {
+      const auto table = dir / "sample_data.json";
+      throw Error("sample_data " + field_text(table, pool, r.token, "token") + ": ego_pose_token '" +
+                  field_text(table, pool, r.token, "ego_pose_token") + "' points nowhere");
     }
+  std::stable_sort(sweeps.begin(), sweeps.end(), [](const SweepRow& a, const SweepRow& b) {
+    return a.scene != b.scene ? a.scene < b.scene : a.timestamp < b.timestamp;
   });
-  struct Joiner {
-    std::thread& t;
-    void join() {
-      if (t.joinable()) t.join();
-    }
-    ~Joiner() { join(); }
-  } joiner{box_reader};
-
-  std::unordered_map<std::string, std::string> channel_of_sensor;
-  for_each_row(dir, "sensor", [&](od::object& r) { channel_of_sensor[text(r, "token")] = text(r, "channel"); });
-  TokenMap<Eigen::Isometry3d> extrinsic;  // calibrated sensors of the channel
-  for_each_row(dir, "calibrated_sensor", [&](od::object& r) {
-    const auto token = text(r, "token");
-    const auto sensor = text(r, "sensor_token");
-    if (lookup(channel_of_sensor, sensor, [&] { return std::string("calibrated_sensor ") + token + ": sensor_token"; }) == o.channel)
-      extrinsic[token] = pose_of(r, [&] { return std::string("calibrated_sensor ") + token; });
-  });
-  std::vector<SweepRow> rows;
-  for_each_row(dir, "sample_data", [&](od::object& r) {
-    const auto it = extrinsic.find(view(r, "calibrated_sensor_token"));
-    if (it == extrinsic.end()) return;  // another channel (or a dangling token, checked below)
-    SweepRow row;
-    row.token = text(r, "token");
-    row.sample = text(r, "sample_token");
-    row.ego_pose = text(r, "ego_pose_token");
-    row.filename = text(r, "filename");
-    row.timestamp = r["timestamp"].get_double() * kMicro;
-    row.keyframe = r["is_key_frame"].get_bool();
-    row.extrinsic = it->second;
-    rows.push_back(std::move(row));
-  });
-  TokenSet wanted_poses;
-  for (const auto& r : rows) wanted_poses.insert(r.ego_pose);
-  std::unordered_map<std::string, Eigen::Isometry3d> poses;
-  for_each_row(dir, "ego_pose", [&](od::object& r) {
-    const auto token = view(r, "token");
-    if (wanted_poses.find(token) != wanted_poses.end()) poses[std::string(token)] = pose_of(r, [&] { return std::string("ego_pose ") + std::string(token); });
-  });
-  std::unordered_map<std::string, std::string> scene_of_sample;
-  std::unordered_map<std::string, double> sample_time;
-  for_each_row(dir, "sample", [&](od::object& r) {
-    const auto token = text(r, "token");
-    scene_of_sample[token] = text(r, "scene_token");
-    sample_time[token] = r["timestamp"].get_double() * kMicro;
-  });
-  struct SceneRow {
-    std::string token, name;
-  };
-  std::vector<SceneRow> scene_rows;
-  // Scenes gather their sweeps through sample_data -> sample -> scene; the first and last
-  // sample tokens are not needed (and point outside cut-down databases).
-  for_each_row(dir, "scene", [&](od::object& r) { scene_rows.push_back({text(r, "token"), text(r, "name")}); });
-
-  std::unordered_map<std::string, std::vector<const SweepRow*>> sweeps_of_scene;
-  for (const auto& r : rows) {
-    sweeps_of_scene[lookup(scene_of_sample, r.sample, [&] { return std::string("sample_data ") + r.token + ": sample_token"; })].push_back(&r);
-    lookup(poses, r.ego_pose, [&] { return std::string("sample_data ") + r.token + ": ego_pose_token"; });
+  TokenMap<std::pair<std::size_t, std::size_t>> sweeps_of_scene;
+  for (std::size_t i = 0, j = 0; i < sweeps.size(); i = j) {
+    while (j < sweeps.size() && sweeps[j].scene == sweeps[i].scene) ++j;
+    sweeps_of_scene.insert(sweeps[i].scene, {i, j});
   }
+
   std::vector<std::string> scene_names;
-  for (const auto& s : scene_rows) scene_names.push_back(s.name);
+  for (const auto& s : small.scenes) scene_names.push_back(s.second);
   for (const auto& [key, names] : {std::pair{"scenes", &o.scenes}, {"val_scene_names", &o.val_scene_names},
                                     {"test_scene_names", &o.test_scene_names}})
     for (const auto& name : *names)
@@ -274,45 +339,40 @@ NuScenesDataset::NuScenesDataset(const NuScenesOptions& o) : index_(std::make_un
         throw Error(std::string("dataset.") + key + ": no scene '" + name + "' in " + dir.string() +
                     (scene_names.empty() ? "" : "; did you mean '" + closest_match(name, scene_names) + "'?"));
 
-  TokenSet kept_samples;
-  for (const auto& s : scene_rows) {
-    if (!o.scenes.empty() && std::find(o.scenes.begin(), o.scenes.end(), s.name) == o.scenes.end()) continue;
-    auto it = sweeps_of_scene.find(s.token);
-    if (it == sweeps_of_scene.end()) {
-      if (!o.scenes.empty()) throw Error("dataset.scenes: scene '" + s.name + "' has no " + o.channel + " data");
+  for (const auto& [scene_token, name] : small.scenes) {
+    if (!o.scenes.empty() && std::find(o.scenes.begin(), o.scenes.end(), name) == o.scenes.end()) continue;
+    const auto* range = sweeps_of_scene.find(scene_token);
+    if (range == nullptr) {
+      if (!o.scenes.empty()) throw Error("dataset.scenes: scene '" + name + "' has no " + o.channel + " data");
       continue;  // e.g. a scene recorded without this LiDAR
     }
-    auto& list = it->second;
-    std::sort(list.begin(), list.end(), [](const SweepRow* a, const SweepRow* b) { return a->timestamp < b->timestamp; });
+    const auto list = std::span(sweeps).subspan(range->first, range->second - range->first);
     SceneInfo info;
-    info.name = s.name;
-    const auto in = [&](const std::vector<std::string>& names) {
-      return std::find(names.begin(), names.end(), s.name) != names.end();
-    };
-    const double u = Rng(mix(static_cast<std::uint64_t>(o.seed), hash_string(s.name))).uniform();
-    const auto official = o.official_splits ? nuscenes_official_split(o.version, s.name) : std::nullopt;
+    info.name = name;
+    const auto in = [&](const std::vector<std::string>& names) { return std::find(names.begin(), names.end(), name) != names.end(); };
+    const double u = Rng(mix(static_cast<std::uint64_t>(o.seed), hash_string(name))).uniform();
+    const auto official = o.official_splits ? nuscenes_official_split(o.version, name) : std::nullopt;
     if (!o.val_scene_names.empty() || !o.test_scene_names.empty())
       info.split = in(o.test_scene_names) ? "test" : in(o.val_scene_names) ? "val" : "train";
     else if (official)
       info.split = *official != "train" ? "test" : u < o.val_fraction ? "val" : "train";
     else
       info.split = u < o.test_fraction ? "test" : u < o.test_fraction + o.val_fraction ? "val" : "train";
-    const auto keyframe = std::find_if(list.begin(), list.end(), [](const SweepRow* r) { return r->keyframe; });
-    info.extrinsic = (keyframe != list.end() ? *keyframe : list.front())->extrinsic;
+    const auto keyframe = std::find_if(list.begin(), list.end(), [](const SweepRow& r) { return r.keyframe; });
+    info.extrinsic = *(keyframe != list.end() ? *keyframe : list.front()).extrinsic;
     std::vector<fs::path> files;
-    std::vector<std::string> prev, next;
+    std::vector<Token> prev, next;
     std::vector<double> prev_t, next_t;
-    std::string last_key;
+    Token last_key;
     double last_key_t = 0;
-    for (const auto* r : list) {
-      info.sweeps.push_back({r->timestamp, poses.at(r->ego_pose), r->keyframe});
-      files.push_back(fs::path(r->filename).is_absolute() ? fs::path(r->filename) : ix.root / r->filename);
-      if (r->keyframe) last_key = r->sample, last_key_t = r->timestamp;
-      prev.push_back(r->keyframe ? r->sample : last_key);
-      prev_t.push_back(r->keyframe ? r->timestamp : last_key_t);
-      next.push_back(r->sample);  // a sweep's sample is the next keyframe's
-      next_t.push_back(sample_time.at(r->sample));
-      kept_samples.insert(r->sample);
+    for (const auto& r : list) {
+      info.sweeps.push_back({r.timestamp, *poses.find(r.ego_pose), r.keyframe});
+      files.push_back(fs::path(r.filename).is_absolute() ? fs::path(r.filename) : ix.root / r.filename);
+      if (r.keyframe) last_key = r.sample, last_key_t = r.timestamp;
+      prev.push_back(r.keyframe ? r.sample : last_key);
+      prev_t.push_back(r.keyframe ? r.timestamp : last_key_t);
+      next.push_back(r.sample);  // a sweep's sample is the next keyframe's
+      next_t.push_back(r.sample_time);
     }
     ix.scenes.push_back(std::move(info));
     ix.files.push_back(std::move(files));
@@ -323,12 +383,13 @@ NuScenesDataset::NuScenesDataset(const NuScenesOptions& o) : index_(std::make_un
   }
   if (ix.scenes.empty()) throw Error(dir.string() + ": no scene has " + o.channel + " data");
 
-  joiner.join();
-  if (boxes_failed) std::rethrow_exception(boxes_failed);
-  for (auto& [sample, list] : all_boxes)
-    if (kept_samples.find(sample) != kept_samples.end()) ix.annotations.emplace(sample, std::move(list));
-  for (const auto& [sample, list] : ix.annotations)
-    for (const auto& a : list) ix.by_token.emplace(a.token, &a);
+  ix.annotations = read_annotations(dir, small, pool);
+  for (std::size_t i = 0, j = 0; i < ix.annotations.size(); i = j) {
+    while (j < ix.annotations.size() && ix.annotations[j].sample == ix.annotations[i].sample) ++j;
+    ix.annotations_of_sample.insert(ix.annotations[i].sample, {static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j)});
+  }
+  ix.categories = std::move(small.categories);
+  ix.instances = std::move(small.instances);
 }
 
 const std::vector<SceneInfo>& NuScenesDataset::scenes() const { return index_->scenes; }
@@ -352,18 +413,21 @@ PointCloud NuScenesDataset::load_sweep(std::size_t scene, std::size_t sweep) con
 std::vector<Box> NuScenesDataset::boxes(std::size_t scene, std::size_t sweep) const {
   const auto& ix = *index_;
   const auto& info = ix.scenes.at(scene).sweeps.at(sweep);
-  const auto& prev = ix.prev_sample[scene][sweep];
+  const Token prev = ix.prev_sample[scene][sweep];
   std::vector<Box> out;
-  const auto found = ix.annotations.find(prev.empty() ? ix.next_sample[scene][sweep] : prev);
-  if (found == ix.annotations.end()) return out;
+  const auto* range = ix.annotations_of_sample.find(prev == Token{} ? ix.next_sample[scene][sweep] : prev);
+  if (range == nullptr) return out;
   const double t0 = ix.prev_time[scene][sweep], t1 = ix.next_time[scene][sweep];
-  for (const auto& a : found->second) {
-    Box b = a.box;
-    const auto next = ix.by_token.find(a.next);
-    if (!info.keyframe && !prev.empty() && next != ix.by_token.end() && t1 > t0) {
+  for (auto i = range->first; i < range->second; ++i) {
+    const auto& a = ix.annotations[i];
+    Box b;
+    b.center = a.center, b.size = a.size, b.rotation = a.rotation, b.moving = a.moving;
+    b.category = ix.categories[a.category], b.instance = ix.instances[a.instance];
+    if (!info.keyframe && prev != Token{} && a.next_index != kNone && t1 > t0) {
+      const auto& next = ix.annotations[a.next_index];
       const double f = std::clamp((info.timestamp - t0) / (t1 - t0), 0.0, 1.0);
-      b.center = (1 - f) * a.box.center + f * next->second->box.center;
-      b.rotation = a.box.rotation.slerp(f, next->second->box.rotation);
+      b.center = (1 - f) * a.center + f * next.center;
+      b.rotation = a.rotation.slerp(f, next.rotation);
     }
     out.push_back(b);
   }
