@@ -28,7 +28,8 @@ constexpr std::uint32_t kNone = ~0U;
 
 std::string_view text_of(od::value v) { return v.get_string(); }
 std::string_view text_of(od::object& o, const char* key) { return o[key].get_string(); }
-Token token(od::object& o, const char* key) { return token_of(text_of(o, key)); }
+Token token(od::value v) { return token_of(text_of(v)); }
+Token token(od::object& o, const char* key) { return token(o[key]); }
 
 template <std::size_t N>
 std::array<double, N> numbers(od::value v, const char* key) {
@@ -47,7 +48,7 @@ struct PoseFields {
   std::array<double, 3> t{};
   std::array<double, 4> q{};
   int seen = 0;
-  bool take(std::string_view key, od::value v) {
+  bool take(od::raw_json_string key, od::value v) {
     if (key == "translation") return t = numbers<3>(v, "translation"), ++seen, true;
     if (key == "rotation") return q = numbers<4>(v, "rotation"), ++seen, true;
     return false;
@@ -64,12 +65,13 @@ struct PoseFields {
   }
 };
 
-// Calls take(key, value) for each field of the row, in the row's order; throws unless
+// Calls take(key, value) for each field of the row, in the row's order (keys compared as
+// they stand in the file: the schema's keys need no unescaping); throws unless
 // `required` of them were taken (the fields it reads are there).
 template <class Take>
 int fields(od::object& row, int required, Take&& take) {
   int taken = 0;
-  for (auto field : row) taken += take(std::string_view(field.unescaped_key()), field.value()) ? 1 : 0;
+  for (auto field : row) taken += take(field.key(), field.value()) ? 1 : 0;
   if (taken < required) throw RowError("a field the reader needs is missing");
   return taken;
 }
@@ -144,7 +146,7 @@ SmallTables read_small_tables(const fs::path& dir, const std::string& channel, T
          const auto what = [&] { return "calibrated_sensor " + text; };
          if (lookup(channel_of_sensor, token_of(sensor), sensor, [&] { return what() + ": sensor_token"; }) != channel) return;
          PoseFields p;
-         p.take("translation", r["translation"]), p.take("rotation", r["rotation"]);
+         p.t = numbers<3>(r["translation"], "translation"), p.q = numbers<4>(r["rotation"], "rotation"), p.seen = 2;
          out.emplace_back(token_of(text), p.pose(what));
        }))
     for (auto& [k, v] : part) t.extrinsic.insert(k, v);
@@ -173,9 +175,9 @@ SmallTables read_small_tables(const fs::path& dir, const std::string& channel, T
   for (auto& part : read_table<std::vector<std::pair<Token, SampleRow>>>(dir / "sample.json", pool, [](od::object& r, auto& out) {
          SampleRow s;
          Token k;
-         fields(r, 3, [&](std::string_view key, od::value v) {
-           if (key == "token") return k = token_of(text_of(v)), true;
-           if (key == "scene_token") return s.scene = token_of(text_of(v)), true;
+         fields(r, 3, [&](od::raw_json_string key, od::value v) {
+           if (key == "token") return k = token(v), true;
+           if (key == "scene_token") return s.scene = token(v), true;
            if (key == "timestamp") return s.time = v.get_double() * kMicro, true;
            return false;
          });
@@ -195,9 +197,9 @@ std::vector<SweepRow> read_sweeps(const fs::path& dir, const SmallTables& t, Thr
     SweepRow row;
     std::string_view token_text, sample_text, ego_pose_text, filename;
     bool keep = true;
-    const int taken = fields(r, 0, [&](std::string_view key, od::value v) {
+    const int taken = fields(r, 0, [&](od::raw_json_string key, od::value v) {
       if (key == "calibrated_sensor_token") {
-        row.extrinsic = t.extrinsic.find(token_of(text_of(v)));
+        row.extrinsic = t.extrinsic.find(token(v));
         keep = row.extrinsic != nullptr;  // another channel (or a dangling token: then no channel has it)
         return true;
       }
@@ -224,14 +226,14 @@ std::vector<SweepRow> read_sweeps(const fs::path& dir, const SmallTables& t, Thr
 TokenMap<Eigen::Isometry3d> read_ego_poses(const fs::path& dir, const std::vector<SweepRow>& sweeps, ThreadPool& pool) {
   TokenMap<char> wanted(sweeps.size());
   for (const auto& s : sweeps) wanted.insert(s.ego_pose, 0);
-  TokenMap<Eigen::Isometry3d> poses;
+  TokenMap<Eigen::Isometry3d> poses(sweeps.size());
   for (auto& part : read_table<std::vector<std::pair<Token, Eigen::Isometry3d>>>(dir / "ego_pose.json", pool, [&](od::object& r, auto& out) {
          std::string_view text;
          Token k;
          PoseFields p;
          for (auto field : r) {
-           const std::string_view key = field.unescaped_key();
-           if (key != "token") {
+           const od::raw_json_string key = field.key();
+           if (!(key == "token")) {
              p.take(key, field.value());
              continue;
            }
@@ -251,11 +253,11 @@ std::vector<Annotation> read_annotations(const fs::path& dir, const SmallTables&
     std::string_view text, instance;
     std::array<double, 3> size{};  // w, l, h
     PoseFields p;
-    fields(r, 7, [&](std::string_view key, od::value v) {
+    fields(r, 7, [&](od::raw_json_string key, od::value v) {
       if (key == "token") return text = text_of(v), a.token = token_of(text), true;
-      if (key == "sample_token") return a.sample = token_of(text_of(v)), true;
+      if (key == "sample_token") return a.sample = token(v), true;
       if (key == "instance_token") return instance = text_of(v), true;
-      if (key == "next") return a.next = token_of(text_of(v)), true;
+      if (key == "next") return a.next = token(v), true;
       if (key == "size") return size = numbers<3>(v, "size"), true;
       if (key == "attribute_tokens") {
         for (auto item : v.get_array()) {
@@ -278,16 +280,27 @@ std::vector<Annotation> read_annotations(const fs::path& dir, const SmallTables&
   }));
   // Grouped by sample (nuScenes' tables come so; else a stable sort keeps each sample's
   // order), and each linked to the annotation that follows it, to interpolate boxes.
-  TokenMap<char> seen;
+  TokenMap<char> seen(all.size() / 16);
   bool grouped = true;
   for (std::size_t i = 0; grouped && i < all.size(); ++i)
     if (i == 0 || all[i].sample != all[i - 1].sample) grouped = seen.insert(all[i].sample, 0);
   if (!grouped) std::stable_sort(all.begin(), all.end(), [](const Annotation& a, const Annotation& b) { return a.sample < b.sample; });
-  TokenMap<std::uint32_t> index_of;
+  TokenMap<std::uint32_t> index_of(all.size());
   for (std::size_t i = 0; i < all.size(); ++i) index_of.insert(all[i].token, static_cast<std::uint32_t>(i));
   for (auto& a : all)
     if (const auto* next = index_of.find(a.next)) a.next_index = *next;
   return all;
+}
+
+// The scene's split: the lists of the options, else the devkit's (official val is our test,
+// our validation drawn among official train), else drawn from (seed, name).
+std::string split_of(const NuScenesOptions& o, const std::string& name) {
+  const auto in = [&](const std::vector<std::string>& names) { return std::find(names.begin(), names.end(), name) != names.end(); };
+  const double u = Rng(mix(static_cast<std::uint64_t>(o.seed), hash_string(name))).uniform();
+  if (!o.val_scene_names.empty() || !o.test_scene_names.empty()) return in(o.test_scene_names) ? "test" : in(o.val_scene_names) ? "val" : "train";
+  if (const auto official = o.official_splits ? nuscenes_official_split(o.version, name) : std::nullopt)
+    return *official != "train" ? "test" : u < o.val_fraction ? "val" : "train";
+  return u < o.test_fraction ? "test" : u < o.test_fraction + o.val_fraction ? "val" : "train";
 }
 
 }  // namespace
@@ -295,12 +308,36 @@ std::vector<Annotation> read_annotations(const fs::path& dir, const SmallTables&
 struct NuScenesDataset::Index {
   fs::path root, tables;  // dataroot, and dataroot/version
   std::vector<SceneInfo> scenes;
-  std::vector<std::vector<fs::path>> files;                 // per scene, per sweep
+  std::vector<std::vector<std::string>> files;               // per scene, per sweep: as the table names it
   std::vector<std::vector<Token>> prev_sample, next_sample;  // keyframe samples around each sweep
   std::vector<std::vector<double>> prev_time, next_time;
   std::vector<Annotation> annotations;  // grouped by sample
   TokenMap<std::pair<std::uint32_t, std::uint32_t>> annotations_of_sample;  // [first, end)
   std::vector<std::string> categories, instances;
+
+  void resize(std::size_t n) {
+    scenes.resize(n), files.resize(n), prev_sample.resize(n), next_sample.resize(n), prev_time.resize(n), next_time.resize(n);
+  }
+  // Scene k from its sweeps (`list`, in time order; their filenames are moved out).
+  void add_scene(std::size_t k, const std::string& name, std::string split, const std::vector<std::uint32_t>& list,
+                 std::vector<SweepRow>& sweeps, const TokenMap<Eigen::Isometry3d>& poses) {
+    auto& info = scenes[k];
+    info.name = name, info.split = std::move(split);
+    const auto keyframe = std::find_if(list.begin(), list.end(), [&](std::uint32_t i) { return sweeps[i].keyframe; });
+    info.extrinsic = *sweeps[keyframe != list.end() ? *keyframe : list.front()].extrinsic;
+    Token last_key;
+    double last_key_t = 0;
+    for (const auto i : list) {
+      auto& r = sweeps[i];
+      info.sweeps.push_back({r.timestamp, *poses.find(r.ego_pose), r.keyframe});
+      files[k].push_back(std::move(r.filename));
+      if (r.keyframe) last_key = r.sample, last_key_t = r.timestamp;
+      prev_sample[k].push_back(r.keyframe ? r.sample : last_key);
+      prev_time[k].push_back(r.keyframe ? r.timestamp : last_key_t);
+      next_sample[k].push_back(r.sample);  // a sweep's sample is the next keyframe's
+      next_time[k].push_back(r.sample_time);
+    }
+  }
 };
 
 NuScenesDataset::~NuScenesDataset() = default;
@@ -321,14 +358,11 @@ NuScenesDataset::NuScenesDataset(const NuScenesOptions& o) : index_(std::make_un
       throw Error("sample_data " + field_text(table, pool, r.token, "token") + ": ego_pose_token '" +
                   field_text(table, pool, r.token, "ego_pose_token") + "' points nowhere");
     }
-  std::stable_sort(sweeps.begin(), sweeps.end(), [](const SweepRow& a, const SweepRow& b) {
-    return a.scene != b.scene ? a.scene < b.scene : a.timestamp < b.timestamp;
-  });
-  TokenMap<std::pair<std::size_t, std::size_t>> sweeps_of_scene;
-  for (std::size_t i = 0, j = 0; i < sweeps.size(); i = j) {
-    while (j < sweeps.size() && sweeps[j].scene == sweeps[i].scene) ++j;
-    sweeps_of_scene.insert(sweeps[i].scene, {i, j});
-  }
+  TokenMap<std::uint32_t> scene_of;  // the scene table's order
+  for (std::size_t i = 0; i < small.scenes.size(); ++i) scene_of.insert(small.scenes[i].first, static_cast<std::uint32_t>(i));
+  std::vector<std::vector<std::uint32_t>> sweeps_of_scene(small.scenes.size());
+  for (std::size_t i = 0; i < sweeps.size(); ++i)
+    if (const auto* scene = scene_of.find(sweeps[i].scene)) sweeps_of_scene[*scene].push_back(static_cast<std::uint32_t>(i));
 
   std::vector<std::string> scene_names;
   for (const auto& s : small.scenes) scene_names.push_back(s.second);
@@ -338,49 +372,24 @@ NuScenesDataset::NuScenesDataset(const NuScenesOptions& o) : index_(std::make_un
       if (std::find(scene_names.begin(), scene_names.end(), name) == scene_names.end())
         throw Error(std::string("dataset.") + key + ": no scene '" + name + "' in " + dir.string() +
                     (scene_names.empty() ? "" : "; did you mean '" + closest_match(name, scene_names) + "'?"));
-
-  for (const auto& [scene_token, name] : small.scenes) {
+  std::vector<std::size_t> kept;
+  for (std::size_t i = 0; i < small.scenes.size(); ++i) {
+    const auto& name = small.scenes[i].second;
     if (!o.scenes.empty() && std::find(o.scenes.begin(), o.scenes.end(), name) == o.scenes.end()) continue;
-    const auto* range = sweeps_of_scene.find(scene_token);
-    if (range == nullptr) {
+    if (sweeps_of_scene[i].empty()) {
       if (!o.scenes.empty()) throw Error("dataset.scenes: scene '" + name + "' has no " + o.channel + " data");
       continue;  // e.g. a scene recorded without this LiDAR
     }
-    const auto list = std::span(sweeps).subspan(range->first, range->second - range->first);
-    SceneInfo info;
-    info.name = name;
-    const auto in = [&](const std::vector<std::string>& names) { return std::find(names.begin(), names.end(), name) != names.end(); };
-    const double u = Rng(mix(static_cast<std::uint64_t>(o.seed), hash_string(name))).uniform();
-    const auto official = o.official_splits ? nuscenes_official_split(o.version, name) : std::nullopt;
-    if (!o.val_scene_names.empty() || !o.test_scene_names.empty())
-      info.split = in(o.test_scene_names) ? "test" : in(o.val_scene_names) ? "val" : "train";
-    else if (official)
-      info.split = *official != "train" ? "test" : u < o.val_fraction ? "val" : "train";
-    else
-      info.split = u < o.test_fraction ? "test" : u < o.test_fraction + o.val_fraction ? "val" : "train";
-    const auto keyframe = std::find_if(list.begin(), list.end(), [](const SweepRow& r) { return r.keyframe; });
-    info.extrinsic = *(keyframe != list.end() ? *keyframe : list.front()).extrinsic;
-    std::vector<fs::path> files;
-    std::vector<Token> prev, next;
-    std::vector<double> prev_t, next_t;
-    Token last_key;
-    double last_key_t = 0;
-    for (const auto& r : list) {
-      info.sweeps.push_back({r.timestamp, *poses.find(r.ego_pose), r.keyframe});
-      files.push_back(fs::path(r.filename).is_absolute() ? fs::path(r.filename) : ix.root / r.filename);
-      if (r.keyframe) last_key = r.sample, last_key_t = r.timestamp;
-      prev.push_back(r.keyframe ? r.sample : last_key);
-      prev_t.push_back(r.keyframe ? r.timestamp : last_key_t);
-      next.push_back(r.sample);  // a sweep's sample is the next keyframe's
-      next_t.push_back(r.sample_time);
-    }
-    ix.scenes.push_back(std::move(info));
-    ix.files.push_back(std::move(files));
-    ix.prev_sample.push_back(std::move(prev));
-    ix.next_sample.push_back(std::move(next));
-    ix.prev_time.push_back(std::move(prev_t));
-    ix.next_time.push_back(std::move(next_t));
+    kept.push_back(i);
   }
+  ix.resize(kept.size());
+  pool.run(static_cast<int>(kept.size()), [&](int task) {  // scenes touch disjoint sweeps
+    const auto k = static_cast<std::size_t>(task);
+    auto& list = sweeps_of_scene[kept[k]];
+    std::stable_sort(list.begin(), list.end(), [&](std::uint32_t a, std::uint32_t b) { return sweeps[a].timestamp < sweeps[b].timestamp; });
+    const auto& name = small.scenes[kept[k]].second;
+    ix.add_scene(k, name, split_of(o, name), list, sweeps, poses);
+  });
   if (ix.scenes.empty()) throw Error(dir.string() + ": no scene has " + o.channel + " data");
 
   ix.annotations = read_annotations(dir, small, pool);
@@ -403,7 +412,8 @@ std::vector<fs::path> NuScenesDataset::index_files() const {
 }
 
 fs::path NuScenesDataset::sweep_file(std::size_t scene, std::size_t sweep) const {
-  return index_->files.at(scene).at(sweep);
+  const fs::path file = index_->files.at(scene).at(sweep);
+  return file.is_absolute() ? file : index_->root / file;
 }
 
 PointCloud NuScenesDataset::load_sweep(std::size_t scene, std::size_t sweep) const {
