@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
-#include <span>
 
 #include "flowcalib/config.hpp"
 #include "flowcalib/error.hpp"

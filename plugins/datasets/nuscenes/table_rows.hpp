@@ -1,7 +1,7 @@
 #pragma once
 // nuScenes tables read in chunks of whole rows, the chunks parsed in parallel: neither a
 // table (v1.0-trainval's sample_data.json is over a gigabyte) nor simdjson's index of it is
-// ever whole in memory. A table is a JSON array of flat objects (docs/NUSCENES.md): a '{'
+// ever whole in memory. A table is a JSON array of flat objects (the nuScenes schema): a '{'
 // outside a string starts a row, and no JSON string holds a raw line break, so a chunk can
 // end before the first '{' of a line. Tokens are kept as their 128 bits.
 #include <simdjson.h>
@@ -57,7 +57,6 @@ class TokenMap {
     return nullptr;
   }
   [[nodiscard]] bool contains(Token t) const { return find(t) != nullptr; }
-  [[nodiscard]] std::size_t size() const { return size_; }
 
  private:
   [[nodiscard]] std::size_t slot(Token t) const { return static_cast<std::size_t>(t.hi ^ t.lo) & mask_; }
