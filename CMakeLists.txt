@@ -36,6 +36,7 @@ pkg_check_modules(OpenBLAS REQUIRED openblas)  # cblas.h only: core opens the li
 find_package(PCL 1.13 REQUIRED COMPONENTS common sample_consensus kdtree search registration filters)
 
 add_subdirectory(core)
+add_subdirectory(tests/fixtures)  # the training benchmark uses them too
 add_subdirectory(plot)
 add_subdirectory(runner)
 add_subdirectory(plugins)

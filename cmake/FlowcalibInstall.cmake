@@ -1,11 +1,18 @@
-# `cmake --install` exports a CMake package: find_package(flowcalib) gives flowcalib::core, flowcalib::plot,
-# flowcalib::runner
-# and flowcalib_add_plugin() for out-of-tree plugins.
+# `cmake --install` exports a CMake package: find_package(flowcalib) gives flowcalib::core (every
+# core layer but nn), each layer alone (flowcalib::util ... flowcalib::pipeline, flowcalib::nn),
+# flowcalib::plot, flowcalib::runner and flowcalib_add_plugin() for out-of-tree plugins.
 include(CMakePackageConfigHelpers)
-install(TARGETS flowcalib_core flowcalib_plot flowcalib_runner EXPORT flowcalibTargets
+set(flowcalib_layers util geometry config nn data eval plugin pipeline)
+set(flowcalib_installed flowcalib_core flowcalib_plot flowcalib_runner)
+foreach(layer IN LISTS flowcalib_layers)
+  list(APPEND flowcalib_installed flowcalib_${layer})
+  install(DIRECTORY core/${layer}/include/flowcalib DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+endforeach()
+install(TARGETS ${flowcalib_installed} EXPORT flowcalibTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY core/include/flowcalib plot/include/flowcalib runner/include/flowcalib DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY plot/include/flowcalib runner/include/flowcalib DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS flowcalib RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(EXPORT flowcalibTargets NAMESPACE flowcalib:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/flowcalib)
 configure_package_config_file(cmake/flowcalibConfig.cmake.in

@@ -44,7 +44,7 @@ add_executable(flowcalib_tests
   ${PROJECT_SOURCE_DIR}/plugins/datasets/nuscenes/nuscenes_splits.cpp
   ${PROJECT_SOURCE_DIR}/plugins/datasets/kitti_odometry/kitti_dataset.cpp
   ${PROJECT_SOURCE_DIR}/examples/point_folder_dataset/point_folder_dataset.cpp)
-target_link_libraries(flowcalib_tests PRIVATE flowcalib_runner flowcalib_plot Catch2::Catch2 simdjson::simdjson)
+target_link_libraries(flowcalib_tests PRIVATE flowcalib_runner flowcalib_plot flowcalib_nn flowcalib_fixtures Catch2::Catch2 simdjson::simdjson)
 target_include_directories(flowcalib_tests PRIVATE
   ${PROJECT_SOURCE_DIR}/plugins/detectors/motion_geometry ${PROJECT_SOURCE_DIR}/plugins/datasets/nuscenes
   ${PROJECT_SOURCE_DIR}/plugins/datasets/kitti_odometry ${PROJECT_SOURCE_DIR}/examples/point_folder_dataset)

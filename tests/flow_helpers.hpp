@@ -1,9 +1,9 @@
 #pragma once
 // Flow plugins loaded from the build's plugin folder, and preprocessed synthetic frames.
-#include "flowcalib/config.hpp"
-#include "flowcalib/preprocess.hpp"
-#include "flowcalib/registry.hpp"
-#include "flowcalib/synthetic_world.hpp"
+#include "flowcalib/config/config.hpp"
+#include "flowcalib/data/synthetic_world.hpp"
+#include "flowcalib/pipeline/preprocess.hpp"
+#include "flowcalib/plugin/registry.hpp"
 
 namespace flowcalib::test {
 

@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "flowcalib/config.hpp"
-#include "flowcalib/geometry.hpp"
-#include "flowcalib/point_files.hpp"
+#include "flowcalib/config/config.hpp"
+#include "flowcalib/data/point_files.hpp"
+#include "flowcalib/geometry/geometry.hpp"
 
 namespace flowcalib::test {
 

@@ -3,10 +3,10 @@
 // flowcalib detect on KITTI).
 #include <cstdio>
 
-#include "flowcalib/geometry.hpp"
+#include "flowcalib/data/point_files.hpp"
+#include "flowcalib/data/synthetic_world.hpp"
+#include "flowcalib/geometry/geometry.hpp"
 #include "kitti_dataset.hpp"
-#include "flowcalib/point_files.hpp"
-#include "flowcalib/synthetic_world.hpp"
 #include "test_helpers.hpp"
 
 namespace flowcalib::test {

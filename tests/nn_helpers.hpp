@@ -1,7 +1,7 @@
 #pragma once
 #include <catch2/catch.hpp>
 
-#include "flowcalib/nn.hpp"
+#include "flowcalib/nn/nn.hpp"
 
 namespace flowcalib::test {
 

@@ -4,8 +4,8 @@
 #include <nlohmann/json.hpp>
 
 #include "flow_helpers.hpp"
-#include "flowcalib/geometry.hpp"
-#include "flowcalib/point_files.hpp"
+#include "flowcalib/data/point_files.hpp"
+#include "flowcalib/geometry/geometry.hpp"
 #include "test_helpers.hpp"
 
 using namespace flowcalib;

@@ -1,8 +1,9 @@
 #include <catch2/catch.hpp>
 
-#include "flowcalib/config.hpp"
-#include "flowcalib/error.hpp"
-#include "flowcalib/params.hpp"
+#include "flowcalib/config/config.hpp"
+#include "flowcalib/config/params.hpp"
+#include "flowcalib/util/error.hpp"
+#include "flowcalib/util/text.hpp"
 #include "test_helpers.hpp"
 
 using namespace flowcalib;

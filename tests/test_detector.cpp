@@ -1,13 +1,13 @@
 #include <catch2/catch.hpp>
 
-#include "flowcalib/geometry.hpp"
-#include "flowcalib/injection.hpp"
-#include "flowcalib/motion_cues.hpp"
-#include "flowcalib/nn.hpp"
-#include "flowcalib/perceived_sample.hpp"
-#include "flowcalib/registry.hpp"
 #include "calibration.hpp"
+#include "flowcalib/geometry/geometry.hpp"
+#include "flowcalib/geometry/motion_cues.hpp"
+#include "flowcalib/nn/nn.hpp"
+#include "flowcalib/pipeline/injection.hpp"
+#include "flowcalib/plugin/registry.hpp"
 #include "noise_model.hpp"
+#include "perceived_sample.hpp"
 #include "test_helpers.hpp"
 
 using namespace flowcalib;

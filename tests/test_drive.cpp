@@ -7,12 +7,12 @@
 #include <set>
 #include <sstream>
 
-#include "flowcalib/drive_eval.hpp"
-#include "flowcalib/error.hpp"
-#include "flowcalib/injection.hpp"
-#include "flowcalib/geometry.hpp"
-#include "flowcalib/point_files.hpp"
-#include "flowcalib/synthetic_world.hpp"
+#include "flowcalib/data/point_files.hpp"
+#include "flowcalib/data/synthetic_world.hpp"
+#include "flowcalib/geometry/geometry.hpp"
+#include "flowcalib/pipeline/injection.hpp"
+#include "flowcalib/runner/drive_eval.hpp"
+#include "flowcalib/util/error.hpp"
 #include "kitti_fixture.hpp"
 #include "test_helpers.hpp"
 

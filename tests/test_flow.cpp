@@ -1,11 +1,12 @@
 #include <catch2/catch.hpp>
 
-#include "flowcalib/flow_chain.hpp"
-#include "flowcalib/geometry.hpp"
-#include "flowcalib/preprocess.hpp"
-#include "flowcalib/registry.hpp"
-#include "flowcalib/synthetic_world.hpp"
 #include "flow_helpers.hpp"
+#include "flowcalib/data/synthetic_world.hpp"
+#include "flowcalib/geometry/geometry.hpp"
+#include "flowcalib/geometry/rigid_registration.hpp"
+#include "flowcalib/pipeline/flow_chain.hpp"
+#include "flowcalib/pipeline/preprocess.hpp"
+#include "flowcalib/plugin/registry.hpp"
 
 using namespace flowcalib;
 

@@ -1,10 +1,10 @@
 // The learned detector and its input plugin, on flows of known miscalibration.
 #include <catch2/catch.hpp>
 
-#include "flowcalib/perceived_sample.hpp"
-#include "flowcalib/error.hpp"
-#include "flowcalib/injection.hpp"
-#include "flowcalib/registry.hpp"
+#include "flowcalib/pipeline/injection.hpp"
+#include "flowcalib/plugin/registry.hpp"
+#include "flowcalib/util/error.hpp"
+#include "perceived_sample.hpp"
 #include "test_helpers.hpp"
 
 using namespace flowcalib;
@@ -107,7 +107,7 @@ TEST_CASE("motion_cues reads the injected angles from the flow's rigid motion an
   CHECK(straight(0, 3) == 0.0F);  // no turn, no ground: nothing reads roll
   CHECK(straight(0, 5) == 0.0F);
   CHECK(straight(0, 8) == 0.0F);
-  CHECK_THROWS_WITH(features("motion_cues", "{fit_iterations: -1}"), Catch::Contains("features.params.fit_iterations must be >= 0"));
+  CHECK_THROWS_WITH(features("motion_cues", "{fit_iterations: -1}"), Catch::Contains("features.params.fit_iterations: must be >= 0"));
 }
 
 TEST_CASE("flowcalib_net's geometric branch takes several blocks side by side; with motion_cues it reads roll off the ground") {

@@ -6,11 +6,11 @@
 #include <cstring>
 #include <limits>
 
-#include "flowcalib/nn.hpp"
-#include "flowcalib/point_files.hpp"
-#include "flowcalib/preprocess.hpp"
-#include "flowcalib/record_cache.hpp"
-#include "flowcalib/rng.hpp"
+#include "flowcalib/data/point_files.hpp"
+#include "flowcalib/nn/nn.hpp"
+#include "flowcalib/pipeline/preprocess.hpp"
+#include "flowcalib/pipeline/record_cache.hpp"
+#include "flowcalib/util/rng.hpp"
 #include "test_helpers.hpp"
 
 using namespace flowcalib;

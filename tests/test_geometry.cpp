@@ -1,9 +1,9 @@
 #include <catch2/catch.hpp>
 
-#include "flowcalib/geometry.hpp"
-#include "flowcalib/kdtree.hpp"
-#include "flowcalib/rng.hpp"
-#include "flowcalib/thread_pool.hpp"
+#include "flowcalib/geometry/geometry.hpp"
+#include "flowcalib/geometry/kdtree.hpp"
+#include "flowcalib/util/rng.hpp"
+#include "flowcalib/util/thread_pool.hpp"
 
 using namespace flowcalib;
 

@@ -6,9 +6,9 @@
 #include <cstdio>
 #include <map>
 
-#include "flowcalib/geometry.hpp"
-#include "flowcalib/preprocess.hpp"
-#include "flowcalib/synthetic_world.hpp"
+#include "flowcalib/data/synthetic_world.hpp"
+#include "flowcalib/geometry/geometry.hpp"
+#include "flowcalib/pipeline/preprocess.hpp"
 #include "keyframe.hpp"
 #include "test_helpers.hpp"
 

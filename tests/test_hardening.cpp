@@ -9,8 +9,8 @@
 #include <algorithm>
 #include <chrono>
 
-#include "flowcalib/atomic_file.hpp"
-#include "flowcalib/point_files.hpp"
+#include "flowcalib/data/point_files.hpp"
+#include "flowcalib/util/atomic_file.hpp"
 #include "test_helpers.hpp"
 
 using namespace flowcalib;

@@ -8,7 +8,7 @@
 
 #include <vector>
 
-#include "flowcalib/rng.hpp"
+#include "flowcalib/util/rng.hpp"
 
 namespace flowcalib::test {
 

@@ -2,10 +2,10 @@
 #include <algorithm>
 #include <map>
 
-#include "flowcalib/axis_frame.hpp"
-#include "flowcalib/error.hpp"
-#include "flowcalib/geometry.hpp"
-#include "flowcalib/injection.hpp"
+#include "flowcalib/geometry/axis_frame.hpp"
+#include "flowcalib/geometry/geometry.hpp"
+#include "flowcalib/pipeline/injection.hpp"
+#include "flowcalib/util/error.hpp"
 #include "keyframe.hpp"
 
 using namespace flowcalib;

@@ -1,7 +1,7 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "flowcalib/metrics.hpp"
+#include "flowcalib/eval/metrics.hpp"
 
 using namespace flowcalib;
 

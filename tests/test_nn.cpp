@@ -2,9 +2,9 @@
 
 #include <cstdlib>
 
-#include "flowcalib/error.hpp"
-#include "flowcalib/chamfer.hpp"
-#include "flowcalib/nn.hpp"
+#include "flowcalib/nn/chamfer.hpp"
+#include "flowcalib/nn/nn.hpp"
+#include "flowcalib/util/error.hpp"
 #include "nn_helpers.hpp"
 
 using namespace flowcalib;

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <fstream>
 
-#include "flowcalib/error.hpp"
-#include "flowcalib/nn.hpp"
+#include "flowcalib/nn/nn.hpp"
+#include "flowcalib/util/error.hpp"
 #include "nn_helpers.hpp"
 #include "test_helpers.hpp"
 

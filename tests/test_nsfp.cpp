@@ -1,8 +1,8 @@
 #include <catch2/catch.hpp>
 
-#include "flowcalib/error.hpp"
-#include "flowcalib/geometry.hpp"
 #include "flow_helpers.hpp"
+#include "flowcalib/geometry/geometry.hpp"
+#include "flowcalib/util/error.hpp"
 
 using namespace flowcalib;
 

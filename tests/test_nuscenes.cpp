@@ -3,15 +3,15 @@
 #include <map>
 #include <set>
 
-#include "flowcalib/config.hpp"
-#include "flowcalib/error.hpp"
-#include "flowcalib/geometry.hpp"
-#include "flowcalib/thread_pool.hpp"
+#include "flowcalib/config/config.hpp"
+#include "flowcalib/data/nuscenes_writer.hpp"
+#include "flowcalib/data/point_files.hpp"
+#include "flowcalib/data/synthetic_world.hpp"
+#include "flowcalib/geometry/geometry.hpp"
+#include "flowcalib/util/error.hpp"
+#include "flowcalib/util/thread_pool.hpp"
 #include "nuscenes_dataset.hpp"
 #include "table_rows.hpp"
-#include "flowcalib/nuscenes_writer.hpp"
-#include "flowcalib/synthetic_world.hpp"
-#include "flowcalib/point_files.hpp"
 #include "test_helpers.hpp"
 
 using namespace flowcalib;

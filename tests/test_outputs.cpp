@@ -6,10 +6,10 @@
 
 #include <cstring>
 
-#include "flowcalib/build_info.hpp"
-#include "flowcalib/experiment.hpp"
-#include "flowcalib/metrics.hpp"
-#include "flowcalib/plots.hpp"
+#include "flowcalib/eval/metrics.hpp"
+#include "flowcalib/pipeline/experiment.hpp"
+#include "flowcalib/plot/plots.hpp"
+#include "flowcalib/runner/build_info.hpp"
 #include "test_helpers.hpp"
 
 using namespace flowcalib;

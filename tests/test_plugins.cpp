@@ -1,8 +1,8 @@
 #include <catch2/catch.hpp>
 
-#include "flowcalib/error.hpp"
-#include "flowcalib/library_identity.hpp"
-#include "flowcalib/registry.hpp"
+#include "flowcalib/plugin/library_identity.hpp"
+#include "flowcalib/plugin/registry.hpp"
+#include "flowcalib/util/error.hpp"
 #include "test_helpers.hpp"
 
 using namespace flowcalib;

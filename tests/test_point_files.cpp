@@ -1,12 +1,12 @@
 #include <catch2/catch.hpp>
 
-#include "flowcalib/config.hpp"
-#include "flowcalib/error.hpp"
-#include "flowcalib/geometry.hpp"
-#include "flowcalib/point_files.hpp"
-#include "flowcalib/preprocess.hpp"
-#include "point_folder_dataset.hpp"
+#include "flowcalib/config/config.hpp"
+#include "flowcalib/data/point_files.hpp"
+#include "flowcalib/geometry/geometry.hpp"
+#include "flowcalib/pipeline/preprocess.hpp"
+#include "flowcalib/util/error.hpp"
 #include "keyframe.hpp"
+#include "point_folder_dataset.hpp"
 #include "test_helpers.hpp"
 
 using namespace flowcalib;

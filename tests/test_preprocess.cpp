@@ -1,8 +1,8 @@
 #include <catch2/catch.hpp>
 
-#include "flowcalib/geometry.hpp"
-#include "flowcalib/preprocess.hpp"
-#include "flowcalib/rng.hpp"
+#include "flowcalib/geometry/geometry.hpp"
+#include "flowcalib/pipeline/preprocess.hpp"
+#include "flowcalib/util/rng.hpp"
 
 using namespace flowcalib;
 

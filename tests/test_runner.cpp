@@ -1,11 +1,11 @@
 #include <catch2/catch.hpp>
 #include <map>
 
-#include "flowcalib/injection.hpp"
+#include "flowcalib/data/nuscenes_writer.hpp"
+#include "flowcalib/data/synthetic_world.hpp"
+#include "flowcalib/pipeline/injection.hpp"
+#include "flowcalib/runner/runner.hpp"
 #include "nuscenes_dataset.hpp"
-#include "flowcalib/nuscenes_writer.hpp"
-#include "flowcalib/runner.hpp"
-#include "flowcalib/synthetic_world.hpp"
 #include "test_helpers.hpp"
 
 using namespace flowcalib;

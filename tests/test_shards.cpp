@@ -7,7 +7,7 @@
 #include <algorithm>
 #include <set>
 
-#include "flowcalib/provenance.hpp"
+#include "flowcalib/runner/provenance.hpp"
 #include "test_helpers.hpp"
 
 using namespace flowcalib;

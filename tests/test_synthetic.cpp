@@ -1,8 +1,8 @@
 #include <catch2/catch.hpp>
 
-#include "flowcalib/geometry.hpp"
-#include "flowcalib/samples.hpp"
-#include "flowcalib/synthetic_world.hpp"
+#include "flowcalib/data/synthetic_world.hpp"
+#include "flowcalib/geometry/geometry.hpp"
+#include "flowcalib/pipeline/samples.hpp"
 
 using namespace flowcalib;
 

@@ -19,11 +19,11 @@
 
 #include "bench_args.hpp"
 #include "commands.hpp"
-#include "flowcalib/error.hpp"
-#include "flowcalib/registry.hpp"
-#include "flowcalib/rng.hpp"
-#include "flowcalib/synthetic_world.hpp"
-#include "flowcalib/thread_pool.hpp"
+#include "flowcalib/data/synthetic_world.hpp"
+#include "flowcalib/plugin/registry.hpp"
+#include "flowcalib/util/error.hpp"
+#include "flowcalib/util/rng.hpp"
+#include "flowcalib/util/thread_pool.hpp"
 
 namespace flowcalib::cli {
 namespace {

@@ -7,9 +7,9 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
-#include "flowcalib/error.hpp"
-#include "flowcalib/atomic_file.hpp"
-#include "flowcalib/config.hpp"
+#include "flowcalib/config/config.hpp"
+#include "flowcalib/util/atomic_file.hpp"
+#include "flowcalib/util/error.hpp"
 
 namespace flowcalib::cli {
 

@@ -8,11 +8,11 @@
 #include <sstream>
 
 #include "bench_args.hpp"
-#include "flowcalib/geometry.hpp"
-#include "flowcalib/nn.hpp"
-#include "flowcalib/preprocess.hpp"
-#include "flowcalib/registry.hpp"
-#include "flowcalib/synthetic_world.hpp"
+#include "flowcalib/data/synthetic_world.hpp"
+#include "flowcalib/geometry/geometry.hpp"
+#include "flowcalib/nn/nn.hpp"
+#include "flowcalib/pipeline/preprocess.hpp"
+#include "flowcalib/plugin/registry.hpp"
 
 namespace flowcalib::cli {
 namespace {

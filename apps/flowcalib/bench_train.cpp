@@ -6,10 +6,10 @@
 #include <thread>
 
 #include "bench_args.hpp"
-#include "flowcalib/injection.hpp"
-#include "flowcalib/perceived_sample.hpp"
-#include "flowcalib/registry.hpp"
-#include "flowcalib/thread_pool.hpp"
+#include "flowcalib/pipeline/injection.hpp"
+#include "flowcalib/plugin/registry.hpp"
+#include "flowcalib/util/thread_pool.hpp"
+#include "perceived_sample.hpp"
 
 namespace flowcalib::cli {
 

@@ -7,14 +7,15 @@
 #include <memory>
 #include <tuple>
 
-#include "flowcalib/atomic_file.hpp"
-#include "flowcalib/error.hpp"
-#include "flowcalib/injection.hpp"
-#include "flowcalib/provenance.hpp"
-#include "flowcalib/nuscenes_writer.hpp"
-#include "flowcalib/run_status.hpp"
-#include "flowcalib/runner.hpp"
-#include "flowcalib/synthetic_world.hpp"
+#include "flowcalib/data/nuscenes_writer.hpp"
+#include "flowcalib/data/synthetic_world.hpp"
+#include "flowcalib/pipeline/injection.hpp"
+#include "flowcalib/pipeline/run_status.hpp"
+#include "flowcalib/runner/provenance.hpp"
+#include "flowcalib/runner/runner.hpp"
+#include "flowcalib/util/atomic_file.hpp"
+#include "flowcalib/util/error.hpp"
+#include "flowcalib/util/text.hpp"
 
 namespace flowcalib::cli {
 namespace {

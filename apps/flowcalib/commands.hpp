@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "flowcalib/runner.hpp"
+#include "flowcalib/runner/runner.hpp"
 
 namespace flowcalib::cli {
 

@@ -10,11 +10,12 @@
 #include <sstream>
 
 #include "commands.hpp"
-#include "flowcalib/atomic_file.hpp"
-#include "flowcalib/drive_eval.hpp"
-#include "flowcalib/error.hpp"
-#include "flowcalib/injection.hpp"
-#include "flowcalib/registry.hpp"
+#include "flowcalib/pipeline/injection.hpp"
+#include "flowcalib/plugin/registry.hpp"
+#include "flowcalib/runner/drive_eval.hpp"
+#include "flowcalib/util/atomic_file.hpp"
+#include "flowcalib/util/error.hpp"
+#include "flowcalib/util/text.hpp"
 
 namespace flowcalib::cli {
 namespace fs = std::filesystem;

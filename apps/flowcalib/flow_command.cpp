@@ -6,11 +6,11 @@
 #include <memory>
 
 #include "commands.hpp"
-#include "flowcalib/atomic_file.hpp"
-#include "flowcalib/config.hpp"
-#include "flowcalib/error.hpp"
-#include "flowcalib/point_files.hpp"
-#include "flowcalib/registry.hpp"
+#include "flowcalib/config/config.hpp"
+#include "flowcalib/data/point_files.hpp"
+#include "flowcalib/plugin/registry.hpp"
+#include "flowcalib/util/atomic_file.hpp"
+#include "flowcalib/util/error.hpp"
 
 namespace flowcalib::cli {
 namespace {

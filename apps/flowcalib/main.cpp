@@ -12,9 +12,10 @@
 #include <new>
 
 #include "commands.hpp"
-#include "flowcalib/build_info.hpp"
-#include "flowcalib/config.hpp"
-#include "flowcalib/error.hpp"
+#include "flowcalib/config/config.hpp"
+#include "flowcalib/runner/build_info.hpp"
+#include "flowcalib/util/error.hpp"
+#include "flowcalib/util/text.hpp"
 
 namespace {
 

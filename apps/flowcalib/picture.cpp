@@ -7,8 +7,8 @@
 #include <memory>
 
 #include "commands.hpp"
-#include "flowcalib/error.hpp"
-#include "flowcalib/synthetic_world.hpp"
+#include "flowcalib/data/synthetic_world.hpp"
+#include "flowcalib/util/error.hpp"
 
 namespace flowcalib::cli {
 namespace {

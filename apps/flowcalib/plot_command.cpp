@@ -3,8 +3,8 @@
 #include <memory>
 
 #include "commands.hpp"
-#include "flowcalib/error.hpp"
-#include "flowcalib/plots.hpp"
+#include "flowcalib/plot/plots.hpp"
+#include "flowcalib/util/error.hpp"
 
 namespace flowcalib::cli {
 

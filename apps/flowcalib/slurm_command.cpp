@@ -11,9 +11,9 @@
 #include <sstream>
 
 #include "commands.hpp"
-#include "flowcalib/atomic_file.hpp"
-#include "flowcalib/error.hpp"
-#include "flowcalib/provenance.hpp"
+#include "flowcalib/runner/provenance.hpp"
+#include "flowcalib/util/atomic_file.hpp"
+#include "flowcalib/util/error.hpp"
 
 namespace flowcalib::cli {
 namespace {

@@ -1,7 +1,7 @@
 // Feature plugin `mean_flow`: the mean flow vector of each step of a sample, flattened
 // (3 values a step). A template for a third party's plugin: one descriptor, one factory.
-#include <flowcalib/error.hpp>
-#include <flowcalib/plugin.hpp>
+#include <flowcalib/util/error.hpp>
+#include <flowcalib/plugin/plugin.hpp>
 
 namespace {
 

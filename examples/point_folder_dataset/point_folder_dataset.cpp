@@ -2,10 +2,10 @@
 
 #include <algorithm>
 
-#include "flowcalib/error.hpp"
-#include "flowcalib/geometry.hpp"
-#include "flowcalib/point_files.hpp"
-#include "flowcalib/pose_files.hpp"
+#include "flowcalib/data/point_files.hpp"
+#include "flowcalib/data/pose_files.hpp"
+#include "flowcalib/geometry/geometry.hpp"
+#include "flowcalib/util/error.hpp"
 
 namespace flowcalib {
 namespace fs = std::filesystem;

@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "flowcalib/dataset.hpp"
-#include "flowcalib/params.hpp"
+#include "flowcalib/config/params.hpp"
+#include "flowcalib/data/dataset.hpp"
 
 namespace flowcalib {
 

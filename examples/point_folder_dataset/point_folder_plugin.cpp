@@ -1,7 +1,7 @@
 // The point_folder dataset plugin (dataset.source: point_folder, point_folder_dataset.hpp):
 // the example of a dataset plugin, built in the tree and, against an installed FlowCalib, out
 // of it (CMakeLists.txt).
-#include "flowcalib/plugin.hpp"
+#include "flowcalib/plugin/plugin.hpp"
 #include "point_folder_dataset.hpp"
 
 namespace flowcalib {

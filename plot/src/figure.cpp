@@ -7,7 +7,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "flowcalib/error.hpp"
+#include "flowcalib/util/error.hpp"
 
 namespace flowcalib::plot {
 namespace {

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "flowcalib/plots.hpp"
+#include "flowcalib/plot/plots.hpp"
 
 namespace flowcalib::plot {
 

@@ -1,5 +1,5 @@
 // The four figures of a run, every variant overlaid (plots.hpp).
-#include "flowcalib/plots.hpp"
+#include "flowcalib/plot/plots.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -8,9 +8,9 @@
 #include <fstream>
 
 #include "figure.hpp"
-#include "flowcalib/compare.hpp"
-#include "flowcalib/config.hpp"
-#include "flowcalib/error.hpp"
+#include "flowcalib/config/config.hpp"
+#include "flowcalib/eval/compare.hpp"
+#include "flowcalib/util/error.hpp"
 
 namespace flowcalib {
 namespace fs = std::filesystem;

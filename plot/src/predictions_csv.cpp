@@ -9,8 +9,8 @@
 #include <cmath>
 #include <cstdlib>
 
-#include "flowcalib/error.hpp"
-#include "flowcalib/plots.hpp"
+#include "flowcalib/plot/plots.hpp"
+#include "flowcalib/util/error.hpp"
 
 namespace flowcalib {
 namespace {

@@ -1,4 +1,4 @@
-#include "flowcalib/drive_eval.hpp"
+#include "flowcalib/runner/drive_eval.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,8 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "flowcalib/error.hpp"
-#include "flowcalib/injection.hpp"
+#include "flowcalib/pipeline/injection.hpp"
+#include "flowcalib/util/error.hpp"
 
 namespace flowcalib {
 namespace {

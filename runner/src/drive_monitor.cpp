@@ -1,10 +1,10 @@
-#include "flowcalib/drive_monitor.hpp"
+#include "flowcalib/runner/drive_monitor.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <numeric>
 
-#include "flowcalib/error.hpp"
+#include "flowcalib/util/error.hpp"
 
 namespace flowcalib {
 namespace {

@@ -1,4 +1,4 @@
-#include "flowcalib/runner.hpp"
+#include "flowcalib/runner/runner.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -11,15 +11,16 @@
 
 #include <nlohmann/json.hpp>
 
-#include "flowcalib/atomic_file.hpp"
-#include "flowcalib/dataset.hpp"
-#include "flowcalib/drive_eval.hpp"
-#include "flowcalib/error.hpp"
-#include "flowcalib/injection.hpp"
-#include "flowcalib/plots.hpp"
-#include "flowcalib/provenance.hpp"
-#include "flowcalib/run_lock.hpp"
-#include "flowcalib/thread_pool.hpp"
+#include "flowcalib/data/dataset.hpp"
+#include "flowcalib/pipeline/injection.hpp"
+#include "flowcalib/plot/plots.hpp"
+#include "flowcalib/runner/drive_eval.hpp"
+#include "flowcalib/runner/provenance.hpp"
+#include "flowcalib/runner/run_lock.hpp"
+#include "flowcalib/util/atomic_file.hpp"
+#include "flowcalib/util/error.hpp"
+#include "flowcalib/util/text.hpp"
+#include "flowcalib/util/thread_pool.hpp"
 
 namespace flowcalib {
 namespace fs = std::filesystem;

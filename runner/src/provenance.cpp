@@ -1,11 +1,11 @@
-#include "flowcalib/provenance.hpp"
+#include "flowcalib/runner/provenance.hpp"
 
 #include <array>
 #include <chrono>
 #include <ctime>
 
-#include "flowcalib/atomic_file.hpp"
-#include "flowcalib/build_info.hpp"
+#include "flowcalib/runner/build_info.hpp"
+#include "flowcalib/util/atomic_file.hpp"
 
 namespace flowcalib {
 

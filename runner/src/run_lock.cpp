@@ -1,4 +1,4 @@
-#include "flowcalib/run_lock.hpp"
+#include "flowcalib/runner/run_lock.hpp"
 
 #include <fcntl.h>
 #include <sys/file.h>
@@ -9,8 +9,8 @@
 #include <cstring>
 #include <string>
 
-#include "flowcalib/atomic_file.hpp"
-#include "flowcalib/error.hpp"
+#include "flowcalib/util/atomic_file.hpp"
+#include "flowcalib/util/error.hpp"
 
 namespace flowcalib {
 

@@ -5,8 +5,8 @@
 // back has none.
 #include <cstring>
 
-#include "flowcalib/record_cache.hpp"
-#include "flowcalib/rng.hpp"
+#include "flowcalib/pipeline/record_cache.hpp"
+#include "flowcalib/util/rng.hpp"
 #include "fuzz_input.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -3,9 +3,9 @@
 // is two files: what comes before is experiment.yaml, what comes after base.yaml, which the
 // first may include. No plugins are loaded: a flow or detector section ends in an Error
 // naming the plugin, after every core section has been checked.
-#include "flowcalib/config.hpp"
-#include "flowcalib/error.hpp"
-#include "flowcalib/experiment.hpp"
+#include "flowcalib/config/config.hpp"
+#include "flowcalib/pipeline/experiment.hpp"
+#include "flowcalib/util/error.hpp"
 #include "fuzz_input.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

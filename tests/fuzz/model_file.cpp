@@ -1,8 +1,8 @@
 // A model file (model.fcm) as the detectors load it: the container, then its YAML header.
 // Both kinds the shipped detectors write are tried; the one the file is not fails at once.
-#include "flowcalib/config.hpp"
-#include "flowcalib/error.hpp"
-#include "flowcalib/nn.hpp"
+#include "flowcalib/config/config.hpp"
+#include "flowcalib/nn/nn.hpp"
+#include "flowcalib/util/error.hpp"
 #include "fuzz_input.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

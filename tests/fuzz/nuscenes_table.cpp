@@ -3,9 +3,9 @@
 // indexed and every sweep's boxes are looked up, as a run does.
 #include <array>
 
-#include "flowcalib/error.hpp"
-#include "nuscenes_dataset.hpp"
+#include "flowcalib/util/error.hpp"
 #include "fuzz_input.hpp"
+#include "nuscenes_dataset.hpp"
 
 namespace {
 

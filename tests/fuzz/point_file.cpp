@@ -1,8 +1,8 @@
 // Point files as `flowcalib flow` and the dataset readers read them. One target per format,
 // built from this file with FLOWCALIB_FUZZ_POINT_FILE set to the file name the reader is given
 // (KITTI ".bin", nuScenes ".pcd.bin", PCD ".pcd" ascii and binary).
-#include "flowcalib/error.hpp"
-#include "flowcalib/point_files.hpp"
+#include "flowcalib/util/error.hpp"
+#include "flowcalib/data/point_files.hpp"
 #include "fuzz_input.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -1,7 +1,7 @@
 // A feature plugin that returns NaN for about a third of the samples (by a hash of the
 // sample's id), as a broken extractor would: the run must skip and count those.
-#include "flowcalib/plugin.hpp"
-#include "flowcalib/rng.hpp"
+#include "flowcalib/plugin/plugin.hpp"
+#include "flowcalib/util/rng.hpp"
 
 namespace {
 class NanFeatures final : public flowcalib::FeatureExtractor {

@@ -1,7 +1,7 @@
 // A plugin whose factory throws: the error must name the plugin.
 #include <stdexcept>
 
-#include "flowcalib/plugin.hpp"
+#include "flowcalib/plugin/plugin.hpp"
 
 namespace {
 flowcalib::PluginDescriptor describe() {

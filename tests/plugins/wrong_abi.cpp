@@ -1,5 +1,5 @@
 // A plugin built against another ABI version.
-#include "flowcalib/plugin.hpp"
+#include "flowcalib/plugin/plugin.hpp"
 
 namespace wrong_abi {
 int abi_version() { return flowcalib::kPluginAbiVersion + 100; }

@@ -1,5 +1,5 @@
 // A third party's flow plugin: zero flow. The tests drop it into a folder of their own.
-#include "flowcalib/plugin.hpp"
+#include "flowcalib/plugin/plugin.hpp"
 
 namespace {
 class ZeroFlow final : public flowcalib::FlowEstimator {

@@ -5,9 +5,10 @@
 #include <fstream>
 #include <sstream>
 
-#include "flowcalib/error.hpp"
-#include "flowcalib/point_files.hpp"
-#include "flowcalib/pose_files.hpp"
+#include "flowcalib/data/point_files.hpp"
+#include "flowcalib/data/pose_files.hpp"
+#include "flowcalib/util/error.hpp"
+#include "flowcalib/util/text.hpp"
 
 namespace flowcalib {
 namespace fs = std::filesystem;

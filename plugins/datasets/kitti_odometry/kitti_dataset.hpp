@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "flowcalib/dataset.hpp"
+#include "flowcalib/data/dataset.hpp"
 
 namespace flowcalib {
 

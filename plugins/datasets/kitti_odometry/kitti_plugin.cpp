@@ -1,5 +1,5 @@
 // The kitti_odometry dataset plugin: dataset.source: kitti_odometry (kitti_dataset.hpp).
-#include "flowcalib/plugin.hpp"
+#include "flowcalib/plugin/plugin.hpp"
 #include "kitti_dataset.hpp"
 
 namespace flowcalib {

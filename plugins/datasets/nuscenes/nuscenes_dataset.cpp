@@ -3,11 +3,12 @@
 #include <algorithm>
 #include <cmath>
 
-#include "flowcalib/config.hpp"
-#include "flowcalib/error.hpp"
-#include "flowcalib/geometry.hpp"
-#include "flowcalib/point_files.hpp"
-#include "flowcalib/rng.hpp"
+#include "flowcalib/config/config.hpp"
+#include "flowcalib/data/point_files.hpp"
+#include "flowcalib/geometry/geometry.hpp"
+#include "flowcalib/util/error.hpp"
+#include "flowcalib/util/rng.hpp"
+#include "flowcalib/util/text.hpp"
 #include "table_rows.hpp"
 
 namespace flowcalib {

@@ -9,7 +9,7 @@
 #include <string_view>
 #include <vector>
 
-#include "flowcalib/dataset.hpp"
+#include "flowcalib/data/dataset.hpp"
 
 namespace flowcalib {
 

@@ -1,5 +1,5 @@
 // The nuscenes dataset plugin: dataset.source: nuscenes (nuscenes_dataset.hpp).
-#include "flowcalib/plugin.hpp"
+#include "flowcalib/plugin/plugin.hpp"
 #include "nuscenes_dataset.hpp"
 
 namespace flowcalib {

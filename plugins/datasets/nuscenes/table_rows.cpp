@@ -6,7 +6,7 @@
 #include <array>
 #include <cstring>
 
-#include "flowcalib/rng.hpp"
+#include "flowcalib/util/rng.hpp"
 
 namespace flowcalib::nuscenes {
 namespace {

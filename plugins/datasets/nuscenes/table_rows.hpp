@@ -19,8 +19,8 @@
 #include <utility>
 #include <vector>
 
-#include "flowcalib/error.hpp"
-#include "flowcalib/thread_pool.hpp"
+#include "flowcalib/util/error.hpp"
+#include "flowcalib/util/thread_pool.hpp"
 
 namespace flowcalib::nuscenes {
 

@@ -1,7 +1,7 @@
 // The synthetic dataset plugin (dataset.source: synthetic): core's procedural world
-// (flowcalib/synthetic_world.hpp, also what the tests, `synth` and the benchmarks build on).
-#include "flowcalib/plugin.hpp"
-#include "flowcalib/synthetic_world.hpp"
+// (flowcalib/data/synthetic_world.hpp, also what the tests, `synth` and the benchmarks build on).
+#include "flowcalib/plugin/plugin.hpp"
+#include "flowcalib/data/synthetic_world.hpp"
 
 namespace flowcalib {
 namespace {

@@ -4,11 +4,12 @@
 #include <algorithm>
 #include <mutex>
 
-#include "flowcalib/atomic_file.hpp"
-#include "flowcalib/config.hpp"
-#include "flowcalib/error.hpp"
-#include "flowcalib/metrics.hpp"
-#include "flowcalib/plugin.hpp"
+#include "flowcalib/config/config.hpp"
+#include "flowcalib/eval/metrics.hpp"
+#include "flowcalib/plugin/plugin.hpp"
+#include "flowcalib/util/atomic_file.hpp"
+#include "flowcalib/util/error.hpp"
+#include "flowcalib/util/text.hpp"
 #include "training.hpp"
 
 namespace {

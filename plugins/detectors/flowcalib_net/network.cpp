@@ -1,6 +1,6 @@
 #include "network.hpp"
 
-#include "flowcalib/error.hpp"
+#include "flowcalib/util/error.hpp"
 
 namespace flowcalib::flowcalib_net {
 

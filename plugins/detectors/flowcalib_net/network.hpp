@@ -5,7 +5,7 @@
 //   geometric branch: standardised `geometric` features -> [Linear, BN, ReLU] x (256, 128, 128)
 //   the embeddings concatenated -> global head Linear, ReLU, Linear (1 logit)
 //                               -> axis head   Linear, ReLU, Linear (3 logits: roll, pitch, yaw)
-#include "flowcalib/nn.hpp"
+#include "flowcalib/nn/nn.hpp"
 
 namespace flowcalib::flowcalib_net {
 

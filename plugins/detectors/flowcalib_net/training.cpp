@@ -4,8 +4,9 @@
 #include <cmath>
 #include <cstdio>
 
-#include "flowcalib/config.hpp"
-#include "flowcalib/error.hpp"
+#include "flowcalib/config/config.hpp"
+#include "flowcalib/util/error.hpp"
+#include "flowcalib/util/text.hpp"
 
 namespace flowcalib::flowcalib_net {
 

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "flowcalib/plugin.hpp"
+#include "flowcalib/plugin/plugin.hpp"
 #include "network.hpp"
 
 namespace flowcalib::flowcalib_net {

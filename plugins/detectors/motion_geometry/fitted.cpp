@@ -1,8 +1,8 @@
 #include "fitted.hpp"
 
-#include "flowcalib/error.hpp"
-#include "flowcalib/nn.hpp"
-#include "flowcalib/params.hpp"
+#include "flowcalib/config/params.hpp"
+#include "flowcalib/nn/nn.hpp"
+#include "flowcalib/util/error.hpp"
 
 namespace flowcalib::motion_geometry {
 namespace {

@@ -1,5 +1,5 @@
 // Detector plugin `motion_geometry`: the analytic baseline. Reads roll, pitch and yaw from
-// the rigid motion in the flow and from the ground plane (flowcalib/motion_cues.hpp), as the
+// the rigid motion in the flow and from the ground plane (flowcalib/geometry/motion_cues.hpp), as the
 // `motion_cues` feature block holds them (so a run need not keep the flows), fuses
 // the cues by their fitted noise (noise_model.hpp), and turns each estimate into
 // P(|angle| > threshold). Nothing is learned but biases, noise scales and decision
@@ -7,20 +7,20 @@
 // about the run's (axis_frame.hpp).
 #include <cmath>
 
-#include "flowcalib/axis_frame.hpp"
-#include "flowcalib/error.hpp"
-#include "flowcalib/metrics.hpp"
-#include "flowcalib/motion_cues.hpp"
-#include "flowcalib/nn.hpp"
-#include "flowcalib/plugin.hpp"
 #include "fitted.hpp"
+#include "flowcalib/eval/metrics.hpp"
+#include "flowcalib/geometry/axis_frame.hpp"
+#include "flowcalib/geometry/motion_cues.hpp"
+#include "flowcalib/nn/nn.hpp"
+#include "flowcalib/plugin/plugin.hpp"
+#include "flowcalib/util/error.hpp"
 
 namespace {
 
 using namespace flowcalib;
 using namespace flowcalib::motion_geometry;
 
-// Which axes each cue reads (flowcalib/motion_cues.hpp).
+// Which axes each cue reads (flowcalib/geometry/motion_cues.hpp).
 constexpr bool kSees[3][3] = {{false, true, true}, {true, true, false}, {true, true, false}};
 
 struct Options {

@@ -4,9 +4,9 @@
 // `positions` also the point it starts from, x, y, z. A sample with fewer vectors repeats
 // draws to fill the count. The draw is seeded by `seed` and the vector count, so the same
 // flow gives the same rows.
-#include "flowcalib/error.hpp"
-#include "flowcalib/plugin.hpp"
-#include "flowcalib/rng.hpp"
+#include "flowcalib/util/error.hpp"
+#include "flowcalib/plugin/plugin.hpp"
+#include "flowcalib/util/rng.hpp"
 
 namespace {
 

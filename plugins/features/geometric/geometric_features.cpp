@@ -14,8 +14,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "flowcalib/error.hpp"
-#include "flowcalib/plugin.hpp"
+#include "flowcalib/plugin/plugin.hpp"
+#include "flowcalib/util/error.hpp"
 
 namespace {
 

@@ -7,11 +7,11 @@
 
 #include <numeric>
 
-#include "flowcalib/error.hpp"
-#include "flowcalib/flow_chain.hpp"
-#include "flowcalib/kdtree.hpp"
-#include "flowcalib/plugin.hpp"
-#include "flowcalib/thread_pool.hpp"
+#include "flowcalib/geometry/kdtree.hpp"
+#include "flowcalib/geometry/rigid_registration.hpp"
+#include "flowcalib/plugin/plugin.hpp"
+#include "flowcalib/util/error.hpp"
+#include "flowcalib/util/thread_pool.hpp"
 
 namespace {
 

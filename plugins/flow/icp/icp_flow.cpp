@@ -2,9 +2,9 @@
 // default: point-to-point ICP on LiDAR rings and voxel centroids is biased by centimetres,
 // as much as the signal of a 0.5 degree pitch over a metre of travel. Without a hint it
 // first aligns voxel-thinned clouds with a wide correspondence radius.
-#include "flowcalib/error.hpp"
-#include "flowcalib/flow_chain.hpp"
-#include "flowcalib/plugin.hpp"
+#include "flowcalib/util/error.hpp"
+#include "flowcalib/geometry/rigid_registration.hpp"
+#include "flowcalib/plugin/plugin.hpp"
 #include "icp_options.hpp"
 
 namespace {

@@ -4,10 +4,10 @@
 #include <cstdio>
 #include <string>
 
-#include "flowcalib/error.hpp"
+#include "flowcalib/util/error.hpp"
 
-#include "flowcalib/thread_pool.hpp"
-#include "flowcalib/types.hpp"
+#include "flowcalib/geometry/types.hpp"
+#include "flowcalib/util/thread_pool.hpp"
 
 namespace flowcalib::icp {
 

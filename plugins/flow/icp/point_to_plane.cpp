@@ -6,7 +6,7 @@
 
 #include <numeric>
 
-#include "flowcalib/kdtree.hpp"
+#include "flowcalib/geometry/kdtree.hpp"
 #include "icp_options.hpp"
 
 namespace flowcalib::icp {

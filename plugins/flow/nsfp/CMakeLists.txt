@@ -1,1 +1,1 @@
-flowcalib_add_plugin(nsfp SOURCES nsfp_flow.cpp)
+flowcalib_add_plugin(nsfp SOURCES nsfp_flow.cpp LIBS flowcalib::nn)

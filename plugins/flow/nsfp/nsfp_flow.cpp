@@ -5,10 +5,9 @@
 #include <chrono>
 #include <cmath>
 
-#include "flowcalib/chamfer.hpp"
-#include "flowcalib/error.hpp"
-#include "flowcalib/flow_chain.hpp"
-#include "flowcalib/plugin.hpp"
+#include "flowcalib/nn/chamfer.hpp"
+#include "flowcalib/plugin/plugin.hpp"
+#include "flowcalib/util/error.hpp"
 #include "nsfp_options.hpp"
 
 namespace {

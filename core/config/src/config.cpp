@@ -1,0 +1,238 @@
+#include "flowcalib/config/config.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <array>
+#include <fstream>
+#include <iostream>
+#include <iterator>
+#include <set>
+#include <sstream>
+
+#include "flowcalib/util/error.hpp"
+
+namespace flowcalib {
+namespace {
+
+ConfigNode from_yaml(const YAML::Node& node, const std::string& file) {
+  ConfigNode out;
+  out.origin = {file, node.Mark().line + 1};
+  switch (node.Type()) {
+    case YAML::NodeType::Scalar:
+      out.kind = ConfigNode::Kind::Scalar;
+      out.value = node.Scalar();
+      break;
+    case YAML::NodeType::Sequence:
+      out.kind = ConfigNode::Kind::List;
+      for (const auto& item : node) out.items.push_back(from_yaml(item, file));
+      break;
+    case YAML::NodeType::Map:
+      out.kind = ConfigNode::Kind::Map;
+      for (const auto& kv : node) {
+        const auto key = kv.first.Scalar();
+        if (out.find(key) != nullptr)
+          throw Error(file + ":" + std::to_string(kv.first.Mark().line + 1) + ": duplicate key '" + key + "'");
+        out.keys.emplace_back(key, from_yaml(kv.second, file));
+      }
+      break;
+    default:
+      out.kind = ConfigNode::Kind::Null;
+  }
+  return out;
+}
+
+YAML::Node to_yaml_node(const ConfigNode& node) {
+  switch (node.kind) {
+    case ConfigNode::Kind::Scalar: return YAML::Node(node.value);
+    case ConfigNode::Kind::List: {
+      YAML::Node out(YAML::NodeType::Sequence);
+      for (const auto& item : node.items) out.push_back(to_yaml_node(item));
+      return out;
+    }
+    case ConfigNode::Kind::Map: {
+      YAML::Node out(YAML::NodeType::Map);
+      for (const auto& [key, child] : node.keys) out[key] = to_yaml_node(child);
+      return out;
+    }
+    default: return YAML::Node();
+  }
+}
+
+// An experiment file is text of a few kilobytes: a device or an endless pipe is refused, not
+// read until memory runs out.
+constexpr std::size_t kMaxConfigBytes = std::size_t{16} << 20;
+
+std::string read_stream(std::istream& in, const std::string& name) {
+  std::string text;
+  std::array<char, 1 << 16> chunk{};
+  while (in.read(chunk.data(), chunk.size()) || in.gcount() > 0) {
+    text.append(chunk.data(), static_cast<std::size_t>(in.gcount()));
+    if (text.size() > kMaxConfigBytes) throw Error(name + ": over 16 MiB, not an experiment file");
+  }
+  return text;
+}
+
+std::string read_text(const std::filesystem::path& path) {
+  namespace fs = std::filesystem;
+  const auto type = fs::status(path).type();
+  if (type == fs::file_type::directory) throw Error(path.string() + ": a folder, not an experiment file");
+  if (type != fs::file_type::regular && type != fs::file_type::fifo && type != fs::file_type::not_found)
+    throw Error(path.string() + ": not a regular file");
+  std::ifstream in(path);
+  if (!in) throw Error(path.string() + ": cannot open file");
+  return read_stream(in, path.string());
+}
+
+ConfigNode load_with_bases(const std::filesystem::path& path, std::set<std::filesystem::path>& stack) {
+  const auto canonical = std::filesystem::weakly_canonical(path);
+  if (stack.count(canonical)) throw Error(path.string() + ": _base_ includes itself");
+  stack.insert(canonical);
+  // "-": standard input, its _base_ paths relative to the working folder.
+  const bool from_stdin = path == "-";
+  const std::string name = from_stdin ? "<stdin>" : path.string();
+  const std::string text = from_stdin ? read_stream(std::cin, name) : read_text(path);
+  if (const auto nul = text.find('\0'); nul != std::string::npos)
+    throw Error(name + ": not a text file (byte " + std::to_string(nul) + " is NUL)");
+  ConfigNode own = parse_yaml(text, name);
+  if (own.kind == ConfigNode::Kind::Null) throw Error(name + ": an empty experiment file");
+  if (!own.is_map()) throw Error(name + ":" + std::to_string(own.origin.line) + ": an experiment file is a map of sections");
+  ConfigNode merged = ConfigNode::map(own.origin);
+  if (const auto* bases = own.find("_base_")) {
+    std::vector<const ConfigNode*> list;
+    if (bases->kind == ConfigNode::Kind::Scalar) list.push_back(bases);
+    else if (bases->kind == ConfigNode::Kind::List) for (const auto& b : bases->items) list.push_back(&b);
+    for (const auto* b : list) {
+      if (b->kind != ConfigNode::Kind::Scalar) throw Error(b->origin.str() + ": _base_ entries are file paths");
+      const auto base_path = path.parent_path() / b->value;
+      if (!std::filesystem::exists(base_path))
+        throw Error(b->origin.str() + ": _base_ file '" + base_path.string() + "' does not exist");
+      merged.merge(load_with_bases(base_path, stack));
+    }
+    own.erase("_base_");
+  }
+  merged.merge(own);
+  stack.erase(canonical);
+  return merged;
+}
+
+void set_origin(ConfigNode& node, const Origin& origin) {
+  node.origin = origin;
+  for (auto& item : node.items) set_origin(item, origin);
+  for (auto& [key, child] : node.keys) set_origin(child, origin);
+}
+
+}  // namespace
+
+std::string Origin::str() const {
+  return line > 0 ? file + ":" + std::to_string(line) : file;
+}
+
+ConfigNode ConfigNode::scalar(std::string value, Origin origin) {
+  ConfigNode n;
+  n.kind = Kind::Scalar;
+  n.value = std::move(value);
+  n.origin = std::move(origin);
+  return n;
+}
+
+ConfigNode ConfigNode::map(Origin origin) {
+  ConfigNode n;
+  n.kind = Kind::Map;
+  n.origin = std::move(origin);
+  return n;
+}
+
+const ConfigNode* ConfigNode::find(std::string_view key) const {
+  for (const auto& [k, v] : keys)
+    if (k == key) return &v;
+  return nullptr;
+}
+
+ConfigNode* ConfigNode::find(std::string_view key) {
+  return const_cast<ConfigNode*>(std::as_const(*this).find(key));
+}
+
+ConfigNode& ConfigNode::child(std::string_view key) {
+  if (kind != Kind::Map) {
+    kind = Kind::Map;
+    items.clear();
+    value.clear();
+  }
+  if (auto* c = find(key)) return *c;
+  keys.emplace_back(std::string(key), ConfigNode::map(origin));
+  keys.back().second.kind = Kind::Null;
+  return keys.back().second;
+}
+
+const ConfigNode* ConfigNode::find_path(std::string_view path) const {
+  const ConfigNode* node = this;
+  while (node != nullptr && !path.empty()) {
+    const auto dot = path.find('.');
+    node = node->find(path.substr(0, dot));
+    path = dot == std::string_view::npos ? std::string_view() : path.substr(dot + 1);
+  }
+  return node;
+}
+
+void ConfigNode::erase(std::string_view key) {
+  std::erase_if(keys, [&](const auto& kv) { return kv.first == key; });
+}
+
+void ConfigNode::merge_at(std::string_view path, const ConfigNode& over) {
+  ConfigNode* node = this;
+  while (true) {
+    const auto dot = path.find('.');
+    node = &node->child(path.substr(0, dot));
+    if (dot == std::string_view::npos) break;
+    path = path.substr(dot + 1);
+  }
+  node->merge(over);
+}
+
+// A module map that names another plugin is replaced whole: the first plugin's params would
+// not fit the second.
+void ConfigNode::merge(const ConfigNode& over) {
+  const auto* mine_plugin = find("plugin");
+  const auto* their_plugin = over.find("plugin");
+  const bool other_plugin = mine_plugin && their_plugin && mine_plugin->value != their_plugin->value;
+  if (over.kind == Kind::Map && kind == Kind::Map && !other_plugin) {
+    for (const auto& [key, theirs] : over.keys) {
+      if (auto* mine = find(key)) mine->merge(theirs);
+      else keys.emplace_back(key, theirs);
+    }
+    return;
+  }
+  *this = over;
+}
+
+std::string ConfigNode::to_yaml() const {
+  YAML::Emitter out;
+  out << to_yaml_node(*this);
+  return std::string(out.c_str()) + "\n";
+}
+
+ConfigNode parse_yaml(const std::string& text, const std::string& file) {
+  try {
+    return from_yaml(YAML::Load(text), file);
+  } catch (const YAML::Exception& e) {
+    throw Error(file + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
+  }
+}
+
+ConfigNode load_config_file(const std::filesystem::path& path) {
+  std::set<std::filesystem::path> stack;
+  return load_with_bases(path, stack);
+}
+
+void apply_override(ConfigNode& root, const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw Error("--set '" + assignment + "': expected key.path=value");
+  const std::string path = assignment.substr(0, eq);
+  ConfigNode value = parse_yaml(assignment.substr(eq + 1), "--set " + path);
+  set_origin(value, {"--set " + path, 0});  // its text has no lines of a file
+  root.merge_at(path, value);
+}
+
+}  // namespace flowcalib

@@ -1,0 +1,57 @@
+#include "flowcalib/config/drive_options.hpp"
+
+#include "flowcalib/util/error.hpp"
+
+namespace flowcalib {
+namespace {
+
+const ParamTable<DriveOptions>& table() {
+  static const auto instance = [] {
+    ParamTable<DriveOptions> t;
+    t.add("aligned_max_deg", [](auto& o) -> auto& { return o.aligned_max_deg; },
+          "H0 of each axis: |angle| <= this, degrees (keep it at injection.aligned_max_deg)")
+        .add("misaligned_min_deg", [](auto& o) -> auto& { return o.misaligned_min_deg; },
+             "H1: |angle| >= this, degrees (keep it at injection.min_deg)")
+        .add("false_alarm", [](auto& o) -> auto& { return o.false_alarm; },
+             "the sequential test's chance of calling an aligned axis misaligned")
+        .add("miss", [](auto& o) -> auto& { return o.miss; }, "its chance of calling a misaligned axis aligned")
+        .add("tail_dof", [](auto& o) -> auto& { return o.tail_dof; },
+             "Student-t degrees of freedom of the robust fusion (small: outliers weigh less)")
+        .add("evidence_weight", [](auto& o) -> auto& { return o.evidence_weight; },
+             "detectors without estimates: the share of each keyframe's log-odds counted (keyframes are correlated)")
+        .add("change_deg", [](auto& o) -> auto& { return o.change_deg; }, "the smallest knock the change detector looks for, degrees")
+        .add("change_threshold", [](auto& o) -> auto& { return o.change_threshold; },
+             "CUSUM alarm level, a log-likelihood ratio")
+        .add("change_clip", [](auto& o) -> auto& { return o.change_clip; },
+             "one keyframe adds at most this to the CUSUM (one outlier cannot raise an alarm)")
+        .add("change_min_keyframes", [](auto& o) -> auto& { return o.change_min_keyframes; },
+             "keyframes of evidence in a segment before it decides or watches for a change");
+    return t;
+  }();
+  return instance;
+}
+
+}  // namespace
+
+void DriveOptions::validate() const {
+  if (!(0 <= aligned_max_deg && aligned_max_deg < misaligned_min_deg))
+    throw Error("drive: needs 0 <= aligned_max_deg < misaligned_min_deg");
+  if (!(0 < false_alarm && false_alarm < 0.5)) throw Error("drive.false_alarm: must lie in (0, 0.5)");
+  if (!(0 < miss && miss < 0.5)) throw Error("drive.miss: must lie in (0, 0.5)");
+  if (!(tail_dof > 0)) throw Error("drive.tail_dof: must be > 0");
+  if (!(evidence_weight > 0)) throw Error("drive.evidence_weight: must be > 0");
+  if (!(change_deg > 0)) throw Error("drive.change_deg: must be > 0");
+  if (!(change_threshold > 0)) throw Error("drive.change_threshold: must be > 0");
+  if (!(change_clip > 0)) throw Error("drive.change_clip: must be > 0");
+  if (change_min_keyframes < 1) throw Error("drive.change_min_keyframes: must be >= 1");
+}
+
+DriveOptions drive_options(const Params& params) {
+  auto o = table().read(params);
+  o.validate();
+  return o;
+}
+
+std::vector<ParamSpec> drive_param_specs() { return table().specs(); }
+
+}  // namespace flowcalib

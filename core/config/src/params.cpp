@@ -1,0 +1,177 @@
+#include "flowcalib/config/params.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include "flowcalib/util/error.hpp"
+#include "flowcalib/util/text.hpp"
+
+namespace flowcalib {
+namespace {
+
+// What a value of the type is, for errors: "an integer", "a number", "true or false".
+std::string a_value_of(ParamType type) {
+  switch (type) {
+    case ParamType::Bool: return "true or false";
+    case ParamType::Int: return "an integer";
+    case ParamType::Double:
+    case ParamType::DoubleList: return "a number";
+    case ParamType::String:
+    case ParamType::StringList: return "a string";
+  }
+  return "?";
+}
+
+bool parse_bool(const std::string& s, bool& out) {
+  if (s == "true" || s == "True" || s == "yes" || s == "on") return out = true, true;
+  if (s == "false" || s == "False" || s == "no" || s == "off") return out = false, true;
+  return false;
+}
+
+bool parse_int(const std::string& s, int& out) {
+  const auto* end = s.data() + s.size();
+  const auto [ptr, ec] = std::from_chars(s.data(), end, out);
+  return ec == std::errc() && ptr == end;
+}
+
+bool parse_double(const std::string& s, double& out) {
+  if (s.empty()) return false;
+  char* end = nullptr;
+  out = std::strtod(s.c_str(), &end);
+  return end == s.c_str() + s.size() && std::isfinite(out);
+}
+
+bool scalar_fits(ParamType type, const std::string& s) {
+  bool b = false;
+  int i = 0;
+  double d = 0;
+  switch (type) {
+    case ParamType::Bool: return parse_bool(s, b);
+    case ParamType::Int: return parse_int(s, i);
+    case ParamType::Double:
+    case ParamType::DoubleList: return parse_double(s, d);
+    default: return true;
+  }
+}
+
+bool is_list(ParamType type) { return type == ParamType::DoubleList || type == ParamType::StringList; }
+
+void check_value(const ParamSpec& spec, const ConfigNode& value, const std::string& where) {
+  const auto fail = [&](const std::string& what) {
+    throw Error(value.origin.str() + ": " + where + spec.name + ": " + what);
+  };
+  if (is_list(spec.type)) {
+    if (value.kind != ConfigNode::Kind::List) fail(std::string("expected a list (") + to_string(spec.type) + ")");
+    for (const auto& item : value.items)
+      if (item.kind != ConfigNode::Kind::Scalar || !scalar_fits(spec.type, item.value))
+        fail("list entry '" + item.value + "' is not " + a_value_of(spec.type));
+    return;
+  }
+  if (value.kind != ConfigNode::Kind::Scalar) fail("expected " + a_value_of(spec.type));
+  if (!scalar_fits(spec.type, value.value))
+    fail("'" + value.value + "' is not " + a_value_of(spec.type));
+  if (!spec.choices.empty() &&
+      std::find(spec.choices.begin(), spec.choices.end(), value.value) == spec.choices.end()) {
+    fail("'" + value.value + "' is not one of: " + join(spec.choices));
+  }
+}
+
+}  // namespace
+
+namespace {
+template <class T>
+std::string shortest_text(T value) {
+  char buf[64];
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, value);
+  return ec == std::errc() ? std::string(buf, end) : std::string("nan");
+}
+}  // namespace
+
+std::string param_text(double value) { return shortest_text(value); }
+std::string param_text(float value) { return shortest_text(value); }
+
+const char* to_string(ParamType type) {
+  switch (type) {
+    case ParamType::Bool: return "bool";
+    case ParamType::Int: return "int";
+    case ParamType::Double: return "double";
+    case ParamType::String: return "string";
+    case ParamType::DoubleList: return "list of double";
+    case ParamType::StringList: return "list of string";
+  }
+  return "?";
+}
+
+Params::Params(const std::vector<ParamSpec>& specs, const ConfigNode& node, std::string context)
+    : specs_(specs), values_(ConfigNode::map(node.origin)), context_(std::move(context)) {
+  const std::string where = context_.empty() ? "" : context_ + ".";
+  if (node.kind != ConfigNode::Kind::Null && !node.is_map())
+    throw Error(node.origin.str() + ": " + context_ + ": expected a map of parameters");
+  std::vector<std::string> names;
+  for (const auto& s : specs_) names.push_back(s.name);
+  for (const auto& [key, value] : node.keys) {
+    if (std::find(names.begin(), names.end(), key) == names.end()) {
+      const auto near = closest_match(key, names);
+      throw Error(value.origin.str() + ": unknown key '" + where + key + "'" +
+                  (near.empty() ? " (this section takes no keys)" : "; did you mean '" + where + near + "'?"));
+    }
+  }
+  for (const auto& spec : specs_) {
+    const auto* given = node.find(spec.name);
+    ConfigNode value = given ? *given : parse_yaml(spec.default_value, "default of " + where + spec.name);
+    if (!given) value.origin = {"default of " + where + spec.name, 0};
+    check_value(spec, value, where);
+    values_.keys.emplace_back(spec.name, std::move(value));
+  }
+}
+
+const ConfigNode& Params::at(const std::string& name, ParamType type) const {
+  for (const auto& spec : specs_)
+    if (spec.name == name) {
+      if (spec.type != type)
+        throw Error(context_ + "." + name + " is declared " + to_string(spec.type) + ", read as " + to_string(type));
+      return *values_.find(name);
+    }
+  throw Error(context_ + ": no parameter '" + name + "' is declared");
+}
+
+bool Params::get_bool(const std::string& name) const {
+  bool out = false;
+  parse_bool(at(name, ParamType::Bool).value, out);
+  return out;
+}
+
+int Params::get_int(const std::string& name) const {
+  int out = 0;
+  parse_int(at(name, ParamType::Int).value, out);
+  return out;
+}
+
+double Params::get_double(const std::string& name) const {
+  double out = 0;
+  parse_double(at(name, ParamType::Double).value, out);
+  return out;
+}
+
+std::string Params::get_string(const std::string& name) const { return at(name, ParamType::String).value; }
+
+std::vector<double> Params::get_doubles(const std::string& name) const {
+  std::vector<double> out;
+  for (const auto& item : at(name, ParamType::DoubleList).items) {
+    double d = 0;
+    parse_double(item.value, d);
+    out.push_back(d);
+  }
+  return out;
+}
+
+std::vector<std::string> Params::get_strings(const std::string& name) const {
+  std::vector<std::string> out;
+  for (const auto& item : at(name, ParamType::StringList).items) out.push_back(item.value);
+  return out;
+}
+
+}  // namespace flowcalib

@@ -1,0 +1,23 @@
+#pragma once
+// The sample builder, the paper's point cloud distillation (III-B): a keyframe and the
+// sweeps of the interval before it, n_t frames chosen as the farthest-apart time steps.
+#include <string>
+#include <vector>
+
+#include "flowcalib/data/dataset.hpp"
+
+namespace flowcalib {
+
+struct SampleSpec {
+  std::size_t scene = 0;
+  std::size_t keyframe = 0;         // sweep index
+  std::vector<std::size_t> frames;  // sweep indices in time order, the keyframe last
+  std::string id;                   // scene name and keyframe index
+  std::string split;
+};
+
+// n_frames >= 2 frames per sample spread over the keyframe interval (the previous keyframe
+// to this one); every `keyframe_stride`-th keyframe that has a full interval before it.
+std::vector<SampleSpec> build_samples(const Dataset& dataset, int n_frames, int keyframe_stride = 1);
+
+}  // namespace flowcalib
