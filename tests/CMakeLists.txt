@@ -79,3 +79,4 @@ add_test(NAME "slurm: three shards and a merge job on a one-node cluster give on
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/three_shards.sh $<TARGET_FILE:flowcalib>)
 set_tests_properties("slurm: three shards and a merge job on a one-node cluster give one process's tables"
                      PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 RUN_SERIAL TRUE)
+add_subdirectory(layers)

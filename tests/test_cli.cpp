@@ -132,8 +132,12 @@ TEST_CASE("bad experiment files give one-line errors and a non-zero exit") {
        "not a FlowCalib plugin"},
       {kTiny, "--set dataset.source=kitti",
        "dataset.source: unknown dataset plugin 'kitti'; available: kitti_odometry, nuscenes, point_folder, synthetic"},
-      {kTiny, "--set flow.params.max_iterations=0", "plugin 'icp': icp.max_iterations must be >= 1"},
-      {kTiny, "--set injection.min_deg=0.2", "injection: aligned_max_deg 0.4, min_deg 0.2, max_deg 5: needs 0 <= aligned_max_deg < min_deg <= max_deg"},
+      {kTiny, "--set flow.params.max_iterations=0", "plugin 'icp': flow.params.max_iterations: must be >= 1"},
+      {kTiny, "--set injection.min_deg=0.2", "injection.min_deg: aligned_max_deg 0.4, min_deg 0.2, max_deg 5: needs 0 <= aligned_max_deg < min_deg <= max_deg"},
+      // Each options struct validates itself; its key comes out told about its section.
+      {kTiny, "--set preprocessing.union_disk_radius=0", "preprocessing.union_disk_radius: must be > 0"},
+      {kTiny, "--set drive.false_alarm=0.7", "drive.false_alarm: must lie in (0, 0.5)"},
+      {kTiny, "--set 'features=[{plugin: motion_cues, params: {fit_iterations: -1}}]'", "plugin 'motion_cues': features[0].params.fit_iterations: must be >= 0"},
       {kTiny, "--set dataset.test_scenes=0", "variant 'default': the dataset has no test scene (train"},
   };
   for (const auto& c : cases) {

@@ -74,7 +74,7 @@ TEST_CASE("ceres_rigid recovers a known rigid motion and follows the ego motion 
   CHECK((sweeps.transform->translation() - truth.translation()).head<2>().norm() < 0.05);
   CHECK(Eigen::AngleAxisd(sweeps.transform->linear() * truth.linear().transpose()).angle() * kRadToDeg < 0.2);
   CHECK_THROWS_WITH(test::flow_plugin("ceres_rigid")->estimate(src.leftCols(5), src, {}), Catch::Contains("ceres_rigid: needs at least"));
-  CHECK_THROWS_WITH(test::flow_plugin("ceres_rigid", "{loss_scale: 0}"), Catch::Contains("loss_scale must be > 0"));
+  CHECK_THROWS_WITH(test::flow_plugin("ceres_rigid", "{loss_scale: 0}"), Catch::Contains("flow.params.loss_scale: must be > 0"));
 }
 
 TEST_CASE("too few points is a clear error") {

@@ -240,6 +240,6 @@ TEST_CASE("flowcalib_net refuses a split of one class, missing features and bad 
   CHECK(detector("{branches: [learned]}")->required_features() == std::vector<std::string>{"flow_points"});
   CHECK_THROWS_WITH(detector("{branches: [pointnet]}"), Catch::Contains("'pointnet' is not geometric or learned"));
   CHECK_THROWS_WITH(detector("{batch_size: 1}"), Catch::Contains("batch_size: 1 is below 2"));
-  CHECK_THROWS_WITH(detector("{lr: 0}"), Catch::Contains("lr must be > 0"));
+  CHECK_THROWS_WITH(detector("{lr: 0}"), Catch::Contains("detector.params.lr: must be > 0"));
   CHECK_THROWS_WITH(detector("{pos_weight: balanced}"), Catch::Contains("'balanced' is not one of: none, auto"));
 }

@@ -82,5 +82,5 @@ TEST_CASE("nsfp refuses tiny and non-finite clouds and a loss that turns non-fin
   // Steps of 1e30 overflow float32 within a few iterations.
   CHECK_THROWS_WITH(test::flow_plugin("nsfp", "{lr: 1.0e30, filter_size: 16, layer_size: 2}")->estimate(src, dst, {}),
                     Catch::Contains("nsfp: the loss turned non-finite at iteration"));
-  CHECK_THROWS_WITH(test::flow_plugin("nsfp", "{patience: 0}"), Catch::Contains("nsfp.patience must be >= 1"));
+  CHECK_THROWS_WITH(test::flow_plugin("nsfp", "{patience: 0}"), Catch::Contains("flow.params.patience: must be >= 1"));
 }

@@ -9,6 +9,7 @@
 
 #include "figure.hpp"
 #include "flowcalib/config/config.hpp"
+#include "flowcalib/config/params.hpp"
 #include "flowcalib/eval/compare.hpp"
 #include "flowcalib/util/error.hpp"
 
@@ -90,7 +91,7 @@ void reliability_figure(const std::vector<Series>& series, const fs::path& stem,
     panel.frame();
     panel.line({0, 1}, {0, 1}, {0.6, 0.6, 0.6}, 1.0, true);
     std::vector<plot::LegendEntry> legend;
-    const int bins = std::max(1, o.calibration_bins);
+    const int bins = o.calibration_bins;
     for (std::size_t i = 0; i < series.size(); ++i) {
       std::vector<double> conf(static_cast<std::size_t>(bins)), hits(conf.size()), count(conf.size());
       for (const auto& r : series[i].records) {
@@ -210,7 +211,13 @@ PlotFormat plot_format(const std::string& name) {
   throw Error("plot format '" + name + "' is not one of: png, svg, pdf");
 }
 
+void PlotOptions::validate() const {
+  if (formats.empty()) throw Error("formats: name at least one of png, svg, pdf");
+  if (calibration_bins < 1) throw Error("calibration_bins: must be >= 1");
+}
+
 std::vector<fs::path> write_plots(const std::vector<fs::path>& paths, const fs::path& out_dir, const PlotOptions& options) {
+  validate_in("plot", options);
   std::vector<Series> series;
   for (const auto& [label, dir] : variant_dirs(paths)) {
     Series s{label, read_predictions(dir / "predictions.csv"), {}, aligned_max_of(dir / "metrics.json")};

@@ -75,7 +75,7 @@ double correlated_mean_inflation(std::size_t n, double phi) {
 
 DriveMonitor::DriveMonitor(DriveOptions options, DriveCalibration calibration, bool estimates)
     : o_(options), c_(calibration), estimates_(estimates) {
-  o_.validate();
+  validate_in("drive", o_);
 }
 
 const DriveState& DriveMonitor::add(double time, const Prediction& p) {

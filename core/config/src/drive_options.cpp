@@ -35,22 +35,18 @@ const ParamTable<DriveOptions>& table() {
 
 void DriveOptions::validate() const {
   if (!(0 <= aligned_max_deg && aligned_max_deg < misaligned_min_deg))
-    throw Error("drive: needs 0 <= aligned_max_deg < misaligned_min_deg");
-  if (!(0 < false_alarm && false_alarm < 0.5)) throw Error("drive.false_alarm: must lie in (0, 0.5)");
-  if (!(0 < miss && miss < 0.5)) throw Error("drive.miss: must lie in (0, 0.5)");
-  if (!(tail_dof > 0)) throw Error("drive.tail_dof: must be > 0");
-  if (!(evidence_weight > 0)) throw Error("drive.evidence_weight: must be > 0");
-  if (!(change_deg > 0)) throw Error("drive.change_deg: must be > 0");
-  if (!(change_threshold > 0)) throw Error("drive.change_threshold: must be > 0");
-  if (!(change_clip > 0)) throw Error("drive.change_clip: must be > 0");
-  if (change_min_keyframes < 1) throw Error("drive.change_min_keyframes: must be >= 1");
+    throw Error("aligned_max_deg: needs 0 <= aligned_max_deg < misaligned_min_deg");
+  if (!(0 < false_alarm && false_alarm < 0.5)) throw Error("false_alarm: must lie in (0, 0.5)");
+  if (!(0 < miss && miss < 0.5)) throw Error("miss: must lie in (0, 0.5)");
+  if (!(tail_dof > 0)) throw Error("tail_dof: must be > 0");
+  if (!(evidence_weight > 0)) throw Error("evidence_weight: must be > 0");
+  if (!(change_deg > 0)) throw Error("change_deg: must be > 0");
+  if (!(change_threshold > 0)) throw Error("change_threshold: must be > 0");
+  if (!(change_clip > 0)) throw Error("change_clip: must be > 0");
+  if (change_min_keyframes < 1) throw Error("change_min_keyframes: must be >= 1");
 }
 
-DriveOptions drive_options(const Params& params) {
-  auto o = table().read(params);
-  o.validate();
-  return o;
-}
+DriveOptions drive_options(const Params& params) { return table().read(params); }
 
 std::vector<ParamSpec> drive_param_specs() { return table().specs(); }
 

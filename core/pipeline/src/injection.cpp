@@ -41,19 +41,19 @@ const ParamTable<InjectionOptions>& table() {
 
 std::vector<ParamSpec> injection_param_specs() { return table().specs(); }
 
-InjectionOptions injection_options(const Params& p) {
-  const auto o = table().read(p);
-  if (o.mix.size() != kCombinations.size())
-    throw Error("injection.mix: expected 8 weights (aligned, roll, pitch, yaw, roll+pitch, roll+yaw, pitch+yaw, "
-                "roll+pitch+yaw), got " + std::to_string(o.mix.size()));
-  for (const double w : o.mix)
-    if (w < 0) throw Error("injection.mix: weights must be >= 0");
-  if (std::accumulate(o.mix.begin(), o.mix.end(), 0.0) <= 0) throw Error("injection.mix: all weights are 0");
-  if (!(0 <= o.aligned_max_deg && o.aligned_max_deg < o.min_deg && o.min_deg <= o.max_deg))
-    throw Error("injection: aligned_max_deg " + param_text(o.aligned_max_deg) + ", min_deg " + param_text(o.min_deg) + ", max_deg " +
-                param_text(o.max_deg) + ": needs 0 <= aligned_max_deg < min_deg <= max_deg");
-  return o;
+void InjectionOptions::validate() const {
+  if (mix.size() != kCombinations.size())
+    throw Error("mix: expected 8 weights (aligned, roll, pitch, yaw, roll+pitch, roll+yaw, pitch+yaw, roll+pitch+yaw), got " +
+                std::to_string(mix.size()));
+  for (const double w : mix)
+    if (!(w >= 0)) throw Error("mix: weights must be >= 0");
+  if (std::accumulate(mix.begin(), mix.end(), 0.0) <= 0) throw Error("mix: all weights are 0");
+  if (!(0 <= aligned_max_deg && aligned_max_deg < min_deg && min_deg <= max_deg))
+    throw Error("min_deg: aligned_max_deg " + param_text(aligned_max_deg) + ", min_deg " + param_text(min_deg) + ", max_deg " +
+                param_text(max_deg) + ": needs 0 <= aligned_max_deg < min_deg <= max_deg");
 }
+
+InjectionOptions injection_options(const Params& p) { return table().read(p); }
 
 SampleTruth draw_injection(const InjectionOptions& o, Rng& rng) {
   const double total = std::accumulate(o.mix.begin(), o.mix.end(), 0.0);

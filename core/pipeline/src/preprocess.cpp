@@ -63,29 +63,32 @@ const ParamTable<PreprocessOptions>& table() {
 
 std::vector<ParamSpec> preprocess_param_specs() { return table().specs(); }
 
-PreprocessOptions preprocess_options(const Params& p) {
-  const auto o = table().read(p);
-  if (o.ego_box.size() != 6) throw Error("preprocessing.ego_box: expected 6 values, got " + std::to_string(o.ego_box.size()));
-  if (o.max_range <= o.min_range) throw Error("preprocessing.max_range must exceed preprocessing.min_range");
-  if (o.ground_threshold <= 0) throw Error("preprocessing.ground_threshold must be > 0");
-  if (o.ground_iterations < 1) throw Error("preprocessing.ground_iterations must be >= 1");
-  if (o.voxel < 0) throw Error("preprocessing.voxel must be >= 0");
-  o.union_ground.validate();
-  return o;
+PreprocessOptions preprocess_options(const Params& p) { return table().read(p); }
+
+void PreprocessOptions::validate() const {
+  if (ego_box.size() != 6) throw Error("ego_box: expected 6 values, got " + std::to_string(ego_box.size()));
+  if (!(max_range > min_range)) throw Error("max_range: must exceed min_range");
+  if (!(ground_threshold > 0)) throw Error("ground_threshold: must be > 0");
+  if (ground_iterations < 1) throw Error("ground_iterations: must be >= 1");
+  if (!(voxel >= 0)) throw Error("voxel: must be >= 0");
+  try {
+    union_ground.validate();
+  } catch (const Error& e) {
+    throw Error(std::string("union_") + e.what());  // the section's keys of UNION's ground
+  }
 }
 
 void UnionGroundOptions::validate() const {
-  const auto fail = [](const std::string& what) { throw Error("preprocessing.union_" + what); };
-  if (!(disk_radius > 0)) fail("disk_radius must be > 0");
-  if (disk_z.size() != 2 || !(disk_z[0] < disk_z[1])) fail("disk_z: expected [lowest, highest] with lowest < highest");
-  if (sample_points < 3) fail("sample_points must be >= 3 (a plane)");
-  if (trials < 1) fail("trials must be >= 1");
-  if (!(plane_residual > 0)) fail("plane_residual must be > 0");
-  if (!(cone_residual > 0)) fail("cone_residual must be > 0");
-  if (cones < 1) fail("cones must be >= 1");
-  if (cone_min_points < 3) fail("cone_min_points must be >= 3");
-  if (!std::isfinite(cone_max_rise)) fail("cone_max_rise must be a number");
-  if (!std::isfinite(cut)) fail("cut must be a number");
+  if (!(disk_radius > 0)) throw Error("disk_radius: must be > 0");
+  if (disk_z.size() != 2 || !(disk_z[0] < disk_z[1])) throw Error("disk_z: expected [lowest, highest] with lowest < highest");
+  if (sample_points < 3) throw Error("sample_points: must be >= 3 (a plane)");
+  if (trials < 1) throw Error("trials: must be >= 1");
+  if (!(plane_residual > 0)) throw Error("plane_residual: must be > 0");
+  if (!(cone_residual > 0)) throw Error("cone_residual: must be > 0");
+  if (cones < 1) throw Error("cones: must be >= 1");
+  if (cone_min_points < 3) throw Error("cone_min_points: must be >= 3");
+  if (!std::isfinite(cone_max_rise)) throw Error("cone_max_rise: must be a number");
+  if (!std::isfinite(cut)) throw Error("cut: must be a number");
 }
 
 Plane remove_ground(const Matrix3X& points, const Eigen::Vector3d& sensor, const PreprocessOptions& o,

@@ -32,9 +32,27 @@ struct Options {
   bool fit_thresholds = false;       // instead, each output's most accurate threshold on the val split
   int threads = 0;                   // 0: run.threads
   std::string model;                 // a trained model.fcm to load instead of training
+  void validate() const;             // an Error "KEY: what is wrong" for the first broken constraint
 };
 
 bool has(const std::vector<std::string>& v, const std::string& s) { return std::find(v.begin(), v.end(), s) != v.end(); }
+
+void Options::validate() const {
+  if (branches.empty()) throw Error("branches: choose geometric, learned or both");
+  for (const auto& b : branches)
+    if (b != "geometric" && b != "learned") throw Error("branches: '" + b + "' is not geometric or learned");
+  if (has(branches, "geometric") && features.geometric.empty()) throw Error("geometric_features: name at least one feature plugin");
+  if (train.batch_size < 2) throw Error("batch_size: " + std::to_string(train.batch_size) + " is below 2 (BatchNorm)");
+  if (train.max_epochs < 1) throw Error("max_epochs: must be >= 1");
+  if (train.patience < 1) throw Error("patience: must be >= 1");
+  if (!(train.min_delta >= 0)) throw Error("min_delta: must be >= 0");
+  if (!(train.lr > 0)) throw Error("lr: must be > 0");
+  if (!(train.weight_decay >= 0)) throw Error("weight_decay: must be >= 0");
+  if (head_width < 1) throw Error("head_width: must be >= 1");
+  if (!(validation_fraction > 0 && validation_fraction < 1)) throw Error("validation_fraction: must be in (0, 1)");
+  if (!(threshold > 0 && threshold < 1)) throw Error("threshold: must be in (0, 1)");
+  nn::check_model_param(model, "model");
+}
 double sigmoid(double z) { return 1 / (1 + std::exp(-z)); }
 std::string scene_of(const std::string& id) { return id.substr(0, id.rfind('/')); }
 
@@ -290,21 +308,7 @@ PluginDescriptor describe() {
   p.description = "the paper's dual-branch network: PointNet over flow vectors and an MLP over geometric features";
   p.params = table().specs();
   p.make_detector = [](const Params& params) -> std::unique_ptr<Detector> {
-    auto o = table().read(params);
-    const auto& ctx = params.context();
-    if (o.branches.empty()) throw Error(ctx + ".branches: choose geometric, learned or both");
-    if (has(o.branches, "geometric") && o.features.geometric.empty()) throw Error(ctx + ".geometric_features: name at least one feature plugin");
-    for (const auto& b : o.branches)
-      if (b != "geometric" && b != "learned") throw Error(ctx + ".branches: '" + b + "' is not geometric or learned");
-    if (o.train.batch_size < 2) throw Error(ctx + ".batch_size: " + std::to_string(o.train.batch_size) + " is below 2 (BatchNorm)");
-    if (o.train.max_epochs < 1) throw Error(ctx + ".max_epochs: must be >= 1");
-    if (o.train.patience < 1) throw Error(ctx + ".patience: must be >= 1");
-    if (o.head_width < 1) throw Error(ctx + ".head_width: must be >= 1");
-    if (!(o.validation_fraction > 0 && o.validation_fraction < 1)) throw Error(ctx + ".validation_fraction: must be in (0, 1)");
-    if (!(o.threshold > 0 && o.threshold < 1)) throw Error(ctx + ".threshold: must be in (0, 1)");
-    nn::AdamOptions{.lr = o.train.lr, .weight_decay = o.train.weight_decay, .decoupled = true}.validate();
-    nn::check_model_param(o.model, ctx + ".model");
-    return std::make_unique<FlowCalibNet>(std::move(o));
+    return std::make_unique<FlowCalibNet>(table().read(params));
   };
   return p;
 }

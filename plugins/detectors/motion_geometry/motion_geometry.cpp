@@ -31,6 +31,12 @@ struct Options {
   std::string model;  // a fitted model.fcm to use instead of fitting
   bool calibrate = false;
   NoiseFit noise_fit = NoiseFit::Capped;
+
+  void validate() const {  // an Error "KEY: what is wrong" for the first broken constraint
+    if (!(threshold_deg > 0)) throw Error("threshold_deg: must be > 0");
+    if (!(observable_sigma_deg > 0)) throw Error("observable_sigma_deg: must be > 0");
+    nn::check_model_param(model, "model");
+  }
 };
 
 class MotionGeometry final : public Detector {
@@ -202,10 +208,7 @@ PluginDescriptor describe() {
       "ground plane, fused by fitted noise; roll is seen only when turning or from the ground";
   p.params = table().specs();
   p.make_detector = [](const Params& params) -> std::unique_ptr<Detector> {
-    auto o = table().read(params);
-    if (o.threshold_deg <= 0) throw Error(params.context() + ".threshold_deg must be > 0");
-    nn::check_model_param(o.model, params.context() + ".model");
-    return std::make_unique<MotionGeometry>(std::move(o));
+    return std::make_unique<MotionGeometry>(table().read(params));
   };
   return p;
 }

@@ -16,6 +16,10 @@ struct Options {
   int points = 1024;
   bool positions = false;
   int seed = 0;
+
+  void validate() const {
+    if (points < 1 || points > 1 << 20) throw Error("points: " + std::to_string(points) + " is outside [1, 1048576]");
+  }
 };
 
 class FlowPoints final : public FeatureExtractor {
@@ -64,9 +68,7 @@ PluginDescriptor describe() {
   p.description = "a fixed count of a sample's flow vectors (optionally with positions), for a learned branch";
   p.params = table().specs();
   p.make_features = [](const Params& params) -> std::unique_ptr<FeatureExtractor> {
-    const auto o = table().read(params);
-    if (o.points < 1 || o.points > 1 << 20) throw Error("flow_points.points: " + std::to_string(o.points) + " is outside [1, 1048576]");
-    return std::make_unique<FlowPoints>(o);
+    return std::make_unique<FlowPoints>(table().read(params));
   };
   return p;
 }

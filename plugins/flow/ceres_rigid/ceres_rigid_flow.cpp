@@ -32,6 +32,18 @@ struct Options {
   bool use_hint = true;
   int min_points = 20;
   int threads = 0;                     // <= 0: one per usable CPU
+
+  void validate() const {  // an Error "KEY: what is wrong" for the first broken constraint
+    if (!(max_correspondence > 0)) throw Error("max_correspondence: must be > 0");
+    if (!(coarse_correspondence > 0)) throw Error("coarse_correspondence: must be > 0");
+    if (!(coarse_voxel >= 0)) throw Error("coarse_voxel: must be >= 0");
+    if (outer_iterations < 1) throw Error("outer_iterations: must be >= 1");
+    if (solver_iterations < 1) throw Error("solver_iterations: must be >= 1");
+    if (!(loss_scale > 0)) throw Error("loss_scale: must be > 0");
+    if (normal_neighbours < 3) throw Error("normal_neighbours: must be >= 3");
+    if (!(source_voxel >= 0)) throw Error("source_voxel: must be >= 0");
+    if (min_points < 6) throw Error("min_points: must be >= 6 (a motion has 6 unknowns)");
+  }
 };
 
 // The point-to-plane residual of one source point, linearised about the round's motion T:
@@ -167,13 +179,7 @@ PluginDescriptor describe() {
   p.description = "rigid flow from point-to-plane least squares in Ceres, correspondences re-found each round";
   p.params = table().specs();
   p.make_flow = [](const Params& params) -> std::unique_ptr<FlowEstimator> {
-    const auto o = table().read(params);
-    if (o.max_correspondence <= 0 || o.coarse_correspondence <= 0) throw Error("ceres_rigid: correspondence radii must be > 0");
-    if (o.outer_iterations < 1 || o.solver_iterations < 1) throw Error("ceres_rigid: iteration counts must be >= 1");
-    if (o.loss_scale <= 0) throw Error("ceres_rigid.loss_scale must be > 0");
-    if (o.normal_neighbours < 3) throw Error("ceres_rigid.normal_neighbours must be >= 3");
-    if (o.min_points < 6) throw Error("ceres_rigid.min_points must be >= 6");
-    return std::make_unique<CeresRigidFlow>(o);
+    return std::make_unique<CeresRigidFlow>(table().read(params));
   };
   return p;
 }

@@ -66,16 +66,22 @@ PluginDescriptor describe() {
   p.description = "rigid flow from point-to-plane ICP (or PCL's point-to-point) between consecutive frames";
   p.params = table().specs();
   p.make_flow = [](const Params& params) -> std::unique_ptr<FlowEstimator> {
-    const auto o = table().read(params);
-    if (o.max_correspondence <= 0 || o.coarse_correspondence <= 0) throw Error("icp: correspondence radii must be > 0");
-    if (o.max_iterations < 1) throw Error("icp.max_iterations must be >= 1");
-    if (o.robust_kernel <= 0) throw Error("icp.robust_kernel must be > 0");
-    if (o.normal_neighbours < 3) throw Error("icp.normal_neighbours must be >= 3");
-    return std::make_unique<IcpFlow>(o);
+    return std::make_unique<IcpFlow>(table().read(params));
   };
   return p;
 }
 
 }  // namespace
+
+void flowcalib::icp::Options::validate() const {
+  if (!(max_correspondence > 0)) throw Error("max_correspondence: must be > 0");
+  if (!(coarse_correspondence > 0)) throw Error("coarse_correspondence: must be > 0");
+  if (!(coarse_voxel >= 0)) throw Error("coarse_voxel: must be >= 0");
+  if (max_iterations < 1) throw Error("max_iterations: must be >= 1");
+  if (!(robust_kernel > 0)) throw Error("robust_kernel: must be > 0");
+  if (normal_neighbours < 3) throw Error("normal_neighbours: must be >= 3");
+  if (!(source_voxel >= 0)) throw Error("source_voxel: must be >= 0");
+  if (min_points < 1) throw Error("min_points: must be >= 1");
+}
 
 FLOWCALIB_PLUGIN(describe)

@@ -25,6 +25,7 @@ struct Options {
   bool use_hint = true;
   int min_points = 20;
   int threads = 0;                     // <= 0: one per usable CPU
+  void validate() const;               // an Error "KEY: what is wrong" for the first broken constraint
 };
 
 struct Alignment {

@@ -140,18 +140,6 @@ const ParamTable<Options>& table() {
   return instance;
 }
 
-void validate(const Options& o) {
-  if (o.points < 1) throw Error("nsfp.points must be >= 1");
-  if (o.filter_size < 1 || o.layer_size < 1) throw Error("nsfp.filter_size and nsfp.layer_size must be >= 1");
-  if (o.max_iterations < 1) throw Error("nsfp.max_iterations must be >= 1");
-  if (o.patience < 1) throw Error("nsfp.patience must be >= 1");
-  if (!(o.min_delta >= 0)) throw Error("nsfp.min_delta must be >= 0");
-  if (!(o.truncate > 0)) throw Error("nsfp.truncate must be > 0");
-  if (!(o.dt_cell > 0)) throw Error("nsfp.dt_cell must be > 0");
-  if (o.min_points < 1) throw Error("nsfp.min_points must be >= 1");
-  nn::AdamOptions{.lr = static_cast<float>(o.lr), .weight_decay = static_cast<float>(o.weight_decay)}.validate();
-}
-
 PluginDescriptor describe() {
   PluginDescriptor p;
   p.kind = PluginKind::Flow;
@@ -159,13 +147,25 @@ PluginDescriptor describe() {
   p.description = "Neural Scene Flow Prior: a coordinate MLP fitted per pair (Li et al. 2021)";
   p.params = table().specs();
   p.make_flow = [](const Params& params) -> std::unique_ptr<FlowEstimator> {
-    const auto o = table().read(params);
-    validate(o);
-    return std::make_unique<NsfpFlow>(o);
+    return std::make_unique<NsfpFlow>(table().read(params));
   };
   return p;
 }
 
 }  // namespace
+
+void flowcalib::nsfp::Options::validate() const {
+  if (points < 1) throw Error("points: must be >= 1");
+  if (filter_size < 1) throw Error("filter_size: must be >= 1");
+  if (layer_size < 1) throw Error("layer_size: must be >= 1");
+  if (!(lr > 0)) throw Error("lr: must be > 0");
+  if (!(weight_decay >= 0)) throw Error("weight_decay: must be >= 0");
+  if (max_iterations < 1) throw Error("max_iterations: must be >= 1");
+  if (patience < 1) throw Error("patience: must be >= 1");
+  if (!(min_delta >= 0)) throw Error("min_delta: must be >= 0");
+  if (!(truncate > 0)) throw Error("truncate: must be > 0");
+  if (!(dt_cell > 0)) throw Error("dt_cell: must be > 0");
+  if (min_points < 1) throw Error("min_points: must be >= 1");
+}
 
 FLOWCALIB_PLUGIN(describe)

@@ -23,6 +23,7 @@ struct Options {
   int threads = 0;           // <= 0: one per usable CPU
   int seed = 1;
   int min_points = 32;       // fewer points in either cloud is an error
+  void validate() const;     // an Error "KEY: what is wrong" for the first broken constraint
 };
 
 }  // namespace flowcalib::nsfp

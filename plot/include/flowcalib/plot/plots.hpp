@@ -22,6 +22,7 @@ std::vector<EvalRecord> read_predictions(const std::filesystem::path& csv);
 struct PlotOptions {
   std::vector<PlotFormat> formats = {PlotFormat::Png, PlotFormat::Svg};
   int calibration_bins = 10;  // the reliability diagram's, as evaluation.calibration_bins
+  void validate() const;      // an Error "KEY: what is wrong" for the first broken constraint
 };
 
 // The figures of the run or variant folders in `paths` (as `compare` takes them), written to

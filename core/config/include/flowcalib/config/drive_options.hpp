@@ -19,7 +19,7 @@ struct DriveOptions {
   double change_threshold = 20;     // CUSUM alarm level (log-likelihood ratio): 7 clipped keyframes
   double change_clip = 3;           // one keyframe adds at most this to the CUSUM
   int change_min_keyframes = 4;     // evidence in a segment before it decides or watches for a change
-  void validate() const;            // an Error naming the broken constraint
+  void validate() const;            // an Error "KEY: what is wrong" for the first broken constraint
 };
 DriveOptions drive_options(const Params& params);
 std::vector<ParamSpec> drive_param_specs();

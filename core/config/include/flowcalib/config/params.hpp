@@ -56,6 +56,17 @@ class Params {
 
 namespace flowcalib {
 
+// options.validate() with its Error "KEY: what is wrong" told about the section:
+// "CONTEXT.KEY: what is wrong". ParamTable::read checks what it reads so.
+template <class Options>
+void validate_in(const std::string& context, const Options& options) {
+  try {
+    options.validate();
+  } catch (const Error& e) {
+    throw Error(context + "." + e.what());
+  }
+}
+
 // One list that ties each parameter to a field of an options struct, so its type, default
 // (the struct's own initialiser), doc and reading are written once:
 //   ParamTable<IcpOptions> t;
@@ -99,13 +110,7 @@ class ParamTable {
   [[nodiscard]] Options read(const Params& p) const {
     Options o;
     for (const auto& r : readers_) r(p, o);
-    if constexpr (requires { o.validate(); }) {
-      try {
-        o.validate();
-      } catch (const Error& e) {
-        throw Error(p.context() + "." + e.what());
-      }
-    }
+    if constexpr (requires { o.validate(); }) validate_in(p.context(), o);
     return o;
   }
 

@@ -30,6 +30,7 @@ struct InjectionOptions {
   bool exact_mix = false;
   AxisFrame frame = AxisFrame::Vehicle;  // the axes the angles are about
   Magnitude magnitude = Magnitude::PerAxis;
+  void validate() const;  // an Error "KEY: what is wrong" for the first broken constraint
 };
 
 // Where the injected rotation acts, in vehicle coordinates: about `axes` (column a: the

@@ -27,7 +27,7 @@ struct UnionGroundOptions {
   double cone_residual = 0.05;               // a cone-plane inlier's |dz|, m
   double cone_max_rise = 0.15;               // a cone plane this much higher than the global plane at the sensor is refused, m
   double cut = 0.30;                         // ground: at most this far above its cone's plane (or anywhere below), m
-  void validate() const;                     // an Error naming the broken constraint
+  void validate() const;                     // an Error "KEY: what is wrong" (KEY without union_)
 };
 
 struct PreprocessOptions {
@@ -43,6 +43,7 @@ struct PreprocessOptions {
   double ground_max_tilt_deg = 10.0;  // the plane's normal within this of the vehicle z axis
   double voxel = 0.3;               // metres; 0 keeps every point
   int min_points = 200;             // fewer non-ground points and the sample is skipped
+  void validate() const;            // an Error "KEY: what is wrong" for the first broken constraint
 };
 
 PreprocessOptions preprocess_options(const Params& params);  // checked: throws naming the broken constraint
