@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <cctype>
 #include <map>
 #include <set>
 
@@ -9,6 +11,7 @@
 #include "flowcalib/data/synthetic_world.hpp"
 #include "flowcalib/geometry/geometry.hpp"
 #include "flowcalib/util/error.hpp"
+#include "flowcalib/util/rng.hpp"
 #include "flowcalib/util/thread_pool.hpp"
 #include "nuscenes_dataset.hpp"
 #include "table_rows.hpp"
@@ -343,6 +346,7 @@ std::vector<std::pair<std::string, long>> chunked_rows(const std::string& text, 
          rows.emplace_back(std::string(std::string_view(r["token"].get_string())), static_cast<long>(r["n"].get_int64()));
        }, bytes))
     out.insert(out.end(), part.begin(), part.end());
+  CHECK(test::read(file) == text);  // the brackets went into the private mapping, never the file
   return out;
 }
 
@@ -350,7 +354,9 @@ std::vector<std::pair<std::string, long>> chunked_rows(const std::string& text, 
 
 TEST_CASE("a table read in chunks of whole rows gives every row once, in order, in any layout") {
   std::vector<std::pair<std::string, long>> expected;
-  std::string one_per_line = "[\n", pretty = "[\n", one_line = "[";
+  // Rows separated by "\n," and ",\n" are bracketed in place; by a lone ',' (closing_first:
+  // "\n},{"), copied.
+  std::string one_per_line = "[\n", pretty = "[\n", one_line = "[", closing_first = "[";
   for (long i = 0; i < 200; ++i) {
     // Strings with braces, escaped quotes and a '{' after an escaped backslash: no row starts there.
     const std::string token = "t" + std::to_string(i) + (i % 3 ? "{x}" : "\\\"{") + (i % 5 ? "" : "\\\\");
@@ -359,9 +365,10 @@ TEST_CASE("a table read in chunks of whole rows gives every row once, in order, 
     one_per_line += (i ? "," : "") + row + "\n";
     pretty += std::string(i ? ",\n" : "") + "{\n\"token\": \"" + token + "\",\n\"v\": [\n1,\n[\n2,\n3\n]\n],\n\"n\": " + std::to_string(i) + "\n}";
     one_line += (i ? ", " : "") + row;
+    closing_first += std::string(i ? "," : "") + row.substr(0, row.size() - 1) + "\n}";
   }
-  one_per_line += "]\n", pretty += "\n]", one_line += "]";
-  for (const auto& text : {one_per_line, pretty, one_line})
+  one_per_line += "]\n", pretty += "\n]", one_line += "]", closing_first += "]";
+  for (const auto& text : {one_per_line, pretty, one_line, closing_first})
     for (const std::size_t bytes : {std::size_t{7}, std::size_t{64}, std::size_t{1000}, std::size_t{1} << 20}) {
       INFO(bytes << " bytes a chunk, layout: " << text.substr(0, 30));
       CHECK(chunked_rows(text, bytes) == expected);
@@ -387,4 +394,32 @@ TEST_CASE("tokens are their 128 bits: nuScenes' 32 hex digits exactly, Lyft's 64
   CHECK(token_of(a) != token_of(a.substr(32) + a.substr(0, 32)));  // halves swapped
   CHECK(token_of("s1") != token_of("s2"));
   CHECK(token_of("0123456789abcdef0123456789abcdeg") != token_of("0123456789abcdef0123456789abcdef"));
+}
+
+TEST_CASE("a token filter never turns a wanted token away and lets few others through") {
+  Rng rng(7);
+  const auto random_token = [&] { return nuscenes::Token{rng.next(), rng.next()}; };
+  std::vector<nuscenes::Token> wanted(340000);
+  nuscenes::TokenFilter filter(wanted.size());
+  for (auto& t : wanted) filter.insert(t = random_token());
+  CHECK(std::all_of(wanted.begin(), wanted.end(), [&](nuscenes::Token t) { return filter.may_contain(t); }));
+  long through = 0;
+  for (int i = 0; i < 1000000; ++i) through += filter.may_contain(random_token()) ? 1 : 0;
+  CHECK(through < 50000);  // at most 5 % of tokens not inserted
+}
+
+TEST_CASE("a token's digits read eight at a time give what one at a time would, for every byte at every place") {
+  const std::string base = "0123456789abcdefFEDCBA9876543210";
+  long wrong = 0;
+  for (std::size_t i = 0; i < base.size(); ++i)
+    for (int c = 0; c < 256; ++c) {
+      std::string s = base;
+      s[i] = static_cast<char>(c);
+      const bool hex = c < 128 && std::isxdigit(c);
+      const auto half = [&](std::size_t from) { return std::stoull(s.substr(from, 16), nullptr, 16); };
+      const nuscenes::Token expected = hex ? nuscenes::Token{half(0), half(16)}
+                                           : nuscenes::Token{hash_string(s), mix(hash_string(s), hash_string("nuscenes token") ^ s.size())};
+      if (nuscenes::token_of(s) != expected) ++wrong;
+    }
+  CHECK(wrong == 0);
 }

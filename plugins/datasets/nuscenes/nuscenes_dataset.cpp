@@ -15,10 +15,12 @@ namespace flowcalib {
 namespace fs = std::filesystem;
 namespace {
 
+using nuscenes::prefetched;
 using nuscenes::read_table;
 using nuscenes::RowError;
 using nuscenes::Token;
 using nuscenes::token_of;
+using nuscenes::TokenFilter;
 using nuscenes::TokenMap;
 namespace od = simdjson::ondemand;
 
@@ -224,7 +226,8 @@ std::vector<SweepRow> read_sweeps(const fs::path& dir, const SmallTables& t, Thr
 // The poses sweeps of the channel name, of all the table holds.
 TokenMap<Eigen::Isometry3d> read_ego_poses(const fs::path& dir, const std::vector<SweepRow>& sweeps, ThreadPool& pool) {
   TokenMap<char> wanted(sweeps.size());
-  for (const auto& s : sweeps) wanted.insert(s.ego_pose, 0);
+  TokenFilter maybe_wanted(sweeps.size());
+  for (const auto& s : sweeps) wanted.insert(s.ego_pose, 0), maybe_wanted.insert(s.ego_pose);
   TokenMap<Eigen::Isometry3d> poses(sweeps.size());
   for (auto& part : read_table<std::vector<std::pair<Token, Eigen::Isometry3d>>>(dir / "ego_pose.json", pool, [&](od::object& r, auto& out) {
          std::string_view text;
@@ -237,12 +240,12 @@ TokenMap<Eigen::Isometry3d> read_ego_poses(const fs::path& dir, const std::vecto
              continue;
            }
            text = text_of(field.value()), k = token_of(text);
-           if (!wanted.contains(k)) return;  // the rest of the row is skipped unread
+           if (!maybe_wanted.may_contain(k) || !wanted.contains(k)) return;  // the rest of the row is skipped unread
          }
          if (text.empty()) throw RowError("no token");
          out.emplace_back(k, p.pose([&] { return "ego_pose " + std::string(text); }));
        }))
-    for (auto& [k, v] : part) poses.insert(k, v);
+    prefetched(poses, part.size(), [&](std::size_t i) { return part[i].first; }, [&](std::size_t i) { poses.insert(part[i].first, part[i].second); });
   return poses;
 }
 
@@ -285,9 +288,12 @@ std::vector<Annotation> read_annotations(const fs::path& dir, const SmallTables&
     if (i == 0 || all[i].sample != all[i - 1].sample) grouped = seen.insert(all[i].sample, 0);
   if (!grouped) std::stable_sort(all.begin(), all.end(), [](const Annotation& a, const Annotation& b) { return a.sample < b.sample; });
   TokenMap<std::uint32_t> index_of(all.size());
-  for (std::size_t i = 0; i < all.size(); ++i) index_of.insert(all[i].token, static_cast<std::uint32_t>(i));
-  for (auto& a : all)
-    if (const auto* next = index_of.find(a.next)) a.next_index = *next;
+  const auto token = [&](std::size_t i) { return all[i].token; };
+  prefetched(index_of, all.size(), token, [&](std::size_t i) { index_of.insert(all[i].token, static_cast<std::uint32_t>(i)); });
+  const auto next = [&](std::size_t i) { return all[i].next; };
+  prefetched(index_of, all.size(), next, [&](std::size_t i) {
+    if (const auto* n = index_of.find(all[i].next)) all[i].next_index = *n;
+  });
   return all;
 }
 
