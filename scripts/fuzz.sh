@@ -11,7 +11,7 @@ cmake --preset fuzz > /dev/null
 cmake --build --preset fuzz
 seconds=${FUZZ_SECONDS:-25}
 targets=("$@")
-((${#targets[@]})) || targets=(kitti_bin nuscenes_bin pcd nuscenes_table experiment_yaml model_file cache_record)
+((${#targets[@]})) || targets=(kitti_bin nuscenes_bin pcd nuscenes_table table_rows experiment_yaml model_file cache_record)
 failed=()
 for t in "${targets[@]}"; do
   [ -d "tests/fuzz/corpus/$t" ] || { echo "fuzz: no target '$t' (tests/fuzz/corpus has: $(ls tests/fuzz/corpus | tr '\n' ' '))" >&2; exit 2; }
