@@ -12,6 +12,7 @@ endif()
 
 option(FLOWCALIB_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(FLOWCALIB_WERROR "Treat warnings in the project's own code as errors" ON)
+option(FLOWCALIB_BUILD_PYTHON "Build the Python module flowcalib (pybind11)" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(GNUInstallDirs)
@@ -35,14 +36,19 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(OpenBLAS REQUIRED openblas)  # cblas.h only: core opens the library at run time
 find_package(PCL 1.13 REQUIRED COMPONENTS common sample_consensus kdtree search registration filters)
 
+if(FLOWCALIB_BUILD_TESTS)
+  enable_testing()  # before the folders that add tests (python/ does)
+endif()
 add_subdirectory(core)
 add_subdirectory(tests/fixtures)  # the training benchmark uses them too
 add_subdirectory(plot)
 add_subdirectory(runner)
 add_subdirectory(plugins)
 add_subdirectory(apps)
+if(FLOWCALIB_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 if(FLOWCALIB_BUILD_TESTS)
-  enable_testing()
   add_subdirectory(tests)
 endif()
 if(FLOWCALIB_FUZZ)

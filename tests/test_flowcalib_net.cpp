@@ -81,7 +81,7 @@ TEST_CASE("flow_points draws a fixed count of flow vectors, with positions when 
   DetectorSample empty;
   empty.flow.anchor.resize(3, 0);
   CHECK_THROWS_WITH(features("flow_points")->extract(empty), Catch::Contains("no flow vectors"));
-  CHECK_THROWS_WITH(features("flow_points", "{points: 0}"), Catch::Contains("flow_points.points: 0"));
+  CHECK_THROWS_WITH(features("flow_points", "{points: 0}"), Catch::Contains("features.params.points: 0 is outside [1, 1048576]"));
 }
 
 TEST_CASE("motion_cues reads the injected angles from the flow's rigid motion and the ground planes") {

@@ -192,7 +192,7 @@ TEST_CASE("unclear inputs get errors that name the file, key or value") {
       {dir.string(), ": a folder, not an experiment file"},
       {"/dev/zero", "/dev/zero: not a regular file"},
       {(dir / "device_base.yaml").string(), "/dev/zero: not a regular file"},
-      {file.string() + " --set injection.min_deg=6", "injection: aligned_max_deg 0.4, min_deg 6, max_deg 5: needs"},
+      {file.string() + " --set injection.min_deg=6", "injection.min_deg: aligned_max_deg 0.4, min_deg 6, max_deg 5: needs"},
       {file.string() + " --set flow.plugin=/usr/lib/x86_64-linux-gnu/libm.so.6", "libm.so.6: not a FlowCalib plugin"},
       {file.string() + " --set detector.params.model=/nowhere/model.fcm", "detector.params.model: '/nowhere/model.fcm' is not a file"},
       {file.string() + " --set flow.params.max_iterations=x", "--set flow.params.max_iterations: flow.params.max_iterations: 'x' is not an integer"},

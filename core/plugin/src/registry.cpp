@@ -92,9 +92,10 @@ bool names_library(const std::string& plugin) {
 
 std::vector<fs::path> PluginRegistry::default_search_path() {
   std::vector<fs::path> dirs;
-  const fs::path bin = boost::dll::program_location().parent_path();
-  // The build tree mirrors the install tree: bin/ beside lib/flowcalib/plugins/.
-  if (const auto d = bin / ".." / "lib" / "flowcalib" / "plugins"; fs::is_directory(d)) dirs.push_back(fs::weakly_canonical(d));
+  // Beside FlowCalib's own libraries (this one's folder), in the build tree as installed:
+  // lib/flowcalib/plugins/, whatever program loaded them (the CLI, a test, Python).
+  const fs::path lib = boost::dll::this_line_location().parent_path();
+  if (const auto d = lib / "flowcalib" / "plugins"; fs::is_directory(d)) dirs.push_back(fs::weakly_canonical(d));
   if (const char* env = std::getenv("FLOWCALIB_PLUGIN_PATH")) {
     std::string list = env;
     std::size_t start = 0;

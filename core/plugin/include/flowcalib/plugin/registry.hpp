@@ -16,9 +16,9 @@ bool names_library(const std::string& plugin);
 
 class PluginRegistry {
  public:
-  // The default search path: lib/flowcalib/plugins beside the running program's bin/ (in
-  // the build tree and when installed; skipped when absent), then FLOWCALIB_PLUGIN_PATH
-  // (':'-separated).
+  // The default search path: flowcalib/plugins in the folder of FlowCalib's libraries (in
+  // the build tree and when installed, whatever program loaded them; skipped when absent),
+  // then FLOWCALIB_PLUGIN_PATH (':'-separated).
   static std::vector<std::filesystem::path> default_search_path();
 
   // Scans `dirs` in order; a folder that does not exist is an error naming it, except the

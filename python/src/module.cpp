@@ -1,0 +1,147 @@
+// flowcalib._flowcalib, the native part of the Python module (docs/PYTHON.md): point files
+// and flow plugins on numpy arrays, the plugins and their parameters. FlowCalib's errors come
+// out as flowcalib.Error with the CLI's one-line messages; C++ works with the GIL released.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <chrono>
+#include <memory>
+
+#include "flowcalib/config/config.hpp"
+#include "flowcalib/data/point_files.hpp"
+#include "flowcalib/plugin/registry.hpp"
+#include "flowcalib/util/error.hpp"
+
+namespace py = pybind11;
+
+namespace flowcalib {
+namespace {
+
+const PluginRegistry& registry() {
+  static const PluginRegistry instance(PluginRegistry::default_search_path());
+  return instance;
+}
+
+std::string shape_text(const py::array& a) {
+  std::string out = "(";
+  for (py::ssize_t d = 0; d < a.ndim(); ++d) out += (d ? ", " : "") + std::to_string(a.shape(d));
+  return out + (a.ndim() == 1 ? ",)" : ")");
+}
+
+// The first three columns of an (N, 3+) float32 or float64 C-contiguous array as points; an
+// Error naming `what` otherwise, or for an empty array or non-finite coordinates.
+template <class T>
+Matrix3X copy_points(const py::array_t<T>& a) {
+  Matrix3X out(3, a.shape(0));
+  const auto view = a.template unchecked<2>();
+  for (py::ssize_t i = 0; i < a.shape(0); ++i)
+    for (py::ssize_t c = 0; c < 3; ++c) out(c, i) = static_cast<double>(view(i, c));
+  return out;
+}
+
+Matrix3X points_of(const py::array& a, const std::string& what) {
+  if (a.ndim() != 2 || a.shape(1) < 3) throw Error(what + ": expected an array of shape (N, 3) or (N, 3+), got " + shape_text(a));
+  if (a.shape(0) == 0) throw Error(what + ": no points");
+  if (!(a.flags() & py::array::c_style)) throw Error(what + ": not C-contiguous; pass numpy.ascontiguousarray(" + what + ")");
+  Matrix3X points;
+  if (py::isinstance<py::array_t<double>>(a)) points = copy_points(py::array_t<double>::ensure(a));
+  else if (py::isinstance<py::array_t<float>>(a)) points = copy_points(py::array_t<float>::ensure(a));
+  else throw Error(what + ": dtype " + py::str(a.dtype()).cast<std::string>() + "; give float32 or float64");
+  long bad = 0;
+  for (Eigen::Index i = 0; i < points.cols(); ++i) bad += !is_valid_point(points.col(i));
+  if (bad > 0) throw Error(what + ": " + std::to_string(bad) + " points with non-finite coordinates or beyond 100 km");
+  return points;
+}
+
+// A 3 x N matrix as an (N, 3) float64 array over the same memory, which the array keeps.
+py::array_t<double> rows_of(Matrix3X m) {
+  auto* owned = new Matrix3X(std::move(m));
+  py::capsule free(owned, [](void* p) { delete static_cast<Matrix3X*>(p); });
+  return py::array_t<double>({owned->cols(), Eigen::Index{3}}, owned->data(), free);
+}
+
+py::array_t<double> read_points(const std::string& path) {
+  PointCloud cloud;
+  {
+    py::gil_scoped_release release;
+    cloud = read_point_file(path);
+  }
+  return rows_of(std::move(cloud.points));
+}
+
+// Keyword arguments as the plugin's parameters, each value as JSON (which YAML reads).
+ConfigNode params_of(const py::kwargs& kwargs) {
+  ConfigNode node = ConfigNode::map({"flowcalib.flow", 0});
+  const auto dumps = py::module_::import("json").attr("dumps");
+  for (const auto& [key, value] : kwargs) apply_override(node, py::str(key).cast<std::string>() + "=" + dumps(value).cast<std::string>());
+  return node;
+}
+
+py::tuple flow(const py::array& source, const py::array& target, const std::string& plugin, const py::kwargs& kwargs) {
+  const auto& d = registry().find(PluginKind::Flow, plugin);
+  auto estimator = make_flow(d, Params(d.params, params_of(kwargs), "flow.params"));
+  const Matrix3X from = points_of(source, "source"), to = points_of(target, "target");
+  PairFlow result;
+  double seconds = 0;
+  {
+    py::gil_scoped_release release;
+    const auto t0 = std::chrono::steady_clock::now();
+    result = estimator->estimate(from, to, {});
+    seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  if (result.flow.cols() != from.cols() || !result.flow.allFinite())
+    throw Error(plugin + ": returned a flow of the wrong size or with non-finite values");
+  py::dict info;
+  info["iterations"] = result.iterations;
+  info["seconds"] = seconds;
+  info["transform"] = py::none();
+  if (result.transform) {
+    py::array_t<double> T({4, 4});
+    auto t = T.mutable_unchecked<2>();
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) t(r, c) = result.transform->matrix()(r, c);
+    info["transform"] = T;
+  }
+  return py::make_tuple(rows_of(std::move(result.flow)), info);
+}
+
+py::dict described(const PluginDescriptor& p) {
+  py::dict d;
+  d["name"] = p.name;
+  d["kind"] = to_string(p.kind);
+  d["description"] = p.description;
+  d["library"] = registry().library_of(p).string();
+  py::list params;
+  for (const auto& s : p.params) {
+    py::dict q;
+    q["name"] = s.name, q["type"] = to_string(s.type), q["default"] = s.default_value, q["doc"] = s.doc, q["choices"] = s.choices;
+    params.append(q);
+  }
+  d["params"] = params;
+  return d;
+}
+
+}  // namespace
+}  // namespace flowcalib
+
+PYBIND11_MODULE(_flowcalib, m) {
+  using namespace flowcalib;
+  m.doc() = "FlowCalib's native part: point files, flow plugins on numpy arrays, the plugins";
+  py::register_exception<Error>(m, "Error", PyExc_RuntimeError);
+  m.def("read_points", &read_points, py::arg("path"),
+        "The points of a .bin (KITTI), .pcd.bin (nuScenes) or .pcd file as an (N, 3) float64 array");
+  m.def("flow", &flow, py::arg("source"), py::arg("target"), py::kw_only(), py::arg("plugin") = "icp",
+        "The scene flow source -> target by a flow plugin, its keyword arguments the plugin's parameters: "
+        "(flow (N, 3) float64, info dict: iterations, seconds, transform 4x4 or None)");
+  m.def("plugins", [] {
+    py::list out;
+    for (const auto* p : registry().plugins()) out.append(described(*p));
+    return out;
+  }, "Every plugin found: name, kind, description, library, params");
+  m.def("describe", [](const std::string& name) {
+    for (const auto* p : registry().plugins())
+      if (p->name == name) return described(*p);
+    throw Error("no plugin '" + name + "'; flowcalib.plugins() lists them");
+  }, py::arg("name"), "One plugin's name, kind, description, library and parameters");
+}

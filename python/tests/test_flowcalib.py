@@ -1,0 +1,100 @@
+"""The Python module against the CLI and against bad input (run by ctest)."""
+import os
+import pathlib
+import subprocess
+
+import numpy as np
+import pytest
+
+import flowcalib
+
+DATA = pathlib.Path(os.environ["FLOWCALIB_TEST_DATA"])
+KEYFRAME = next((DATA / "nuscenes-keyframe").glob("*.pcd.bin"))
+
+
+def write_bin(path, points):
+    """A KITTI .bin file: float32 x, y, z, intensity per point."""
+    rows = np.zeros((len(points), 4), dtype=np.float32)
+    rows[:, :3] = points
+    rows.tofile(path)
+
+
+@pytest.fixture(scope="module")
+def pair(tmp_path_factory):
+    """The real nuScenes keyframe and the same points moved by a known motion, as .bin files."""
+    folder = tmp_path_factory.mktemp("pair")
+    points = flowcalib.read_points(str(KEYFRAME))
+    yaw = np.radians(1.0)
+    rotation = np.array([[np.cos(yaw), -np.sin(yaw), 0], [np.sin(yaw), np.cos(yaw), 0], [0, 0, 1]])
+    moved = points @ rotation.T + np.array([0.8, 0.05, 0.0])
+    write_bin(folder / "a.bin", points)
+    write_bin(folder / "b.bin", moved)
+    return folder
+
+
+def test_read_points_gives_the_keyframe_as_n_by_3():
+    points = flowcalib.read_points(str(KEYFRAME))
+    assert points.dtype == np.float64 and points.ndim == 2 and points.shape[1] == 3
+    assert len(points) > 10000 and np.isfinite(points).all()
+
+
+def test_flow_equals_the_cli_byte_for_byte(pair):
+    source = flowcalib.read_points(str(pair / "a.bin"))
+    target = flowcalib.read_points(str(pair / "b.bin"))
+    flow, info = flowcalib.flow(source, target, plugin="icp", threads=1)
+    out = pair / "flow.bin"
+    subprocess.run([os.environ["FLOWCALIB_BIN"], "flow", str(pair / "a.bin"), str(pair / "b.bin"), "--plugin", "icp",
+                    "--set", "threads=1", "--out", str(out)], check=True, capture_output=True)
+    assert flow.shape == source.shape
+    assert flow.astype(np.float32).tobytes() == out.read_bytes()
+    assert info["iterations"] > 0 and info["seconds"] > 0
+    transform = info["transform"]
+    assert transform.shape == (4, 4)
+    assert abs(transform[0, 3] - 0.8) < 0.02 and abs(np.degrees(np.arctan2(transform[1, 0], transform[0, 0])) - 1.0) < 0.05
+
+
+def test_float32_input_and_extra_columns_give_the_same_flow(pair):
+    source = flowcalib.read_points(str(pair / "a.bin"))
+    target = flowcalib.read_points(str(pair / "b.bin"))
+    wide = np.hstack([source, np.ones((len(source), 2))]).astype(np.float32)
+    a, _ = flowcalib.flow(source, target, plugin="icp", threads=1)
+    b, _ = flowcalib.flow(wide, target.astype(np.float32), plugin="icp", threads=1)
+    assert np.array_equal(a, b)  # the .bin files already hold float32 values
+
+
+@pytest.mark.parametrize("array, message", [
+    (np.zeros((10, 2)), "source: expected an array of shape (N, 3) or (N, 3+), got (10, 2)"),
+    (np.zeros(30), "source: expected an array of shape (N, 3) or (N, 3+), got (30,)"),
+    (np.zeros((0, 3)), "source: no points"),
+    (np.full((10, 3), np.nan), "source: 10 points with non-finite coordinates"),
+    (np.zeros((10, 6))[:, ::2], "source: not C-contiguous"),
+    (np.zeros((10, 3), dtype=np.int32), "source: dtype int32; give float32 or float64"),
+])
+def test_bad_arrays_raise_one_line_errors(array, message):
+    with pytest.raises(flowcalib.Error) as error:
+        flowcalib.flow(array, np.zeros((10, 3)), plugin="icp")
+    assert message in str(error.value) and "\n" not in str(error.value)
+
+
+def test_bad_plugins_and_parameters_raise_the_cli_messages():
+    points = np.random.default_rng(1).uniform(-10, 10, (500, 3))
+    with pytest.raises(flowcalib.Error, match="unknown flow plugin 'raft'"):
+        flowcalib.flow(points, points, plugin="raft")
+    with pytest.raises(flowcalib.Error, match="did you mean 'flow.params.max_iterations'"):
+        flowcalib.flow(points, points, plugin="icp", max_iteratons=3)
+    with pytest.raises(flowcalib.Error, match="flow.params.max_iterations: must be >= 1"):
+        flowcalib.flow(points, points, plugin="icp", max_iterations=0)
+    with pytest.raises(flowcalib.Error, match="no such point file"):
+        flowcalib.read_points("/nonexistent/cloud.bin")
+
+
+def test_plugins_lists_every_kind_and_describe_gives_the_parameters():
+    names = {(p["kind"], p["name"]) for p in flowcalib.plugins()}
+    assert {("flow", "icp"), ("flow", "nsfp"), ("features", "geometric"), ("detector", "motion_geometry"),
+            ("dataset", "nuscenes")} <= names
+    icp = flowcalib.describe("icp")
+    assert icp["kind"] == "flow" and icp["library"].endswith("flowcalib_icp.so")
+    assert {"name": "max_iterations", "type": "int", "default": "30"}.items() <= \
+        next(p for p in icp["params"] if p["name"] == "max_iterations").items()
+    with pytest.raises(flowcalib.Error, match="no plugin 'raft'"):
+        flowcalib.describe("raft")
