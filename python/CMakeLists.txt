@@ -10,7 +10,7 @@ find_package(Python3 COMPONENTS Interpreter Development.Module REQUIRED)
 find_package(pybind11 CONFIG REQUIRED)
 set(package_dir ${PROJECT_BINARY_DIR}/python/flowcalib)
 pybind11_add_module(flowcalib_python MODULE NO_EXTRAS src/module.cpp)  # no LTO: a plain build
-target_link_libraries(flowcalib_python PRIVATE flowcalib::core)
+target_link_libraries(flowcalib_python PRIVATE flowcalib::runner)
 set_target_properties(flowcalib_python PROPERTIES OUTPUT_NAME _flowcalib LIBRARY_OUTPUT_DIRECTORY ${package_dir}
                                                   INSTALL_RPATH "${CMAKE_INSTALL_FULL_LIBDIR}")
 flowcalib_set_warnings(flowcalib_python)

@@ -1,8 +1,79 @@
-"""FlowCalib from Python (docs/PYTHON.md): point files and flow plugins on numpy arrays.
+"""FlowCalib from Python (docs/PYTHON.md): point files and flow plugins on numpy arrays,
+experiment files run and their run folders read back.
 
     import flowcalib
     flow, info = flowcalib.flow(source, target, plugin="icp", max_iterations=50)
+    run = flowcalib.run("experiments/quickstart.yaml", overrides={"dataset.test_scenes": 4})
+    run.metrics["motion_and_ground"]["metrics"]
 """
+import csv
+import json
+import pathlib
+
+import numpy as np
+
+from . import _flowcalib
 from ._flowcalib import Error, describe, flow, plugins, read_points
 
-__all__ = ["Error", "describe", "flow", "plugins", "read_points"]
+__all__ = ["Error", "Run", "describe", "flow", "plugins", "read_points", "run"]
+
+
+def _override_list(overrides):
+    """{"key.path": value} (values as JSON, which YAML reads) or ["key.path=value", ...]."""
+    if overrides is None:
+        return []
+    if isinstance(overrides, dict):
+        return [f"{key}={json.dumps(value)}" for key, value in overrides.items()]
+    return [str(o) for o in overrides]
+
+
+def run(path, overrides=None, out=None, variant=None):
+    """Runs an experiment file as `flowcalib -q run` does (into runs/NAME unless `out`
+    says where) and returns its run folder read back, a Run."""
+    folder = _flowcalib.run(str(path), _override_list(overrides), None if out is None else str(out), variant)
+    return Run(folder)
+
+
+def _columns(csv_file):
+    """A predictions.csv as {column: numpy array}: float64 where every value is a number
+    ("nan" included), str otherwise; a pandas DataFrame when pandas is importable."""
+    with open(csv_file, newline="") as f:
+        rows = list(csv.reader(f))
+    if not rows:
+        raise Error(f"{csv_file}: empty, not a predictions table")
+    header, body = rows[0], rows[1:]
+    columns = {}
+    for i, name in enumerate(header):
+        values = [r[i] for r in body]
+        try:
+            columns[name] = np.array([float(v) for v in values], dtype=np.float64)
+        except ValueError:
+            columns[name] = np.array(values, dtype=str)
+    try:
+        import pandas
+    except ImportError:
+        return columns
+    return pandas.DataFrame(columns)
+
+
+class Run:
+    """A run folder (or one variant's folder) read back: `variants` (their names, sorted),
+    `metrics` ({variant: its metrics.json}) and `predictions` ({variant: its test
+    predictions as columns, or a DataFrame with pandas})."""
+
+    def __init__(self, folder):
+        self.folder = pathlib.Path(folder)
+        if (self.folder / "metrics.json").is_file():
+            found = {self.folder.name: self.folder}
+        elif self.folder.is_dir():
+            found = {d.name: d for d in sorted(self.folder.iterdir()) if (d / "metrics.json").is_file()}
+        else:
+            found = {}
+        if not found:
+            raise Error(f"{self.folder}: not a run folder (no variant folder with a metrics.json)")
+        self.variants = list(found)
+        self.metrics = {v: json.loads((d / "metrics.json").read_text()) for v, d in found.items()}
+        self.predictions = {v: _columns(d / "predictions.csv") for v, d in found.items()}
+
+    def __repr__(self):
+        return f"Run({str(self.folder)!r}, variants={self.variants})"

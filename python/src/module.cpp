@@ -1,5 +1,5 @@
 // flowcalib._flowcalib, the native part of the Python module (docs/PYTHON.md): point files
-// and flow plugins on numpy arrays, the plugins and their parameters. FlowCalib's errors come
+// and flow plugins on numpy arrays, experiment runs, the plugins and their parameters. FlowCalib's errors come
 // out as flowcalib.Error with the CLI's one-line messages; C++ works with the GIL released.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -11,6 +11,7 @@
 #include "flowcalib/config/config.hpp"
 #include "flowcalib/data/point_files.hpp"
 #include "flowcalib/plugin/registry.hpp"
+#include "flowcalib/runner/runner.hpp"
 #include "flowcalib/util/error.hpp"
 
 namespace py = pybind11;
@@ -106,6 +107,27 @@ py::tuple flow(const py::array& source, const py::array& target, const std::stri
   return py::make_tuple(rows_of(std::move(result.flow)), info);
 }
 
+// The run folder `flowcalib run` picks without --out: runs/NAME of the file's (overridden) name.
+std::filesystem::path default_out(const std::string& path, const std::vector<std::string>& overrides) {
+  ConfigNode config = load_config_file(path);
+  for (const auto& o : overrides) apply_override(config, o);
+  const auto* name = config.find("name");
+  return name != nullptr && name->kind == ConfigNode::Kind::Scalar ? std::filesystem::path("runs") / name->value : std::filesystem::path();
+}
+
+// An experiment file run as `flowcalib -q run` runs it, tables unprinted; its run folder.
+std::string run(const std::string& path, const std::vector<std::string>& overrides, const std::optional<std::string>& out,
+                const std::optional<std::string>& variant) {
+  RunRequest r;
+  r.file = path, r.overrides = overrides, r.variant = variant;
+  r.out_dir = out ? std::filesystem::path(*out) : default_out(path, overrides);
+  r.print_tables = false, r.verbosity = Verbosity::Quiet;
+  r.command_line = "flowcalib.run(" + path + ")";
+  py::gil_scoped_release release;
+  run_experiment(r);
+  return r.out_dir.string();
+}
+
 py::dict described(const PluginDescriptor& p) {
   py::dict d;
   d["name"] = p.name;
@@ -134,6 +156,8 @@ PYBIND11_MODULE(_flowcalib, m) {
   m.def("flow", &flow, py::arg("source"), py::arg("target"), py::kw_only(), py::arg("plugin") = "icp",
         "The scene flow source -> target by a flow plugin, its keyword arguments the plugin's parameters: "
         "(flow (N, 3) float64, info dict: iterations, seconds, transform 4x4 or None)");
+  m.def("run", &run, py::arg("path"), py::arg("overrides"), py::arg("out"), py::arg("variant"),
+        "Runs an experiment file (flowcalib.run wraps it); returns the run folder");
   m.def("plugins", [] {
     py::list out;
     for (const auto* p : registry().plugins()) out.append(described(*p));

@@ -98,3 +98,26 @@ def test_plugins_lists_every_kind_and_describe_gives_the_parameters():
         next(p for p in icp["params"] if p["name"] == "max_iterations").items()
     with pytest.raises(flowcalib.Error, match="no plugin 'raft'"):
         flowcalib.describe("raft")
+
+
+def test_run_writes_a_run_folder_that_run_reads_back(tmp_path):
+    experiment = DATA / "two_variants.yaml"
+    result = flowcalib.run(experiment, overrides={"dataset.seconds": 2.5}, out=tmp_path / "run")
+    assert result.variants == ["motion_only", "with_ground"]
+    for variant in result.variants:
+        metrics = result.metrics[variant]
+        assert metrics["variant"] == variant and metrics["test_samples"] > 0
+        predictions = result.predictions[variant]
+        assert len(predictions["p_global"]) == metrics["test_samples"]
+        assert ((predictions["p_global"] >= 0) & (predictions["p_global"] <= 1)).all()
+        assert str(predictions["combination"][0]) in {"aligned", "roll", "pitch", "yaw", "roll+pitch", "roll+yaw",
+                                                      "pitch+yaw", "roll+pitch+yaw"}
+    again = flowcalib.Run(tmp_path / "run" / "with_ground")
+    assert again.variants == ["with_ground"] and again.metrics["with_ground"] == result.metrics["with_ground"]
+
+
+def test_run_errors_are_the_cli_messages(tmp_path):
+    with pytest.raises(flowcalib.Error, match="unknown key 'preprocesing'"):
+        flowcalib.run(DATA / "two_variants.yaml", overrides=["preprocesing.voxel=0.2"], out=tmp_path / "r")
+    with pytest.raises(flowcalib.Error, match="not a run folder"):
+        flowcalib.Run(tmp_path)
