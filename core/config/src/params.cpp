@@ -111,21 +111,28 @@ Params::Params(const std::vector<ParamSpec>& specs, const ConfigNode& node, std:
   if (node.kind != ConfigNode::Kind::Null && !node.is_map())
     throw Error(node.origin.str() + ": " + context_ + ": expected a map of parameters");
   std::vector<std::string> names;
-  for (const auto& s : specs_) names.push_back(s.name);
+  for (const auto& s : specs_)
+    if (s.name != kOtherKeys) names.push_back(s.name);
+  const bool open = std::any_of(specs_.begin(), specs_.end(), [](const ParamSpec& s) { return s.name == kOtherKeys; });
   for (const auto& [key, value] : node.keys) {
     if (std::find(names.begin(), names.end(), key) == names.end()) {
+      if (open) continue;
       const auto near = closest_match(key, names);
       throw Error(value.origin.str() + ": unknown key '" + where + key + "'" +
                   (near.empty() ? " (this section takes no keys)" : "; did you mean '" + where + near + "'?"));
     }
   }
   for (const auto& spec : specs_) {
+    if (spec.name == kOtherKeys) continue;
     const auto* given = node.find(spec.name);
     ConfigNode value = given ? *given : parse_yaml(spec.default_value, "default of " + where + spec.name);
     if (!given) value.origin = {"default of " + where + spec.name, 0};
     check_value(spec, value, where);
     values_.keys.emplace_back(spec.name, std::move(value));
   }
+  if (open)
+    for (const auto& [key, value] : node.keys)
+      if (std::find(names.begin(), names.end(), key) == names.end()) values_.keys.emplace_back(key, value);
 }
 
 const ConfigNode& Params::at(const std::string& name, ParamType type) const {

@@ -33,7 +33,7 @@ double seconds_since(Clock::time_point t0) { return std::chrono::duration<double
 // What each library that computes a sample is (library_identity: the same build gives the
 // same key wherever it lies; a rebuilt layer or plugin does not reuse stale flows): core's
 // layers from util to pipeline, found by a function of each, and the dataset, flow and
-// feature plugins. eval and the runner above only fit and judge, so they are not part of it.
+// feature plugins (with what their `identity` adds). eval and the runner above only fit and judge, so they are not part of it.
 std::vector<std::string> computing_builds(const Experiment& e) {
   using boost::dll::symbol_location;
   const std::vector<boost::dll::fs::path> layers = {
@@ -41,9 +41,13 @@ std::vector<std::string> computing_builds(const Experiment& e) {
       symbol_location(read_point_file), symbol_location(library_identity), boost::dll::this_line_location()};
   std::vector<std::string> builds = {"abi " + std::to_string(kPluginAbiVersion)};
   for (const auto& layer : layers) builds.push_back(library_identity(layer));
-  for (const auto* m : {&e.dataset, &e.flow})
-    if (!m->library.empty()) builds.push_back(m->descriptor->name + " " + library_identity(m->library));
-  for (const auto& f : e.features) builds.push_back(f.descriptor->name + " " + library_identity(f.library));
+  const auto add = [&](const ModuleConfig& m) {
+    if (m.library.empty()) return;
+    builds.push_back(m.descriptor->name + " " + library_identity(m.library));
+    if (m.descriptor->identity) builds.push_back(m.descriptor->name + " " + m.descriptor->identity(m.params));
+  };
+  add(e.dataset), add(e.flow);
+  for (const auto& f : e.features) add(f);
   return builds;
 }
 

@@ -27,6 +27,10 @@ struct ParamSpec {
   std::vector<std::string> choices;  // allowed values of a String, empty = any
 };
 
+// A spec of this name lets a section take keys it does not declare: they pass through
+// unchecked, in node() (a plugin that hands its parameters on, as `python` does).
+inline constexpr const char* kOtherKeys = "*";
+
 // Values checked against their specs, defaults filled in.
 class Params {
  public:

@@ -15,7 +15,7 @@
 namespace flowcalib {
 
 // Bump when any type below or in types.hpp or dataset.hpp changes layout.
-inline constexpr int kPluginAbiVersion = 7;
+inline constexpr int kPluginAbiVersion = 8;  // 8: PluginDescriptor::identity
 
 enum class PluginKind { Flow, Features, Detector, Dataset };
 const char* to_string(PluginKind kind);
@@ -83,6 +83,9 @@ struct PluginDescriptor {
   // A dataset plugin's params are the keys of the experiment's `dataset` section besides
   // `source` (its name); it reads every scene before it returns (dataset.hpp).
   std::function<std::unique_ptr<Dataset>(const Params&)> make_dataset;
+  // What else decides a flow or feature plugin's output beside its library and params (the
+  // source of a Python module, say), as text for the cache key; unset: nothing.
+  std::function<std::string(const Params&)> identity;
 };
 
 // The descriptor of a dataset plugin whose factory reads its options from `params`.

@@ -1,0 +1,91 @@
+"""The `python` flow plugin: a Python estimator beside icp in one experiment, from the
+command line and from inside Python, and its errors as counted skips (run by ctest)."""
+import os
+import pathlib
+import subprocess
+
+import pytest
+
+import flowcalib
+
+EXAMPLE = pathlib.Path(__file__).resolve().parents[2] / "examples" / "python_flow" / "python_flow.yaml"
+SMALL = {"dataset.train_scenes": 1, "dataset.test_scenes": 1, "dataset.seconds": 2.5}  # the example, cut for time
+
+
+def cli(*args):
+    sets = [a for key, value in SMALL.items() for a in ("--set", f"{key}={value}")]
+    return subprocess.run([os.environ["FLOWCALIB_BIN"], *args, *sets], capture_output=True, text=True)
+
+
+def test_a_python_estimator_runs_beside_icp_in_one_table(tmp_path):
+    r = cli("-q", "run", str(EXAMPLE), "--out", str(tmp_path / "run"))
+    assert r.returncode == 0, r.stderr
+    assert "| icp | python_nn |" in r.stdout  # the comparison table of both variants
+    run = flowcalib.Run(tmp_path / "run")
+    assert run.variants == ["icp", "python_nn"]
+    both = [run.metrics[v] for v in run.variants]
+    assert both[0]["test_samples"] == both[1]["test_samples"] > 0
+    assert both[1]["skipped"] == {}  # no sample skipped, by reason
+
+
+def test_an_edited_estimator_does_not_reuse_the_flows_of_the_one_before(tmp_path):
+    for name in ("python_flow.yaml", "nn_flow.py"):
+        (tmp_path / name).write_text((EXAMPLE.parent / name).read_text())
+    args = ("run", str(tmp_path / "python_flow.yaml"), "--out", str(tmp_path / "run"), "--variant", "python_nn")
+    def cache_line():  # the last run's (log.txt keeps every run's)
+        return [line for line in (tmp_path / "run" / "log.txt").read_text().splitlines() if "hit rate" in line][-1]
+
+    assert cli(*args).returncode == 0
+    assert cli(*args).returncode == 0 and "(hit rate 100.0 %)" in cache_line()
+    with open(tmp_path / "nn_flow.py", "a") as f:
+        f.write("# edited\n")
+    assert cli(*args).returncode == 0 and "(hit rate 0.0 %)" in cache_line()
+
+
+def test_inside_python_the_running_interpreter_serves_the_plugin(tmp_path):
+    run = flowcalib.run(EXAMPLE, overrides=SMALL, out=tmp_path / "run", variant="python_nn")
+    assert run.variants == ["python_nn"] and run.metrics["python_nn"]["skipped"] == {}
+
+
+BROKEN = '''
+import numpy as np
+
+class Raising:
+    def __init__(self, params):
+        pass
+    def estimate(self, source, target, hint):
+        raise ValueError("no flow for these clouds")
+
+class WrongShape:
+    def __init__(self, params):
+        pass
+    def estimate(self, source, target, hint):
+        return np.zeros((2, 3))
+'''
+
+
+@pytest.mark.parametrize("cls, message", [
+    ("Raising", "python broken.Raising: ValueError: no flow for these clouds"),
+    ("WrongShape", "python broken.WrongShape: estimate returned shape (2, 3), expected a flow of shape ("),
+])
+def test_an_estimator_that_fails_skips_its_samples_with_the_last_line_of_its_traceback(tmp_path, cls, message):
+    (tmp_path / "broken.py").write_text(BROKEN)
+    experiment = tmp_path / "broken.yaml"
+    experiment.write_text(EXAMPLE.read_text().replace("module: nn_flow, class: NearestNeighbourFlow, iterations: 15",
+                                                      f"module: broken, class: {cls}"))
+    r = cli("run", str(experiment), "--out", str(tmp_path / "run"), "--variant", "python_nn")
+    log = (tmp_path / "run" / "log.txt").read_text()
+    assert "flow failed: " + message in log, log[-2000:]
+
+
+def test_a_missing_module_or_class_is_a_one_line_error(tmp_path):
+    experiment = tmp_path / "missing.yaml"
+    experiment.write_text(EXAMPLE.read_text())  # nn_flow.py is not beside it
+    r = cli("validate", str(experiment))
+    assert r.returncode != 0 and r.stderr.count("\n") == 1
+    assert "flow.params: python nn_flow.NearestNeighbourFlow: ModuleNotFoundError: No module named 'nn_flow'" in r.stderr
+    (tmp_path / "nn_flow.py").write_text((EXAMPLE.parent / "nn_flow.py").read_text())
+    experiment.write_text(EXAMPLE.read_text().replace("class: NearestNeighbourFlow", "class: NoSuchFlow"))
+    r = cli("validate", str(experiment))
+    assert r.returncode != 0 and r.stderr.count("\n") == 1
+    assert "python nn_flow.NoSuchFlow: AttributeError" in r.stderr
