@@ -114,13 +114,16 @@ Params::Params(const std::vector<ParamSpec>& specs, const ConfigNode& node, std:
   for (const auto& s : specs_)
     if (s.name != kOtherKeys) names.push_back(s.name);
   const bool open = std::any_of(specs_.begin(), specs_.end(), [](const ParamSpec& s) { return s.name == kOtherKeys; });
+  std::vector<std::pair<std::string, ConfigNode>> others;  // undeclared, where the specs allow them
   for (const auto& [key, value] : node.keys) {
-    if (std::find(names.begin(), names.end(), key) == names.end()) {
-      if (open) continue;
-      const auto near = closest_match(key, names);
-      throw Error(value.origin.str() + ": unknown key '" + where + key + "'" +
-                  (near.empty() ? " (this section takes no keys)" : "; did you mean '" + where + near + "'?"));
+    if (std::find(names.begin(), names.end(), key) != names.end()) continue;
+    if (open) {
+      others.emplace_back(key, value);
+      continue;
     }
+    const auto near = closest_match(key, names);
+    throw Error(value.origin.str() + ": unknown key '" + where + key + "'" +
+                (near.empty() ? " (this section takes no keys)" : "; did you mean '" + where + near + "'?"));
   }
   for (const auto& spec : specs_) {
     if (spec.name == kOtherKeys) continue;
@@ -130,9 +133,7 @@ Params::Params(const std::vector<ParamSpec>& specs, const ConfigNode& node, std:
     check_value(spec, value, where);
     values_.keys.emplace_back(spec.name, std::move(value));
   }
-  if (open)
-    for (const auto& [key, value] : node.keys)
-      if (std::find(names.begin(), names.end(), key) == names.end()) values_.keys.emplace_back(key, value);
+  values_.keys.insert(values_.keys.end(), others.begin(), others.end());
 }
 
 const ConfigNode& Params::at(const std::string& name, ParamType type) const {
