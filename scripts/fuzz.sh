@@ -24,7 +24,7 @@ for t in "${targets[@]}"; do
     echo "fuzz: $t: $(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$') inputs in ${seconds} s, no finding"
   else
     echo "fuzz: $t FAILED; the input is in $findings, the report:" >&2
-    grep -E -A25 'ERROR|runtime error|==[0-9]+==|terminate called|uncaught' "$log" | head -60 >&2
+    grep -a -E -A25 'ERROR|runtime error|==[0-9]+==|terminate called|uncaught' "$log" | head -60 >&2
     failed+=("$t")
   fi
 done

@@ -24,6 +24,23 @@ TEST_CASE("_base_ includes resolve relative to the including file; maps merge, l
   CHECK(root.find_path("a.y")->origin.str() == (dir / "sub" / "exp.yaml").string() + ":2");
 }
 
+TEST_CASE("a _base_ the file system refuses is an Error naming the including line and its reason") {
+  const auto dir = test::temp_dir("config_refused");
+  std::filesystem::create_symlink("loop", dir / "loop");
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {std::string(300, 'a'), "exp.yaml:2: _base_ file '" + (dir / std::string(300, 'a')).string() + "': File name too long"},
+      {"loop/base.yaml", "exp.yaml:2: _base_ file '" + (dir / "loop/base.yaml").string() + "': Too many levels of symbolic links"},
+      {"exp.yaml/base.yaml", "exp.yaml:2: _base_ file '" + (dir / "exp.yaml/base.yaml").string() + "' does not exist"}};
+  for (const auto& [base, expected] : cases) {
+    test::write(dir / "exp.yaml", "a: 1\n_base_: " + base + "\n");
+    INFO(base);
+    CHECK_THROWS_AS(load_config_file(dir / "exp.yaml"), Error);
+    CHECK_THROWS_WITH(load_config_file(dir / "exp.yaml"), Catch::EndsWith(expected));
+  }
+  CHECK_THROWS_AS(load_config_file(dir / std::string(300, 'b')), Error);
+  CHECK_THROWS_WITH(load_config_file(dir / std::string(300, 'b')), Catch::EndsWith(": File name too long"));
+}
+
 TEST_CASE("a module that names another plugin replaces the one it overrides, params and all") {
   ConfigNode root = parse_yaml("detector: {plugin: flowcalib_net, params: {head_width: 64}}", "f.yaml");
   root.merge(parse_yaml("detector: {plugin: flowcalib_net, params: {seed: 2}}", "variant"));

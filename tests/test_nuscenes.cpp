@@ -380,6 +380,12 @@ TEST_CASE("a table read in chunks of whole rows gives every row once, in order, 
                     Catch::Contains("t.json: truncated: the array of rows does not end in ']'"));
   CHECK_THROWS_WITH(chunked_rows("[\n{\"token\": \"a\", \"n\": 1}\n{\"token\": \"b\", \"n\": 2}\n]", 8),
                     Catch::Contains("t.json: rows not separated by ','"));
+  for (const std::size_t bytes : {std::size_t{8}, std::size_t{1} << 20}) {  // a ',' no row precedes: in any chunk
+    INFO(bytes << " bytes a chunk");
+    CHECK_THROWS_AS(chunked_rows("[\n,{\"token\": \"a\", \"n\": 1}\n]", bytes), Error);
+    CHECK_THROWS_AS(chunked_rows("[\n{\"token\": \"a\", \"n\": 1},\n,\n{\"token\": \"b\", \"n\": 2}\n]", bytes), Error);
+  }
+  CHECK_THROWS_WITH(chunked_rows("[\n,{\"token\": \"a\", \"n\": 1}\n]", 8), Catch::Contains("t.json: a ',' with no row before it"));
   CHECK_THROWS_WITH(chunked_rows("[\n{\"token\": \"a\", \"n\": 1},\n{\"token\": \"b\", \"n\": \"two\"}\n]", 1 << 20),
                     Catch::Contains("t.json: row 1: "));
 }

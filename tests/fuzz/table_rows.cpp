@@ -1,7 +1,8 @@
 // The chunked table reader against itself: the input, after its first byte, as a nuScenes
 // table read in chunks of 1-64 bytes (the first byte says how many) and in one chunk. Both
 // must give the same rows, field by field, or both fail with an Error: where a chunk is cut
-// and bracketed never changes what is read.
+// and bracketed never changes what is read. Rows are flat objects, as the reader asks: one
+// holding an object is an Error here, however the table is cut.
 #include <optional>
 #include <vector>
 
@@ -22,11 +23,7 @@ void append(od::value value, std::string& out) {
       for (auto item : value.get_array()) append(item.value(), out), out += ',';
       out += ']';
       break;
-    case od::json_type::object:
-      out += '{';
-      for (auto field : value.get_object()) out += std::string_view(field.unescaped_key()), out += ':', append(field.value(), out), out += ',';
-      out += '}';
-      break;
+    case od::json_type::object: throw flowcalib::Error("a row holds an object");  // rows are flat (table_rows.hpp)
     case od::json_type::string: out += '"', out += std::string_view(value.get_string()), out += '"'; break;
     default: out += value.raw_json_token();  // a number, true, false or null as written
   }

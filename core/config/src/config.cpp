@@ -73,9 +73,18 @@ std::string read_stream(std::istream& in, const std::string& name) {
   return text;
 }
 
+// The type of the file at `path`, not_found when there is none; an error the file system
+// gives (a name too long, a loop of links, no permission) is an Error under `context`.
+std::filesystem::file_type type_of(const std::filesystem::path& path, const std::string& context) {
+  std::error_code ec;
+  const auto type = std::filesystem::status(path, ec).type();
+  if (ec && type != std::filesystem::file_type::not_found) throw Error(context + ": " + ec.message());
+  return type;
+}
+
 std::string read_text(const std::filesystem::path& path) {
   namespace fs = std::filesystem;
-  const auto type = fs::status(path).type();
+  const auto type = type_of(path, path.string());
   if (type == fs::file_type::directory) throw Error(path.string() + ": a folder, not an experiment file");
   if (type != fs::file_type::regular && type != fs::file_type::fifo && type != fs::file_type::not_found)
     throw Error(path.string() + ": not a regular file");
@@ -85,7 +94,9 @@ std::string read_text(const std::filesystem::path& path) {
 }
 
 ConfigNode load_with_bases(const std::filesystem::path& path, std::set<std::filesystem::path>& stack) {
-  const auto canonical = std::filesystem::weakly_canonical(path);
+  std::error_code ec;
+  const auto canonical = std::filesystem::weakly_canonical(path, ec);
+  if (ec) throw Error(path.string() + ": " + ec.message());
   if (stack.count(canonical)) throw Error(path.string() + ": _base_ includes itself");
   stack.insert(canonical);
   // "-": standard input, its _base_ paths relative to the working folder.
@@ -105,8 +116,9 @@ ConfigNode load_with_bases(const std::filesystem::path& path, std::set<std::file
     for (const auto* b : list) {
       if (b->kind != ConfigNode::Kind::Scalar) throw Error(b->origin.str() + ": _base_ entries are file paths");
       const auto base_path = path.parent_path() / b->value;
-      if (!std::filesystem::exists(base_path))
-        throw Error(b->origin.str() + ": _base_ file '" + base_path.string() + "' does not exist");
+      const auto where = b->origin.str() + ": _base_ file '" + base_path.string() + "'";
+      if (type_of(base_path, where) == std::filesystem::file_type::not_found)
+        throw Error(where + " does not exist");
       merged.merge(load_with_bases(base_path, stack));
     }
     own.erase("_base_");

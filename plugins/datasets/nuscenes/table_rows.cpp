@@ -160,6 +160,7 @@ bool RowChunks::next(Chunk& chunk) {
     if (gap[-1] != ',') throw Error(file_.string() + ": rows not separated by ','");
     --gap;
     while (gap > begin && is_space(gap[-1])) --gap;
+    if (gap == begin) throw Error(file_.string() + ": a ',' with no row before it");
     const auto end = static_cast<std::size_t>(gap - map_), next = static_cast<std::size_t>(row - map_);
     std::memset(map_ + end, ' ', next - end);
     emit(chunk, end);
