@@ -29,9 +29,10 @@ def _override_list(overrides):
 
 def run(path, overrides=None, out=None, variant=None):
     """Runs an experiment file as `flowcalib -q run` does (into runs/NAME unless `out`
-    says where) and returns its run folder read back, a Run."""
-    folder = _flowcalib.run(str(path), _override_list(overrides), None if out is None else str(out), variant)
-    return Run(folder)
+    says where) and returns what it ran read back, a Run: the run folder, or the variant's
+    folder in it when `variant` names one."""
+    folder = pathlib.Path(_flowcalib.run(str(path), _override_list(overrides), None if out is None else str(out), variant))
+    return Run(folder if variant is None else folder / variant)
 
 
 def _columns(csv_file):

@@ -1,18 +1,23 @@
 // flowcalib._flowcalib, the native part of the Python module (docs/PYTHON.md): point files
 // and flow plugins on numpy arrays, experiment runs, the plugins and their parameters. FlowCalib's errors come
-// out as flowcalib.Error with the CLI's one-line messages; C++ works with the GIL released.
+// out as flowcalib.Error with the CLI's one-line messages; C++ works with the GIL released,
+// on a thread of its own, so that Ctrl-C interrupts it (KeyboardInterrupt).
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
 #include <chrono>
+#include <condition_variable>
 #include <memory>
+#include <mutex>
+#include <thread>
 
 #include "flowcalib/config/config.hpp"
 #include "flowcalib/data/point_files.hpp"
 #include "flowcalib/plugin/registry.hpp"
 #include "flowcalib/runner/runner.hpp"
 #include "flowcalib/util/error.hpp"
+#include "flowcalib/util/interrupt.hpp"
 
 namespace py = pybind11;
 
@@ -22,6 +27,48 @@ namespace {
 const PluginRegistry& registry() {
   static const PluginRegistry instance(PluginRegistry::default_search_path());
   return instance;
+}
+
+// `work()` on a thread of its own, the GIL released, while this one looks for Python's
+// signals every 50 ms: on Ctrl-C the work is asked to stop (interrupt.hpp) and, once it
+// has, KeyboardInterrupt is raised; otherwise its result or exception comes back here.
+template <class Work>
+auto interruptible(Work work) -> decltype(work()) {
+  using Result = decltype(work());
+  std::optional<Result> result;
+  std::exception_ptr error;
+  bool done = false, interrupted = false;
+  std::mutex mutex;
+  std::condition_variable finished;
+  clear_interrupt();
+  {
+    py::gil_scoped_release release;
+    std::thread worker([&] {
+      try {
+        result.emplace(work());
+      } catch (...) {
+        error = std::current_exception();
+      }
+      const std::lock_guard lock(mutex);
+      done = true;
+      finished.notify_one();
+    });
+    for (std::unique_lock lock(mutex); !finished.wait_for(lock, std::chrono::milliseconds(50), [&] { return done; });) {
+      if (interrupted) continue;
+      lock.unlock();
+      {
+        py::gil_scoped_acquire gil;
+        if (PyErr_CheckSignals() != 0) interrupted = true;  // the exception stays set until we raise it
+      }
+      if (interrupted) request_interrupt();
+      lock.lock();
+    }
+    worker.join();
+  }
+  clear_interrupt();
+  if (interrupted) throw py::error_already_set();
+  if (error) std::rethrow_exception(error);
+  return std::move(*result);
 }
 
 std::string shape_text(const py::array& a) {
@@ -63,12 +110,7 @@ py::array_t<double> rows_of(Matrix3X m) {
 }
 
 py::array_t<double> read_points(const std::string& path) {
-  PointCloud cloud;
-  {
-    py::gil_scoped_release release;
-    cloud = read_point_file(path);
-  }
-  return rows_of(std::move(cloud.points));
+  return rows_of(interruptible([&] { return read_point_file(path).points; }));
 }
 
 // Keyword arguments as the plugin's parameters, each value as JSON (which YAML reads).
@@ -83,14 +125,9 @@ py::tuple flow(const py::array& source, const py::array& target, const std::stri
   const auto& d = registry().find(PluginKind::Flow, plugin);
   auto estimator = make_flow(d, Params(d.params, params_of(kwargs), "flow.params"));
   const Matrix3X from = points_of(source, "source"), to = points_of(target, "target");
-  PairFlow result;
-  double seconds = 0;
-  {
-    py::gil_scoped_release release;
-    const auto t0 = std::chrono::steady_clock::now();
-    result = estimator->estimate(from, to, {});
-    seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  }
+  const auto t0 = std::chrono::steady_clock::now();
+  PairFlow result = interruptible([&] { return estimator->estimate(from, to, {}); });
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (result.flow.cols() != from.cols() || !result.flow.allFinite())
     throw Error(plugin + ": returned a flow of the wrong size or with non-finite values");
   py::dict info;
@@ -123,9 +160,10 @@ std::string run(const std::string& path, const std::vector<std::string>& overrid
   r.out_dir = out ? std::filesystem::path(*out) : default_out(path, overrides);
   r.print_tables = false, r.verbosity = Verbosity::Quiet;
   r.command_line = "flowcalib.run(" + path + ")";
-  py::gil_scoped_release release;
-  run_experiment(r);
-  return r.out_dir.string();
+  return interruptible([&] {
+    run_experiment(r);
+    return r.out_dir.string();
+  });
 }
 
 py::dict described(const PluginDescriptor& p) {
@@ -163,9 +201,16 @@ PYBIND11_MODULE(_flowcalib, m) {
     for (const auto* p : registry().plugins()) out.append(described(*p));
     return out;
   }, "Every plugin found: name, kind, description, library, params");
-  m.def("describe", [](const std::string& name) {
+  m.def("describe", [](const std::string& name, const std::optional<std::string>& kind) {
+    std::vector<const PluginDescriptor*> found;
     for (const auto* p : registry().plugins())
-      if (p->name == name) return described(*p);
-    throw Error("no plugin '" + name + "'; flowcalib.plugins() lists them");
-  }, py::arg("name"), "One plugin's name, kind, description, library and parameters");
+      if (p->name == name && (!kind || *kind == to_string(p->kind))) found.push_back(p);
+    if (found.empty()) throw Error("no " + (kind ? *kind + " " : std::string()) + "plugin '" + name + "'; flowcalib.plugins() lists them");
+    if (found.size() > 1) {
+      std::string kinds;
+      for (const auto* p : found) kinds += std::string(kinds.empty() ? "" : ", ") + to_string(p->kind);
+      throw Error("plugins of several kinds are named '" + name + "' (" + kinds + "): say which, kind=");
+    }
+    return described(*found.front());
+  }, py::arg("name"), py::arg("kind") = py::none(), "One plugin's name, kind, description, library and parameters");
 }

@@ -1,7 +1,10 @@
 """The Python module against the CLI and against bad input (run by ctest)."""
 import os
 import pathlib
+import signal
 import subprocess
+import sys
+import time
 
 import numpy as np
 import pytest
@@ -98,6 +101,11 @@ def test_plugins_lists_every_kind_and_describe_gives_the_parameters():
         next(p for p in icp["params"] if p["name"] == "max_iterations").items()
     with pytest.raises(flowcalib.Error, match="no plugin 'raft'"):
         flowcalib.describe("raft")
+    with pytest.raises(flowcalib.Error, match=r"several kinds are named 'python' \(detector, flow\): say which, kind="):
+        flowcalib.describe("python")
+    assert flowcalib.describe("python", kind="detector")["library"].endswith("flowcalib_python_detector.so")
+    with pytest.raises(flowcalib.Error, match="no features plugin 'icp'"):
+        flowcalib.describe("icp", kind="features")
 
 
 def test_run_writes_a_run_folder_that_run_reads_back(tmp_path):
@@ -121,3 +129,37 @@ def test_run_errors_are_the_cli_messages(tmp_path):
         flowcalib.run(DATA / "two_variants.yaml", overrides=["preprocesing.voxel=0.2"], out=tmp_path / "r")
     with pytest.raises(flowcalib.Error, match="not a run folder"):
         flowcalib.Run(tmp_path)
+
+
+LONG_CALLS = {
+    "flow": """
+rng = np.random.default_rng(0)
+source = rng.uniform(-20, 20, (4000, 3))
+call = lambda: flowcalib.flow(source, source + 0.5, plugin="nsfp", max_iterations=1000000, patience=1000000)""",
+    "run": f"""
+call = lambda: flowcalib.run({str(DATA / "two_variants.yaml")!r}, out=sys.argv[1], overrides={{
+    "flow.plugin": "nsfp", "flow.params": {{"max_iterations": 1000000, "patience": 1000000}}, "run.cache": False}})""",
+}
+
+
+@pytest.mark.parametrize("name", sorted(LONG_CALLS))
+def test_ctrl_c_interrupts_a_long_call_with_keyboard_interrupt(name, tmp_path):
+    script = tmp_path / "long_call.py"
+    script.write_text("import signal, sys, time\nimport numpy as np\nimport flowcalib\n"
+                      "signal.signal(signal.SIGINT, signal.default_int_handler)  # a shell's background job ignores it"
+                      + LONG_CALLS[name] + """
+print("started", flush=True)
+try:
+    call()
+except KeyboardInterrupt:
+    print("KeyboardInterrupt", flush=True)
+    sys.exit(3)
+""")
+    child = subprocess.Popen([sys.executable, str(script), str(tmp_path / "run")], stdout=subprocess.PIPE, text=True)
+    assert child.stdout.readline() == "started\n"
+    time.sleep(1.5)
+    child.send_signal(signal.SIGINT)
+    asked = time.monotonic()
+    out, _ = child.communicate(timeout=60)  # uninterrupted, either call runs for hours
+    assert (child.returncode, out) == (3, "KeyboardInterrupt\n")
+    assert time.monotonic() - asked < 20

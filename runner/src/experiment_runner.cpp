@@ -19,6 +19,7 @@
 #include "flowcalib/runner/run_lock.hpp"
 #include "flowcalib/util/atomic_file.hpp"
 #include "flowcalib/util/error.hpp"
+#include "flowcalib/util/interrupt.hpp"
 #include "flowcalib/util/text.hpp"
 #include "flowcalib/util/thread_pool.hpp"
 
@@ -126,6 +127,8 @@ RunSummary run_variant(const Experiment& e, const std::vector<SampleRecord>& rec
   fs::create_directories(dir);
   try {
     detector->fit(context);
+  } catch (const Interrupted&) {
+    throw;
   } catch (const std::exception& ex) {
     throw Error("detector '" + e.detector.descriptor->name + "' failed to fit: " + ex.what());
   }
@@ -139,6 +142,7 @@ RunSummary run_variant(const Experiment& e, const std::vector<SampleRecord>& rec
   // Probabilities in full (%.17g reads back as the same double): a detector sure of itself
   // gives many within 1e-6 of 1, and fewer digits would tie them and move the ROC curve.
   for (const auto* r : test) {
+    throw_if_interrupted();
     EvalRecord ev{r->id, r->truth, detector->predict(r->input)};
     const auto& p = ev.prediction;
     char line[1024];

@@ -20,6 +20,7 @@
 #include "flowcalib/plugin/library_identity.hpp"
 #include "flowcalib/util/atomic_file.hpp"
 #include "flowcalib/util/error.hpp"
+#include "flowcalib/util/interrupt.hpp"
 #include "flowcalib/util/text.hpp"
 #include "flowcalib/util/thread_pool.hpp"
 
@@ -287,6 +288,7 @@ std::vector<SampleRecord> compute_records(const Experiment& e, const Dataset& da
       const fs::path file = cache_dir / (std::to_string(i) + ".rec");
       bool computed = false;
       try {
+        throw_if_interrupted();
         const std::uint64_t fingerprint = sample_fingerprint(data, specs[i], index_fingerprint);
         auto cached = cache ? load_record(file) : CachedRecord{};
         if (cached.record && cached.record->id != specs[i].id)
@@ -322,6 +324,7 @@ std::vector<SampleRecord> compute_records(const Experiment& e, const Dataset& da
   std::vector<std::thread> pool;
   for (int t = 0; t < threads; ++t) pool.emplace_back(work, t);
   for (auto& t : pool) t.join();
+  throw_if_interrupted();  // as itself, not as the sample it stopped
   if (!first_error.empty()) throw Error(first_error);
   if (resumed > 0) log("  " + prefix + std::to_string(resumed.load()) + " samples resumed from " + cache_dir.string());
   return records;

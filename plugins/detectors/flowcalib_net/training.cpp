@@ -6,6 +6,7 @@
 
 #include "flowcalib/config/config.hpp"
 #include "flowcalib/util/error.hpp"
+#include "flowcalib/util/interrupt.hpp"
 #include "flowcalib/util/text.hpp"
 
 namespace flowcalib::flowcalib_net {
@@ -163,6 +164,7 @@ TrainReport train(Network& net, const Inputs& train_set, const Inputs& validatio
   report.curve_csv = "epoch,train_loss,validation_loss,seconds\n";
   const auto batch = static_cast<std::size_t>(o.batch_size);
   for (int epoch = 1; epoch <= o.max_epochs; ++epoch) {
+    throw_if_interrupted();
     auto order = draw_indices(static_cast<std::ptrdiff_t>(train_set.size()), static_cast<std::ptrdiff_t>(train_set.size()), rng);
     for (std::size_t i = order.size(); i > 1; --i)  // a full shuffle: draw_indices keeps the order when taking all
       std::swap(order[i - 1], order[static_cast<std::size_t>(rng.uniform() * static_cast<double>(i))]);

@@ -8,6 +8,7 @@
 #include "flowcalib/nn/chamfer.hpp"
 #include "flowcalib/plugin/plugin.hpp"
 #include "flowcalib/util/error.hpp"
+#include "flowcalib/util/interrupt.hpp"
 #include "nsfp_options.hpp"
 
 namespace {
@@ -46,6 +47,7 @@ class NsfpFlow final : public FlowEstimator {
     int bad = 0, it = 0;
     Tensor d_warped, d_back, d_flow;
     for (; it < o_.max_iterations; ++it) {
+      throw_if_interrupted();
       f.zero_grad();
       g.zero_grad();
       const Tensor warped = x + f.forward(x, pool_);  // pc1 + f(pc1)

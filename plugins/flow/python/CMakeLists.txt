@@ -1,3 +1,3 @@
 # The `python` flow plugin: a flow estimator written in Python, through the embedded
 # interpreter (libpython; inside a Python process the running interpreter's symbols win).
-flowcalib_add_plugin(python SOURCES python_flow.cpp LIBS pybind11::embed ${CMAKE_DL_LIBS})
+flowcalib_add_plugin(python_flow SOURCES python_flow.cpp LIBS flowcalib_python_embed)

@@ -1,0 +1,134 @@
+#include "python_embed.hpp"
+
+#include <dlfcn.h>
+#include <pybind11/embed.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <mutex>
+
+#include "flowcalib/util/error.hpp"
+#include "flowcalib/util/rng.hpp"
+
+namespace flowcalib::python {
+namespace {
+
+// The module's folder for sys.path: that of the file whose `module:` key named it.
+std::string folder_of(const Params& params) {
+  const auto* node = params.node().find("module");
+  const std::filesystem::path file = node != nullptr ? node->origin.file : "";
+  return std::filesystem::is_regular_file(file) ? std::filesystem::absolute(file).parent_path().string() : "";
+}
+
+// The class, imported with its module's folder first on sys.path; an Error naming them.
+py::object python_class(const Params& params) {
+  const auto module = params.get_string("module"), name = params.get_string("class");
+  if (module.empty() || name.empty()) throw Error(params.context() + ": name the Python module and class (module:, class:)");
+  try {
+    const auto folder = folder_of(params);
+    py::list path = py::module_::import("sys").attr("path");
+    if (!folder.empty() && !path.contains(folder)) path.insert(0, folder);
+    return py::module_::import(module.c_str()).attr(name.c_str());
+  } catch (py::error_already_set& e) {
+    throw Error(params.context() + ": python " + module + "." + name + ": " + last_line(e));
+  }
+}
+
+}  // namespace
+
+// Python's library is made global first, so that C extensions (numpy) find its symbols.
+void ensure_interpreter() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    Dl_info python{};
+    if (dladdr(reinterpret_cast<void*>(&Py_IsInitialized), &python) != 0 && python.dli_fname != nullptr)
+      dlopen(python.dli_fname, RTLD_NOW | RTLD_NOLOAD | RTLD_GLOBAL);
+    if (Py_IsInitialized()) return;
+    py::initialize_interpreter(false);  // no signal handlers: Ctrl-C stays the program's
+    PyEval_SaveThread();
+  });
+}
+
+std::string last_line(const py::error_already_set& e) {
+  return py::str(e.type().attr("__name__")).cast<std::string>() + ": " + py::str(e.value()).cast<std::string>();
+}
+
+std::string shape_of(const py::object& o) {
+  return py::hasattr(o, "shape") ? "shape " + py::str(o.attr("shape")).cast<std::string>()
+                                 : "a " + py::str(py::type::of(o).attr("__name__")).cast<std::string>();
+}
+
+py::object python_of(const ConfigNode& node) {
+  if (node.kind == ConfigNode::Kind::List) {
+    py::list out;
+    for (const auto& item : node.items) out.append(python_of(item));
+    return out;
+  }
+  if (node.kind == ConfigNode::Kind::Map) {
+    py::dict out;
+    for (const auto& [key, value] : node.keys) out[py::str(key)] = python_of(value);
+    return out;
+  }
+  const std::string& s = node.value;
+  if (node.kind == ConfigNode::Kind::Null || s == "null" || s == "~") return py::none();
+  if (s == "true" || s == "false") return py::bool_(s == "true");
+  char* end = nullptr;
+  const long long i = std::strtoll(s.c_str(), &end, 10);
+  if (!s.empty() && *end == '\0') return py::int_(i);
+  const double d = std::strtod(s.c_str(), &end);
+  if (!s.empty() && *end == '\0') return py::float_(d);
+  return py::str(s);
+}
+
+py::array_t<double> rows_of(const Matrix3X& points) {
+  py::array_t<double> out({points.cols(), Eigen::Index{3}});
+  std::copy(points.data(), points.data() + points.size(), out.mutable_data());
+  return out;
+}
+
+py::array_t<double> matrix_of(const Eigen::Isometry3d& motion) {
+  py::array_t<double> T({4, 4});
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) T.mutable_at(r, c) = motion.matrix()(r, c);
+  return T;
+}
+
+UserObject::UserObject(const Params& params) : name_("python " + params.get_string("module") + "." + params.get_string("class")) {
+  ensure_interpreter();
+  py::gil_scoped_acquire gil;
+  const py::object cls = python_class(params);
+  py::dict args;
+  for (const auto& [key, value] : params.node().keys)
+    if (key != "module" && key != "class") args[py::str(key)] = python_of(value);
+  try {
+    instance_ = cls(args);
+  } catch (py::error_already_set& e) {
+    throw Error(name_ + ": " + last_line(e));
+  }
+}
+
+UserObject::~UserObject() {
+  py::gil_scoped_acquire gil;
+  instance_ = py::object();
+}
+
+std::vector<ParamSpec> user_class_params(const std::string& called) {
+  return {{"module", ParamType::String, "\"\"", "the Python module: MODULE.py beside the experiment file, or one on sys.path", {}},
+          {"class", ParamType::String, "\"\"", "its class: built with a dict of the other keys, " + called, {}},
+          {kOtherKeys, ParamType::String, "", "any other key: passed to the class", {}}};
+}
+
+std::string source_identity(const Params& params) {
+  ensure_interpreter();
+  py::gil_scoped_acquire gil;
+  const py::object cls = python_class(params);
+  try {
+    const py::object file = py::module_::import("inspect").attr("getsourcefile")(cls);
+    const py::object source = py::module_::import("pathlib").attr("Path")(file).attr("read_bytes")();
+    return "source " + std::to_string(hash_string(source.cast<std::string>()));
+  } catch (py::error_already_set& e) {
+    throw Error(params.context() + ": the source of python " + params.get_string("module") + ": " + last_line(e));
+  }
+}
+
+}  // namespace flowcalib::python

@@ -1,0 +1,60 @@
+#pragma once
+// What the `python` flow and detector plugins share (docs/PYTHON.md): the embedded
+// interpreter, the user's class named by an experiment file, parameters and matrices as
+// Python objects, and a Python exception as one line.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <string>
+
+#include "flowcalib/config/params.hpp"
+#include "flowcalib/geometry/types.hpp"
+
+namespace flowcalib::python {
+
+namespace py = pybind11;
+
+// Starts the interpreter where there is none (the command line), never finalized, the GIL
+// released after; inside Python (flowcalib.run) the running one serves.
+void ensure_interpreter();
+
+// What a Python exception says on its traceback's last line: "ValueError: what".
+std::string last_line(const py::error_already_set& e);
+
+// "shape (2, 3)" for an array, "a NoneType" for anything else.
+std::string shape_of(const py::object& o);
+
+// A parameter as Python: booleans, null, integers and numbers as such, lists and maps
+// element by element, any other text as str.
+py::object python_of(const ConfigNode& node);
+
+// An (N, 3) float64 copy of a 3 x N matrix, and a 4x4 array of a motion.
+py::array_t<double> rows_of(const Matrix3X& points);
+py::array_t<double> matrix_of(const Eigen::Isometry3d& motion);
+
+// The object a plugin keeps of the user's class: built from `params` (module:, class:, the
+// other keys as a dict) with the GIL held, and dropped with it held, whatever the thread.
+class UserObject {
+ public:
+  explicit UserObject(const Params& params);  // an Error naming the module and class
+  ~UserObject();
+  UserObject(const UserObject&) = delete;
+  UserObject& operator=(const UserObject&) = delete;
+
+  [[nodiscard]] const py::object& get() const { return instance_; }
+  [[nodiscard]] const std::string& name() const { return name_; }  // "python MODULE.CLASS"
+
+ private:
+  py::object instance_;
+  std::string name_;
+};
+
+// The parameters of a plugin that builds a user's class: module, class, and any other key
+// (passed to the class); `called` says what the plugin calls, for the class's doc.
+std::vector<ParamSpec> user_class_params(const std::string& called);
+
+// The source of the class `params` name, as text for the cache key: an edited class does
+// not reuse what the one before computed.
+std::string source_identity(const Params& params);
+
+}  // namespace flowcalib::python
