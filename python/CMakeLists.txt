@@ -28,5 +28,7 @@ if(FLOWCALIB_BUILD_TESTS)
   endfunction()
   flowcalib_add_pytest("the Python module: point files, flow on numpy arrays, runs read back, errors (pytest)" test_flowcalib.py)
   flowcalib_add_pytest("the python flow plugin beside icp, from the command line and from Python; its errors skip samples (pytest)"
-                       test_python_plugin.py)
+                       test_python_flow.py)
+  flowcalib_add_pytest("the python detector plugin beside motion_geometry; what it is given; its errors name the sample (pytest)"
+                       test_python_detector.py)
 endif()

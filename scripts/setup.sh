@@ -3,7 +3,7 @@
 # Idempotent; quick when everything is present. Usage: scripts/setup.sh [--tests] [--fuzz] [--no-build]
 # --tests adds what only the tests need: Slurm and munge, for the one-node cluster test;
 # Python 3 with YAML, for the strict reading of every file a run writes; pytest, for the
-# Python module's tests. --fuzz adds clang
+# Python module's tests; pandas, for its DataFrame of predictions. --fuzz adds clang
 # and its libFuzzer and sanitizer runtimes (scripts/fuzz.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -20,7 +20,7 @@ done
 packages=(cmake ninja-build g++ libeigen3-dev libpcl-dev libboost-dev
           libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libfccp-dev libnanoflann-dev libsimdjson-dev libcairo2-dev pkg-config catch2
           libopenblas-dev libceres-dev pybind11-dev python3-dev python3-numpy)
-$with_tests && packages+=(slurm-wlm munge python3 python3-yaml python3-pytest)
+$with_tests && packages+=(slurm-wlm munge python3 python3-yaml python3-pytest python3-pandas)
 $with_fuzz && packages+=(clang-14 libclang-rt-14-dev)
 missing=()
 for p in "${packages[@]}"; do

@@ -124,6 +124,24 @@ def test_run_writes_a_run_folder_that_run_reads_back(tmp_path):
     assert again.variants == ["with_ground"] and again.metrics["with_ground"] == result.metrics["with_ground"]
 
 
+def test_predictions_are_a_dataframe_with_pandas_and_numpy_columns_without(tmp_path):
+    pandas = pytest.importorskip("pandas")  # scripts/setup.sh --tests installs python3-pandas
+    folder = flowcalib.run(DATA / "two_variants.yaml", overrides={"dataset.seconds": 2.5}, out=tmp_path / "run",
+                           variant="motion_only").folder
+    frame = flowcalib.Run(folder).predictions["motion_only"]
+    assert isinstance(frame, pandas.DataFrame)
+    assert frame["p_global"].dtype == np.float64 and frame["combination"].dtype == object
+    without = subprocess.run([sys.executable, "-c", f"""
+import sys; sys.modules["pandas"] = None  # import pandas now fails
+import flowcalib
+columns = flowcalib.Run({str(folder)!r}).predictions["motion_only"]
+print(type(columns).__name__, columns["p_global"].dtype, columns["combination"].dtype.kind)
+"""], capture_output=True, text=True, check=True)
+    assert without.stdout == "dict float64 U\n"
+    pandas.testing.assert_frame_equal(frame, pandas.read_csv(folder / "predictions.csv", keep_default_na=False,
+                                                             na_values=["nan"]), check_dtype=False)
+
+
 def test_run_errors_are_the_cli_messages(tmp_path):
     with pytest.raises(flowcalib.Error, match="unknown key 'preprocesing'"):
         flowcalib.run(DATA / "two_variants.yaml", overrides=["preprocesing.voxel=0.2"], out=tmp_path / "r")
@@ -163,3 +181,47 @@ except KeyboardInterrupt:
     out, _ = child.communicate(timeout=60)  # uninterrupted, either call runs for hours
     assert (child.returncode, out) == (3, "KeyboardInterrupt\n")
     assert time.monotonic() - asked < 20
+
+
+SLEEPY = '''
+import os, time
+import numpy as np
+
+class Sleepy:
+    """The hint's motion as the flow; slow while SLEEPY is set (not part of the cache key)."""
+    def __init__(self, params):
+        pass
+    def estimate(self, source, target, hint):
+        if os.environ.get("SLEEPY"):
+            time.sleep(0.4)
+        motion = np.eye(4) if hint is None else hint
+        return source @ motion[:3, :3].T + motion[:3, 3] - source
+'''
+
+
+def test_an_interrupted_run_keeps_its_samples_and_the_same_call_resumes_from_them(tmp_path):
+    (tmp_path / "sleepy.py").write_text(SLEEPY)
+    experiment = tmp_path / "sleepy.yaml"
+    experiment.write_text((DATA / "two_variants.yaml").read_text().replace(
+        "flow: {plugin: icp, params: {threads: 1}}", "flow: {plugin: python, params: {module: sleepy, class: Sleepy}}"))
+    script = tmp_path / "long_run.py"
+    script.write_text(f"""import signal, sys
+import flowcalib
+signal.signal(signal.SIGINT, signal.default_int_handler)
+try:
+    flowcalib.run({str(experiment)!r}, out={str(tmp_path / "run")!r})
+except KeyboardInterrupt:
+    sys.exit(3)
+""")
+    child = subprocess.Popen([sys.executable, str(script)], env={**os.environ, "SLEEPY": "1"})
+    records = lambda: list((tmp_path / "run" / "cache").glob("*/*.rec"))  # noqa: E731
+    deadline = time.monotonic() + 60
+    while len(records()) < 2 and time.monotonic() < deadline and child.poll() is None:
+        time.sleep(0.05)
+    child.send_signal(signal.SIGINT)
+    assert child.wait(timeout=60) == 3
+    kept = len(records())
+    assert 2 <= kept < 12  # two_variants has 12 samples
+    assert "error: interrupted" in (tmp_path / "run" / "log.txt").read_text()
+    flowcalib.run(experiment, out=tmp_path / "run")
+    assert f"{kept} samples resumed" in (tmp_path / "run" / "log.txt").read_text()
