@@ -1,14 +1,10 @@
-# motion_geometry and a detector written in Python (cue_logistic.py, found beside this
-# file) side by side in one table, on a small synthetic dataset:
+# The quickstart with a third variant: a detector written in Python (cue_logistic.py, found
+# beside this file) on the same icp flow, beside the quickstart's two in one table:
 #   build/bin/flowcalib run examples/python_detector/python_detector.yaml
+_base_: ../../experiments/quickstart.yaml
 name: python_detector
-dataset: {source: synthetic, train_scenes: 4, test_scenes: 2, seconds: 6}
-sample: {frames: 3}
-flow: {plugin: icp, params: {threads: 1}}
-features: [{plugin: motion_cues}]
-detector: {plugin: motion_geometry}
+description: the quickstart, and logistic regressions in numpy (cue_logistic.py) over its motion cues
 variants:
-  motion_geometry: {}
   python_logistic:
     detector.plugin: python
     detector.params: {module: cue_logistic, class: CueLogistic, l2: 1.0}

@@ -31,9 +31,11 @@ class NearestNeighbourFlow:
         picked = source[rng.choice(len(source), min(self.samples, len(source)), replace=False)]
         candidates = target[rng.choice(len(target), min(8 * self.samples, len(target)), replace=False)]
         motion = np.eye(4) if hint is None else np.array(hint)
+        squared = (candidates ** 2).sum(axis=1)
         for _ in range(self.iterations):
             moved = picked @ motion[:3, :3].T + motion[:3, 3]
-            d2 = ((moved[:, None, :] - candidates[None, :, :]) ** 2).sum(axis=2)
+            # |m - c|^2 = |m|^2 + |c|^2 - 2 m.c: one matrix product (BLAS) for all pairs
+            d2 = (moved ** 2).sum(axis=1)[:, None] + squared[None, :] - 2.0 * moved @ candidates.T
             nearest = d2.argmin(axis=1)
             close = d2[np.arange(len(moved)), nearest] < self.radius ** 2
             if close.sum() < 3:

@@ -26,10 +26,10 @@ def folder(tmp_path_factory):
 def test_a_python_detector_runs_beside_motion_geometry_in_one_table(folder):
     r = cli("-q", "run", str(EXAMPLE), "--out", str(folder / "run"))
     assert r.returncode == 0, r.stderr
-    assert "| motion_geometry | python_logistic |" in r.stdout
+    assert "| motion_and_ground | motion_only | python_logistic |" in r.stdout
     run = flowcalib.Run(folder / "run")
-    assert run.variants == ["motion_geometry", "python_logistic"]
-    ours, theirs = (run.metrics[v] for v in run.variants)
+    assert run.variants == ["motion_and_ground", "motion_only", "python_logistic"]
+    theirs, ours = run.metrics["motion_and_ground"], run.metrics["python_logistic"]
     assert ours["test_samples"] == theirs["test_samples"] > 0
     predictions = run.predictions["python_logistic"]
     assert ((predictions["p_global"] >= 0) & (predictions["p_global"] <= 1)).all()
@@ -57,7 +57,7 @@ class Checking(Base):
     reads_flow = True
     estimates_angles = True
     def fit(self, train, validation, context):
-        assert self.params == {"answer": 42, "scale": 1.5, "name": "x"}, self.params
+        assert self.params == {"l2": 1.0, "answer": 42, "scale": 1.5, "name": "x"}, self.params  # l2: the example's
         assert len(train) > 0 and validation == [] and context["threads"] >= 1
         truth = train[0]["truth"]
         assert truth["angles_deg"].shape == (3,) and len(truth["perturbed"]) == 3 and truth["frame"] == "vehicle"
@@ -66,9 +66,9 @@ class Checking(Base):
         assert sample["features"]["motion_cues"].shape == (1, 9), sample["features"]["motion_cues"].shape
         assert sample["features"]["motion_cues"].dtype == np.float32
         flow = sample["flow"]
-        assert flow["anchor"].shape[1] == 3 and len(flow["steps"]) == 2 and len(flow["dt"]) == 2
+        assert flow["anchor"].shape[1] == 3 and len(flow["steps"]) == 4 and len(flow["dt"]) == 4  # 5 frames
         assert flow["steps"][0].shape == flow["anchor"].shape
-        assert sample["axes"].shape == (3, 3) and sample["ground"].shape == (3, 4)
+        assert sample["axes"].shape == (3, 3) and sample["ground"].shape == (5, 4)
         return {"p_global": np.float64(0.75), "p_axis": np.array([0.1, 0.2, 0.9]), "angle_deg": [0.5, -1, 2],
                 "sigma_deg": [1, 1, 1], "observable": [True, False, True], "misaligned": False}
 
@@ -110,8 +110,8 @@ class UnlistedFeatures(Base):
 def run_detector(folder, cls, params=""):
     (folder / "detectors.py").write_text(DETECTORS)
     experiment = folder / "detectors.yaml"
-    experiment.write_text(EXAMPLE.read_text().replace("module: cue_logistic, class: CueLogistic, l2: 1.0",
-                                                      f"module: detectors, class: {cls}{params}"))
+    experiment.write_text(f"_base_: {EXAMPLE}\nvariants:\n  python_logistic:\n"
+                          f"    detector.params: {{module: detectors, class: {cls}{params}}}\n")
     return cli("-q", "run", str(experiment), "--out", str(folder / "run"), "--variant", "python_logistic")
 
 

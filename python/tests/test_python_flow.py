@@ -17,20 +17,26 @@ def cli(*args):
     return subprocess.run([os.environ["FLOWCALIB_BIN"], *args, *sets], capture_output=True, text=True)
 
 
+def with_module(experiment, params):
+    """The example at `experiment`, its python_nn variant's estimator given by `params`: a
+    module beside `experiment`."""
+    experiment.write_text(f"_base_: {EXAMPLE}\nvariants:\n  python_nn: {{flow.params: {{{params}}}}}\n")
+
+
 def test_a_python_estimator_runs_beside_icp_in_one_table(tmp_path):
     r = cli("-q", "run", str(EXAMPLE), "--out", str(tmp_path / "run"))
     assert r.returncode == 0, r.stderr
-    assert "| icp | python_nn |" in r.stdout  # the comparison table of both variants
+    assert "| motion_and_ground | motion_only | python_nn |" in r.stdout  # the quickstart's two and the Python one
     run = flowcalib.Run(tmp_path / "run")
-    assert run.variants == ["icp", "python_nn"]
-    both = [run.metrics[v] for v in run.variants]
-    assert both[0]["test_samples"] == both[1]["test_samples"] > 0
-    assert both[1]["skipped"] == {}  # no sample skipped, by reason
+    assert run.variants == ["motion_and_ground", "motion_only", "python_nn"]
+    icp, python = run.metrics["motion_and_ground"], run.metrics["python_nn"]
+    assert icp["test_samples"] == python["test_samples"] > 0
+    assert python["skipped"] == {}  # no sample skipped, by reason
 
 
 def test_an_edited_estimator_does_not_reuse_the_flows_of_the_one_before(tmp_path):
-    for name in ("python_flow.yaml", "nn_flow.py"):
-        (tmp_path / name).write_text((EXAMPLE.parent / name).read_text())
+    (tmp_path / "nn_flow.py").write_text((EXAMPLE.parent / "nn_flow.py").read_text())
+    with_module(tmp_path / "python_flow.yaml", "module: nn_flow, class: NearestNeighbourFlow, iterations: 15")
     args = ("run", str(tmp_path / "python_flow.yaml"), "--out", str(tmp_path / "run"), "--variant", "python_nn")
     def cache_line():  # the last run's (log.txt keeps every run's)
         return [line for line in (tmp_path / "run" / "log.txt").read_text().splitlines() if "hit rate" in line][-1]
@@ -71,8 +77,7 @@ class WrongShape:
 def test_an_estimator_that_fails_skips_its_samples_with_the_last_line_of_its_traceback(tmp_path, cls, message):
     (tmp_path / "broken.py").write_text(BROKEN)
     experiment = tmp_path / "broken.yaml"
-    experiment.write_text(EXAMPLE.read_text().replace("module: nn_flow, class: NearestNeighbourFlow, iterations: 15",
-                                                      f"module: broken, class: {cls}"))
+    with_module(experiment, f"module: broken, class: {cls}")
     r = cli("run", str(experiment), "--out", str(tmp_path / "run"), "--variant", "python_nn")
     log = (tmp_path / "run" / "log.txt").read_text()
     assert "flow failed: " + message in log, log[-2000:]
@@ -80,12 +85,12 @@ def test_an_estimator_that_fails_skips_its_samples_with_the_last_line_of_its_tra
 
 def test_a_missing_module_or_class_is_a_one_line_error(tmp_path):
     experiment = tmp_path / "missing.yaml"
-    experiment.write_text(EXAMPLE.read_text())  # nn_flow.py is not beside it
+    with_module(experiment, "module: nn_flow, class: NearestNeighbourFlow")  # nn_flow.py is not beside it
     r = cli("validate", str(experiment))
     assert r.returncode != 0 and r.stderr.count("\n") == 1
     assert "flow.params: python nn_flow.NearestNeighbourFlow: ModuleNotFoundError: No module named 'nn_flow'" in r.stderr
     (tmp_path / "nn_flow.py").write_text((EXAMPLE.parent / "nn_flow.py").read_text())
-    experiment.write_text(EXAMPLE.read_text().replace("class: NearestNeighbourFlow", "class: NoSuchFlow"))
+    with_module(experiment, "module: nn_flow, class: NoSuchFlow")
     r = cli("validate", str(experiment))
     assert r.returncode != 0 and r.stderr.count("\n") == 1
     assert "python nn_flow.NoSuchFlow: AttributeError" in r.stderr
