@@ -196,8 +196,10 @@ void add_info_commands(CLI::App& app, Globals& g) {
       return;
     }
     const PluginRegistry registry(PluginRegistry::default_search_path());
+    bool found = false;  // plugins of two kinds may share a name (python: flow and detector): each is described
     for (const auto* p : registry.plugins())
-      if (p->name == *name) return describe(*p, registry.library_of(*p));
+      if (p->name == *name) std::cout << (found ? "\n" : ""), describe(*p, registry.library_of(*p)), found = true;
+    if (found) return;
     std::vector<std::string> known;
     for (const auto* p : registry.plugins()) known.push_back(p->name);
     throw Error("unknown plugin '" + *name + "'; available: " + (known.empty() ? "none" : join(known)));

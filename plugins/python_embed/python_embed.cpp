@@ -112,10 +112,15 @@ UserObject::~UserObject() {
   instance_ = py::object();
 }
 
-std::vector<ParamSpec> user_class_params(const std::string& called) {
-  return {{"module", ParamType::String, "\"\"", "the Python module: MODULE.py beside the experiment file, or one on sys.path", {}},
-          {"class", ParamType::String, "\"\"", "its class: built with a dict of the other keys, " + called, {}},
-          {kOtherKeys, ParamType::String, "", "any other key: passed to the class", {}}};
+PluginDescriptor python_descriptor(PluginKind kind, std::string description, const std::string& called) {
+  PluginDescriptor p;
+  p.kind = kind;
+  p.name = "python";
+  p.description = std::move(description);
+  p.params = {{"module", ParamType::String, "\"\"", "the Python module: MODULE.py beside the experiment file, or one on sys.path", {}},
+              {"class", ParamType::String, "\"\"", "its class: built with a dict of the other keys, " + called, {}},
+              {kOtherKeys, ParamType::String, "", "any other key: passed to the class", {}}};
+  return p;
 }
 
 std::string source_identity(const Params& params) {

@@ -9,6 +9,7 @@
 
 #include "flowcalib/config/params.hpp"
 #include "flowcalib/geometry/types.hpp"
+#include "flowcalib/plugin/plugin.hpp"
 
 namespace flowcalib::python {
 
@@ -49,9 +50,10 @@ class UserObject {
   std::string name_;
 };
 
-// The parameters of a plugin that builds a user's class: module, class, and any other key
-// (passed to the class); `called` says what the plugin calls, for the class's doc.
-std::vector<ParamSpec> user_class_params(const std::string& called);
+// The descriptor of a `python` plugin of `kind`, its factory left to set: its parameters
+// module, class and any other key (passed to the class); `called` says what the plugin
+// calls, for the class's doc.
+PluginDescriptor python_descriptor(PluginKind kind, std::string description, const std::string& called);
 
 // The source of the class `params` name, as text for the cache key: an edited class does
 // not reuse what the one before computed.

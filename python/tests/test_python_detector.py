@@ -140,3 +140,10 @@ def test_a_detector_that_fails_stops_the_run_with_a_one_line_error(folder, cls, 
     assert r.returncode == 1
     assert r.stderr.count("\n") == 1 and r.stderr.startswith("flowcalib: error: "), r.stderr
     assert __import__("re").search(message, r.stderr), r.stderr
+
+
+def test_the_command_line_describes_both_python_plugins():
+    r = subprocess.run([os.environ["FLOWCALIB_BIN"], "plugins", "describe", "python"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert "python (flow plugin, " in r.stdout and "python (detector plugin, " in r.stdout
+    assert "fit() once, predict() per sample" in r.stdout and "estimate() called per pair" in r.stdout

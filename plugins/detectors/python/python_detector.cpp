@@ -180,11 +180,9 @@ class PythonDetector final : public Detector {
 };
 
 PluginDescriptor describe() {
-  PluginDescriptor p;
-  p.kind = PluginKind::Detector;
-  p.name = "python";
-  p.description = "a detector written in Python: module.class(params), its fit(train, validation, context) and predict(sample)";
-  p.params = user_class_params("fit() once, predict() per sample");
+  auto p = python_descriptor(PluginKind::Detector,
+                             "a detector written in Python: module.class(params), its fit(train, validation, context) and predict(sample)",
+                             "fit() once, predict() per sample");
   p.make_detector = [](const Params& params) -> std::unique_ptr<Detector> { return std::make_unique<PythonDetector>(params); };
   return p;
 }

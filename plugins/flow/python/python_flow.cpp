@@ -58,11 +58,8 @@ class PythonFlow final : public FlowEstimator {
 };
 
 PluginDescriptor describe() {
-  PluginDescriptor p;
-  p.kind = PluginKind::Flow;
-  p.name = "python";
-  p.description = "a flow estimator written in Python: module.class(params).estimate(source, target, hint)";
-  p.params = user_class_params("estimate() called per pair");
+  auto p = python_descriptor(PluginKind::Flow, "a flow estimator written in Python: module.class(params).estimate(source, target, hint)",
+                             "estimate() called per pair");
   p.make_flow = [](const Params& params) -> std::unique_ptr<FlowEstimator> { return std::make_unique<PythonFlow>(params); };
   p.identity = source_identity;  // an edited estimator does not reuse the flows of the one before
   return p;
