@@ -3,10 +3,10 @@
 #include <dlfcn.h>
 #include <pybind11/embed.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <mutex>
 
+#include "flowcalib/config/scalars.hpp"
 #include "flowcalib/util/error.hpp"
 #include "flowcalib/util/rng.hpp"
 
@@ -70,13 +70,13 @@ py::object python_of(const ConfigNode& node) {
     return out;
   }
   const std::string& s = node.value;
+  bool b = false;
+  int i = 0;
+  double d = 0;
   if (node.kind == ConfigNode::Kind::Null || s == "null" || s == "~") return py::none();
-  if (s == "true" || s == "false") return py::bool_(s == "true");
-  char* end = nullptr;
-  const long long i = std::strtoll(s.c_str(), &end, 10);
-  if (!s.empty() && *end == '\0') return py::int_(i);
-  const double d = std::strtod(s.c_str(), &end);
-  if (!s.empty() && *end == '\0') return py::float_(d);
+  if (scalar_bool(s, b)) return py::bool_(b);
+  if (scalar_int(s, i)) return py::int_(i);
+  if (scalar_double(s, d)) return py::float_(d);
   return py::str(s);
 }
 

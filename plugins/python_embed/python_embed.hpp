@@ -25,8 +25,9 @@ std::string last_line(const py::error_already_set& e);
 // "shape (2, 3)" for an array, "a NoneType" for anything else.
 std::string shape_of(const py::object& o);
 
-// A parameter as Python: booleans, null, integers and numbers as such, lists and maps
-// element by element, any other text as str.
+// A parameter as Python: null as None; booleans, integers and numbers as a parameter of
+// that type reads them (scalars.hpp: yes/on are True); lists and maps element by element;
+// any other text as str.
 py::object python_of(const ConfigNode& node);
 
 // An (N, 3) float64 copy of a 3 x N matrix, and a 4x4 array of a motion.

@@ -57,7 +57,8 @@ class Checking(Base):
     reads_flow = True
     estimates_angles = True
     def fit(self, train, validation, context):
-        assert self.params == {"l2": 1.0, "answer": 42, "scale": 1.5, "name": "x"}, self.params  # l2: the example's
+        # l2: the example's; yes: true, as a C++ plugin's bool parameter reads it
+        assert self.params == {"l2": 1.0, "answer": 42, "scale": 1.5, "name": "x", "flag": True, "big": 1e10}, self.params
         assert len(train) > 0 and validation == [] and context["threads"] >= 1
         truth = train[0]["truth"]
         assert truth["angles_deg"].shape == (3,) and len(truth["perturbed"]) == 3 and truth["frame"] == "vehicle"
@@ -116,7 +117,7 @@ def run_detector(folder, cls, params=""):
 
 
 def test_a_detector_gets_its_params_features_flow_and_truths_and_its_answers_are_written(folder):
-    r = run_detector(folder, "Checking", ", answer: 42, scale: 1.5, name: x")
+    r = run_detector(folder, "Checking", ", answer: 42, scale: 1.5, name: x, flag: yes, big: 10000000000")
     assert r.returncode == 0, r.stderr
     predictions = flowcalib.Run(folder / "run" / "python_logistic").predictions["python_logistic"]
     assert (predictions["p_global"] == 0.75).all() and (predictions["misaligned_pred"] == 0).all()

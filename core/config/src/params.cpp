@@ -6,10 +6,31 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "flowcalib/config/scalars.hpp"
 #include "flowcalib/util/error.hpp"
 #include "flowcalib/util/text.hpp"
 
 namespace flowcalib {
+
+bool scalar_bool(const std::string& s, bool& out) {
+  if (s == "true" || s == "True" || s == "yes" || s == "on") return out = true, true;
+  if (s == "false" || s == "False" || s == "no" || s == "off") return out = false, true;
+  return false;
+}
+
+bool scalar_int(const std::string& s, int& out) {
+  const auto* end = s.data() + s.size();
+  const auto [ptr, ec] = std::from_chars(s.data(), end, out);
+  return ec == std::errc() && ptr == end;
+}
+
+bool scalar_double(const std::string& s, double& out) {
+  if (s.empty()) return false;
+  char* end = nullptr;
+  out = std::strtod(s.c_str(), &end);
+  return end == s.c_str() + s.size() && std::isfinite(out);
+}
+
 namespace {
 
 // What a value of the type is, for errors: "an integer", "a number", "true or false".
@@ -25,34 +46,15 @@ std::string a_value_of(ParamType type) {
   return "?";
 }
 
-bool parse_bool(const std::string& s, bool& out) {
-  if (s == "true" || s == "True" || s == "yes" || s == "on") return out = true, true;
-  if (s == "false" || s == "False" || s == "no" || s == "off") return out = false, true;
-  return false;
-}
-
-bool parse_int(const std::string& s, int& out) {
-  const auto* end = s.data() + s.size();
-  const auto [ptr, ec] = std::from_chars(s.data(), end, out);
-  return ec == std::errc() && ptr == end;
-}
-
-bool parse_double(const std::string& s, double& out) {
-  if (s.empty()) return false;
-  char* end = nullptr;
-  out = std::strtod(s.c_str(), &end);
-  return end == s.c_str() + s.size() && std::isfinite(out);
-}
-
 bool scalar_fits(ParamType type, const std::string& s) {
   bool b = false;
   int i = 0;
   double d = 0;
   switch (type) {
-    case ParamType::Bool: return parse_bool(s, b);
-    case ParamType::Int: return parse_int(s, i);
+    case ParamType::Bool: return scalar_bool(s, b);
+    case ParamType::Int: return scalar_int(s, i);
     case ParamType::Double:
-    case ParamType::DoubleList: return parse_double(s, d);
+    case ParamType::DoubleList: return scalar_double(s, d);
     default: return true;
   }
 }
@@ -148,19 +150,19 @@ const ConfigNode& Params::at(const std::string& name, ParamType type) const {
 
 bool Params::get_bool(const std::string& name) const {
   bool out = false;
-  parse_bool(at(name, ParamType::Bool).value, out);
+  scalar_bool(at(name, ParamType::Bool).value, out);
   return out;
 }
 
 int Params::get_int(const std::string& name) const {
   int out = 0;
-  parse_int(at(name, ParamType::Int).value, out);
+  scalar_int(at(name, ParamType::Int).value, out);
   return out;
 }
 
 double Params::get_double(const std::string& name) const {
   double out = 0;
-  parse_double(at(name, ParamType::Double).value, out);
+  scalar_double(at(name, ParamType::Double).value, out);
   return out;
 }
 
@@ -170,7 +172,7 @@ std::vector<double> Params::get_doubles(const std::string& name) const {
   std::vector<double> out;
   for (const auto& item : at(name, ParamType::DoubleList).items) {
     double d = 0;
-    parse_double(item.value, d);
+    scalar_double(item.value, d);
     out.push_back(d);
   }
   return out;
