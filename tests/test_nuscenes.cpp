@@ -386,6 +386,10 @@ TEST_CASE("a table read in chunks of whole rows gives every row once, in order, 
     CHECK_THROWS_AS(chunked_rows("[\n{\"token\": \"a\", \"n\": 1},\n,\n{\"token\": \"b\", \"n\": 2}\n]", bytes), Error);
   }
   CHECK_THROWS_WITH(chunked_rows("[\n,{\"token\": \"a\", \"n\": 1}\n]", 8), Catch::Contains("t.json: a ',' with no row before it"));
+  for (const std::size_t bytes : {std::size_t{8}, std::size_t{1} << 20})  // rows after the array's end
+    CHECK_THROWS_AS(chunked_rows("[\n]{\"token\": \"a\", \"n\": 1}\n]", bytes), Error);
+  CHECK_THROWS_WITH(chunked_rows("[\n]{\"token\": \"a\", \"n\": 1}\n]", 1 << 20),
+                    Catch::Contains("t.json: row 0: more after the ']' that closes the rows"));
   CHECK_THROWS_WITH(chunked_rows("[\n{\"token\": \"a\", \"n\": 1},\n{\"token\": \"b\", \"n\": \"two\"}\n]", 1 << 20),
                     Catch::Contains("t.json: row 1: "));
 }

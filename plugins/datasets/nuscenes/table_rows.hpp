@@ -179,6 +179,7 @@ std::vector<Out> read_table(const std::filesystem::path& file, ThreadPool& pool,
           row(object, part[i]);
           ++rows[i];
         }
+        if (doc.current_location().error() != simdjson::OUT_OF_BOUNDS) throw RowError("more after the ']' that closes the rows");
       } catch (const simdjson::simdjson_error& e) {
         parse_error[i] = e.what();
       } catch (const RowError& e) {
