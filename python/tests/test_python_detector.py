@@ -4,6 +4,7 @@ import os
 import pathlib
 import subprocess
 
+import numpy as np
 import pytest
 
 import flowcalib
@@ -35,6 +36,8 @@ def test_a_python_detector_runs_beside_motion_geometry_in_one_table(folder):
     assert ((predictions["p_global"] >= 0) & (predictions["p_global"] <= 1)).all()
     assert (folder / "run" / "python_logistic" / "cue_logistic.json").is_file()  # fit() was given the variant's folder
     assert "cue_logistic: fitted on " in (folder / "run" / "log.txt").read_text()  # ... and the run's log
+    for column in ("roll_pred_deg", "yaw_sigma_deg"):  # not estimated: NaN, as flowcalib_net's
+        assert np.isnan(np.asarray(predictions[column], dtype=float)).all()
 
 
 def test_inside_python_the_running_interpreter_serves_the_detector(folder):

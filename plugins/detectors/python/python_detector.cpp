@@ -164,8 +164,9 @@ class PythonDetector final : public Detector {
     const Eigen::VectorXd p_axis = probability("p_axis", 3);
     p.misaligned = flags("misaligned", Eigen::VectorXd::Constant(1, p.p_global >= 0.5))[0] != 0;
     const Eigen::VectorXd axis_misaligned = flags("axis_misaligned", (p_axis.array() >= 0.5).cast<double>());
-    const Eigen::VectorXd angle = values("angle_deg", 3, estimates_angles_).value_or(Eigen::Vector3d::Zero());
-    const Eigen::VectorXd sigma = values("sigma_deg", 3, estimates_angles_).value_or(Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()));
+    const Eigen::Vector3d none = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());  // as flowcalib_net's
+    const Eigen::VectorXd angle = values("angle_deg", 3, estimates_angles_).value_or(none);
+    const Eigen::VectorXd sigma = values("sigma_deg", 3, estimates_angles_).value_or(none);
     const Eigen::VectorXd observable = flags("observable", Eigen::Vector3d::Constant(estimates_angles_ ? 1.0 : 0.0));
     for (int a = 0; a < 3; ++a) {
       p.p_axis[a] = p_axis[a], p.axis_misaligned[a] = axis_misaligned[a] != 0;
