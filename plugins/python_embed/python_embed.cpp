@@ -86,13 +86,6 @@ py::array_t<double> rows_of(const Matrix3X& points) {
   return out;
 }
 
-py::array_t<double> matrix_of(const Eigen::Isometry3d& motion) {
-  py::array_t<double> T({4, 4});
-  for (int r = 0; r < 4; ++r)
-    for (int c = 0; c < 4; ++c) T.mutable_at(r, c) = motion.matrix()(r, c);
-  return T;
-}
-
 UserObject::UserObject(const Params& params) : name_("python " + params.get_string("module") + "." + params.get_string("class")) {
   ensure_interpreter();
   py::gil_scoped_acquire gil;

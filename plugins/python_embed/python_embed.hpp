@@ -30,9 +30,21 @@ std::string shape_of(const py::object& o);
 // any other text as str.
 py::object python_of(const ConfigNode& node);
 
-// An (N, 3) float64 copy of a 3 x N matrix, and a 4x4 array of a motion.
+// What a Python answer is read through: any array-like as C-ordered float64.
+using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+// An (N, 3) float64 copy of a 3 x N matrix.
 py::array_t<double> rows_of(const Matrix3X& points);
-py::array_t<double> matrix_of(const Eigen::Isometry3d& motion);
+
+// A copy of a matrix as a (rows, cols) array of its scalar type.
+template <class Derived>
+py::array_t<typename Derived::Scalar> array_of(const Eigen::MatrixBase<Derived>& m) {
+  py::array_t<typename Derived::Scalar> out({m.rows(), m.cols()});
+  auto view = out.template mutable_unchecked<2>();
+  for (Eigen::Index r = 0; r < m.rows(); ++r)
+    for (Eigen::Index c = 0; c < m.cols(); ++c) view(r, c) = m(r, c);
+  return out;
+}
 
 // The object a plugin keeps of the user's class: built from `params` (module:, class:, the
 // other keys as a dict) with the GIL held, and dropped with it held, whatever the thread.

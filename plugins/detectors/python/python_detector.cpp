@@ -22,24 +22,6 @@ namespace {
 using namespace flowcalib;
 using namespace flowcalib::python;
 
-using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
-using Floats = py::array_t<float, py::array::c_style | py::array::forcecast>;
-
-py::array_t<float> array_of(const Eigen::MatrixXf& m) {  // row-major (rows, cols) float32
-  py::array_t<float> out({m.rows(), m.cols()});
-  auto view = out.mutable_unchecked<2>();
-  for (Eigen::Index r = 0; r < m.rows(); ++r)
-    for (Eigen::Index c = 0; c < m.cols(); ++c) view(r, c) = m(r, c);
-  return out;
-}
-
-py::array_t<double> array_of(const Eigen::Matrix3d& m) {
-  py::array_t<double> out({3, 3});
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) out.mutable_at(r, c) = m(r, c);
-  return out;
-}
-
 // {id, features: {block: (rows, cols) float32}, ground: (frames, 4) [nx, ny, nz, d], axes:
 // 3x3 (column a: the axis of angle a, vehicle frame), flow: {anchor (N, 3), steps [(N, 3)],
 // dt [s]} when the detector reads it}.

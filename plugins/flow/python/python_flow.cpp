@@ -14,8 +14,6 @@ namespace {
 using namespace flowcalib;
 using namespace flowcalib::python;
 
-using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
-
 class PythonFlow final : public FlowEstimator {
  public:
   explicit PythonFlow(const Params& params) : user_(params) {}
@@ -24,7 +22,7 @@ class PythonFlow final : public FlowEstimator {
     check_pair(user_.name(), source, target, 1);
     py::gil_scoped_acquire gil;
     try {
-      const py::object motion = hint.initial_motion ? py::object(matrix_of(*hint.initial_motion)) : py::none();
+      const py::object motion = hint.initial_motion ? py::object(array_of(hint.initial_motion->matrix())) : py::none();
       return pair_of(user_.get().attr("estimate")(rows_of(source), rows_of(target), motion), source.cols());
     } catch (py::error_already_set& e) {
       throw Error(user_.name() + ": " + last_line(e));
