@@ -14,6 +14,14 @@ option(FLOWCALIB_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(FLOWCALIB_WERROR "Treat warnings in the project's own code as errors" ON)
 option(FLOWCALIB_BUILD_PYTHON "Build the Python module flowcalib (pybind11)" ON)
 
+# ccache, where installed, for rebuilds of a tree and for the stages of one CI run (each
+# build folder is its own configuration, so only same-flag rebuilds hit).
+find_program(FLOWCALIB_CCACHE ccache)
+if(FLOWCALIB_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_C_COMPILER_LAUNCHER ${FLOWCALIB_CCACHE})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${FLOWCALIB_CCACHE})
+endif()
+
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(GNUInstallDirs)
 include(FlowcalibWarnings)

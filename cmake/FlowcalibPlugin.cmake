@@ -5,6 +5,7 @@ function(flowcalib_add_plugin name)
   cmake_parse_arguments(ARG "NO_INSTALL" "OUTPUT_DIR" "SOURCES;LIBS" ${ARGN})
   set(target flowcalib_${name})
   add_library(${target} MODULE ${ARG_SOURCES})
+  set_property(GLOBAL APPEND PROPERTY FLOWCALIB_PLUGIN_TARGETS ${target})  # what the tests load
   if(TARGET flowcalib::core)
     target_link_libraries(${target} PRIVATE flowcalib::core ${ARG_LIBS})
   else()

@@ -27,8 +27,8 @@ if(FLOWCALIB_BUILD_TESTS)
       ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;FLOWCALIB_BIN=$<TARGET_FILE:flowcalib>;FLOWCALIB_TEST_DATA=${PROJECT_SOURCE_DIR}/tests/data")
   endfunction()
   flowcalib_add_pytest("the Python module: point files, flow on numpy arrays, runs read back, errors (pytest)" test_flowcalib.py)
-  flowcalib_add_pytest("the python flow plugin beside icp, from the command line and from Python; its errors skip samples (pytest)"
+  flowcalib_add_pytest("the python flow plugin beside icp, from the command line and from Python, its errors skip samples (pytest)"
                        test_python_flow.py)
-  flowcalib_add_pytest("the python detector plugin beside motion_geometry; what it is given; its errors name the sample (pytest)"
+  flowcalib_add_pytest("the python detector plugin beside motion_geometry: what it is given, its errors name the sample (pytest)"
                        test_python_detector.py)
 endif()

@@ -1,16 +1,20 @@
 #!/usr/bin/env bash
-# The test suite under AddressSanitizer and UBSan (the `sanitize` preset: RelWithDebInfo,
-# -fno-sanitize-recover=undefined,float-cast-overflow, leaks on, tests/sanitize/lsan.supp).
-# Any report fails the test it comes from. Usage: scripts/sanitize.sh [--ci] [ctest args],
-# e.g. -R 'PCD header'; --ci leaves out the tests in tests/sanitize/heavy.txt (CI's time).
+# The test suite under AddressSanitizer, LeakSanitizer and UBSan (the `sanitize` preset: GCC,
+# -O1 with line tables, -fno-sanitize-recover=undefined,float-cast-overflow,
+# tests/sanitize/lsan.supp). Any report fails the test it comes from.
+# Usage: scripts/sanitize.sh [--all | --build-only] [ctest args], e.g. -R 'PCD header'.
+# By default (CI's stage) it builds the unit tests, the command line and the plugins they load,
+# and runs every test but those labelled release_only (tests/release_only/list.txt says why
+# each is left out); --all builds everything and runs every test; --build-only only builds.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-args=()
-if [[ ${1:-} == --ci ]]; then
-  shift
-  args=(-E "^($(sed -e 's/ *#.*//' -e '/^$/d' tests/sanitize/heavy.txt | paste -sd '|'))")
-fi
+build=(cmake --build --preset sanitize) tests=(-LE release_only) run_tests=true
+case ${1:-} in
+  --all) shift; build+=(--target all); tests=() ;;
+  --build-only) shift; run_tests=false ;;
+esac
 scripts/setup.sh --tests --no-build
 cmake --preset sanitize > /dev/null
-cmake --build --preset sanitize
-ctest --preset sanitize -j "$(nproc)" "${args[@]}" "$@"
+"${build[@]}"
+$run_tests || exit 0
+ctest --preset sanitize -j "$(nproc)" "${tests[@]}" "$@"

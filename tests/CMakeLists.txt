@@ -55,9 +55,10 @@ target_compile_definitions(flowcalib_tests PRIVATE
   FLOWCALIB_BUILD_DIR="${PROJECT_BINARY_DIR}"
   FLOWCALIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 flowcalib_set_warnings(flowcalib_tests)
-add_dependencies(flowcalib_tests flowcalib flowcalib_test_zero_flow flowcalib_test_throwing flowcalib_test_wrong_abi flowcalib_test_nan_features
-                 flowcalib_not_a_plugin flowcalib_icp flowcalib_nsfp flowcalib_ceres_rigid flowcalib_geometric flowcalib_motion_geometry
-                 flowcalib_synthetic flowcalib_nuscenes flowcalib_kitti_odometry flowcalib_point_folder)
+# Every plugin, the test ones included: `cmake --build --target flowcalib_tests` (the sanitizer
+# stage's build) then has all that the tests load.
+get_property(plugin_targets GLOBAL PROPERTY FLOWCALIB_PLUGIN_TARGETS)
+add_dependencies(flowcalib_tests flowcalib flowcalib_not_a_plugin ${plugin_targets})
 catch_discover_tests(flowcalib_tests)
 # The same products through each path, whichever the machine picks by itself.
 add_test(NAME "Linear's products through BLAS" COMMAND flowcalib_tests "Linear's products*")
@@ -80,3 +81,7 @@ add_test(NAME "slurm: three shards and a merge job on a one-node cluster give on
 set_tests_properties("slurm: three shards and a merge job on a one-node cluster give one process's tables"
                      PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 RUN_SERIAL TRUE)
 add_subdirectory(layers)
+add_test(NAME "a header of a layer above, or of one not linked, fails the build, and the layers below compile"
+         COMMAND layers/check_layers.sh ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/layers/cases.txt
+         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+add_subdirectory(release_only)  # last: it labels tests of every folder before it

@@ -46,7 +46,7 @@ TEST_CASE("flowcalib run writes the run folder and prints the three tables") {
 
 TEST_CASE("flowcalib synth writes a dataset that runs through the nuScenes reader") {
   const auto dir = test::temp_dir("synth");
-  const auto w = test::run_flowcalib("synth --out " + (dir / "data").string() + " --scenes 3 --seconds 2.5 --seed 4");
+  const auto w = test::run_flowcalib("synth --out " + (dir / "data").string() + " --scenes 3 --seconds 2.5 --seed 4 --set azimuth_steps=360");
   INFO(w.output);
   REQUIRE(w.status == 0);
   CHECK_THAT(w.output, Catch::Contains("3 scenes, 15 keyframes"));
@@ -65,7 +65,7 @@ TEST_CASE("flowcalib synth writes a dataset that runs through the nuScenes reade
 
 TEST_CASE("a run reads its dataset once for all variants with the same dataset section") {
   const auto dir = test::temp_dir("one_dataset");
-  REQUIRE(test::run_flowcalib("-q synth --out " + (dir / "data").string() + " --scenes 3 --seconds 2.5 --seed 4").status == 0);
+  REQUIRE(test::run_flowcalib("-q synth --out " + (dir / "data").string() + " --scenes 3 --seconds 2.5 --seed 4 --set azimuth_steps=360").status == 0);
   const auto file = experiment(kTiny);
   const std::string nuscenes = " --set dataset.source=nuscenes --set dataset.dataroot=" + (dir / "data").string() +
                                " --set dataset.version=v1.0-synthetic --set dataset.test_scene_names=[synthetic-2]";
@@ -299,7 +299,7 @@ TEST_CASE("the shipped experiment files validate") {
 TEST_CASE("flowcalib_net runs as variants on shared flows, its model is reused, and compare sets runs side by side") {
   const auto file = experiment(R"(name: net
 run: {threads: 2}
-dataset: {source: synthetic, train_scenes: 3, val_scenes: 1, test_scenes: 1, seconds: 2.5}
+dataset: {source: synthetic, train_scenes: 3, val_scenes: 1, test_scenes: 1, seconds: 2.5, azimuth_steps: 360}
 sample: {frames: 3}
 flow: {plugin: icp}
 features: [{plugin: geometric}, {plugin: flow_points, params: {points: 32}}, {plugin: motion_cues}]

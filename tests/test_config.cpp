@@ -8,7 +8,7 @@
 
 using namespace flowcalib;
 
-TEST_CASE("_base_ includes resolve relative to the including file; maps merge, lists replace") {
+TEST_CASE("_base_ includes resolve relative to the including file, maps merge, lists replace") {
   const auto dir = test::temp_dir("config");
   std::filesystem::create_directories(dir / "sub" / "_base");
   test::write(dir / "sub" / "_base" / "common.yaml", "a: {x: 1, y: 2}\nlist: [1, 2, 3]\nkeep: yes\n");

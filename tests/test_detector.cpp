@@ -70,7 +70,7 @@ TEST_CASE("motion_geometry detects pitch-only errors from the direction of trave
   CHECK(worst_error < 0.1);
 }
 
-TEST_CASE("a straight drive cannot observe roll from motion; turning or the ground can") {
+TEST_CASE("a straight drive cannot observe roll from motion, turning or the ground can") {
   Rng rng(22);
   SampleTruth roll;
   roll.perturbed = {true, false, false};
@@ -116,7 +116,7 @@ TEST_CASE("motion_geometry names a sample without its motion_cues block, or with
   CHECK_FALSE(detector->reads_flow());
 }
 
-TEST_CASE("motion_geometry keeps what it fitted; model: PATH predicts the same with no training sample") {
+TEST_CASE("motion_geometry keeps what it fitted, model: PATH predicts the same with no training sample") {
   Rng rng(8);
   const auto dir = test::temp_dir("mg-model");
   const auto fitted = fitted_detector(true, true, rng, "{}", dir);
@@ -148,7 +148,7 @@ TEST_CASE("motion_geometry keeps what it fitted; model: PATH predicts the same w
   CHECK_THROWS_WITH(make_motion_geometry("{model: " + (dir / "old.fcm").string() + "}")->fit(none), Catch::Contains("old.fcm: model file version 1, this build reads version 2"));
 }
 
-TEST_CASE("Platt scaling recovers a known logistic map; the sigma scale is the errors' standard deviation") {
+TEST_CASE("Platt scaling recovers a known logistic map, the sigma scale is the errors' standard deviation") {
   namespace mg = flowcalib::motion_geometry;
   Rng rng(12);
   std::vector<double> p;
@@ -194,7 +194,7 @@ TEST_CASE("motion_geometry's calibrate is kept in its model, and a reloaded mode
   }
 }
 
-TEST_CASE("the noise fit: gaussian gives weak evidence the variance its residuals have; capped understates it") {
+TEST_CASE("the noise fit: gaussian gives weak evidence the variance its residuals have, capped understates it") {
   Rng rng(4);
   std::vector<double> residuals, weights;
   for (int i = 0; i < 2000; ++i) {

@@ -178,16 +178,26 @@ std::vector<std::vector<std::string>> csv_rows(const fs::path& file) {
   return rows;
 }
 
-// The variant folder of tests/data/drive_tiny.yaml run in `mode`, once per test program.
+// The variant folder of tests/data/drive_tiny.yaml run in `mode`: a copy, the test's own, of
+// one run a build tree keeps in test-runs/ for all its test processes (ctest starts one a test
+// case). Under the lock the first computes the samples, the others rerun it from its sample
+// cache in a second or two (the cache's keys name the libraries' build-ids: a rebuilt plugin
+// recomputes).
 fs::path tiny_drive_run(const std::string& mode) {
   static std::map<std::string, fs::path> runs;
   if (runs.count(mode)) return runs[mode];
-  const auto out = test::temp_dir("drive-" + mode) / "run";
+  const auto shared = fs::path(FLOWCALIB_BUILD_DIR) / "test-runs" / ("drive_tiny-" + mode);
+  fs::create_directories(shared.parent_path());
+  const test::FileLock lock(shared.string() + ".lock");
   const auto c = test::run_flowcalib("run " + (fs::path(FLOWCALIB_SOURCE_DIR) / "tests/data/drive_tiny.yaml").string() +
-                                     " --out " + out.string() + " --set run.threads=2 --set evaluation.mode=" + mode);
+                                     " --out " + shared.string() + " --set run.threads=2 --set evaluation.mode=" + mode);
   INFO(c.output);
   REQUIRE(c.status == 0);
-  return runs[mode] = out / "default";
+  const auto copy = test::temp_dir("drive-" + mode) / "run";
+  fs::create_directories(copy);
+  for (const auto& entry : fs::directory_iterator(shared))
+    if (entry.path().filename() != "cache") fs::copy(entry.path(), copy / entry.path().filename(), fs::copy_options::recursive);
+  return runs[mode] = copy / "default";
 }
 
 }  // namespace

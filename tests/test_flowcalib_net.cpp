@@ -110,7 +110,7 @@ TEST_CASE("motion_cues reads the injected angles from the flow's rigid motion an
   CHECK_THROWS_WITH(features("motion_cues", "{fit_iterations: -1}"), Catch::Contains("features.params.fit_iterations: must be >= 0"));
 }
 
-TEST_CASE("flowcalib_net's geometric branch takes several blocks side by side; with motion_cues it reads roll off the ground") {
+TEST_CASE("flowcalib_net's geometric branch takes several blocks side by side, with motion_cues it reads roll off the ground") {
   Rng rng(8);
   const SampleSet train = make_set(300, "train", rng, 16, true), val = make_set(80, "val", rng, 16, true),
                   test = make_set(200, "test", rng, 16, true);

@@ -62,7 +62,7 @@ TEST_CASE("half_rotation has half the angle about the same axis") {
   CHECK((H * H - R).norm() < 1e-12);
 }
 
-TEST_CASE("the KD-tree finds neighbours within a bound; lazy normals are the plane's, none along a line, the same on 2 threads") {
+TEST_CASE("the KD-tree finds neighbours within a bound, lazy normals are the plane's, none along a line, the same on 2 threads") {
   Rng rng(9);
   Matrix3X p(3, 400 + 30);
   for (int i = 0; i < 400; ++i) {  // a plane z = 0.1 x, lightly jittered

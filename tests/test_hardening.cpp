@@ -103,7 +103,7 @@ TEST_CASE("core's integer keys below their least value are named, never clamped"
   }
 }
 
-TEST_CASE("icp refuses clouds that do not overlap instead of returning no motion; flow refuses points past 100 km") {
+TEST_CASE("icp refuses clouds that do not overlap instead of returning no motion, flow refuses points past 100 km") {
   const auto dir = test::temp_dir("icpfar");
   PointCloud a, far, huge;
   a.points = Matrix3X::Random(3, 3000) * 20.0;
@@ -160,7 +160,7 @@ TEST_CASE("a dataset regenerated or repaired in place is never served from a sta
   CHECK_THAT(touched.output, Catch::Contains("was computed from other data") && Catch::Contains("resumed"));
 }
 
-TEST_CASE("a second run into a folder another run holds stops at once, naming the first; shards share it") {
+TEST_CASE("a second run into a folder another run holds stops at once, naming the first, shards share it") {
   const auto file = test::experiment_file(test::kTinyExperiment);
   const auto out = file.parent_path() / "run";
   fs::create_directories(out);
@@ -208,7 +208,7 @@ TEST_CASE("unclear inputs get errors that name the file, key or value") {
   }
 }
 
-TEST_CASE("the temporaries of a process killed mid-write are removed; a live one's and another host's stay") {
+TEST_CASE("the temporaries of a process killed mid-write are removed, a live one's and another host's stay") {
   const auto dir = test::temp_dir("stale_tmp");
   char host[256] = {};
   REQUIRE(gethostname(host, sizeof host - 1) == 0);

@@ -2,8 +2,11 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <stdexcept>
 #include <string>
+#include <sys/file.h>
 #include <sys/wait.h>
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <vector>
@@ -31,6 +34,21 @@ inline std::filesystem::path temp_dir(const std::string& name) {
   return dir;
 }
 
+// An exclusive lock on `file` (made if missing) while the object lives: flock(2), which
+// the system drops if the process dies.
+class FileLock {
+ public:
+  explicit FileLock(const std::filesystem::path& file) : fd_(::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644)) {
+    if (fd_ < 0 || ::flock(fd_, LOCK_EX) != 0) throw std::runtime_error(file.string() + ": cannot lock");
+  }
+  ~FileLock() { ::close(fd_); }
+  FileLock(const FileLock&) = delete;
+  FileLock& operator=(const FileLock&) = delete;
+
+ private:
+  int fd_;
+};
+
 inline void write(const std::filesystem::path& file, const std::string& text) {
   std::ofstream(file) << text;
 }
@@ -40,10 +58,11 @@ inline std::string read(const std::filesystem::path& file) {
   return {std::istreambuf_iterator<char>(in), {}};
 }
 
-// A run of 12 samples in about a second: 2 training scenes, 1 test scene of 2.5 s.
+// A run of 12 samples in about a second: 2 training scenes, 1 test scene of 2.5 s, seen by a
+// coarse LiDAR (360 columns a turn): the tests that run it check files, counts and errors.
 inline const std::string kTinyExperiment = R"(name: tiny
 run: {threads: 2}
-dataset: {source: synthetic, train_scenes: 2, test_scenes: 1, seconds: 2.5}
+dataset: {source: synthetic, train_scenes: 2, test_scenes: 1, seconds: 2.5, azimuth_steps: 360}
 sample: {frames: 3}
 flow: {plugin: icp}
 features: [{plugin: geometric}, {plugin: motion_cues}]

@@ -111,7 +111,7 @@ std::array<double, 3> severity_shares(const InjectionOptions& o, int n) {
 
 }  // namespace
 
-TEST_CASE("severity shares over 10,000 misaligned draws: per_sample 1/9, 2/9, 6/9; per_axis by its own formula") {
+TEST_CASE("severity shares over 10,000 misaligned draws: per_sample 1/9, 2/9, 6/9, per_axis by its own formula") {
   InjectionOptions o;
   o.mix[0] = 0;  // misaligned samples only: 322 with one axis perturbed, 310 with two, 321 with three
   o.magnitude = Magnitude::PerSample;

@@ -24,7 +24,7 @@ TEST_CASE("KITTI odometry: the ego motion between scans is Tr^-1 P_i^-1 P_j Tr")
   CHECK(data.boxes(0, 3).empty());
 }
 
-TEST_CASE("KITTI without times.txt says it assumes 10 Hz; a times.txt shorter than the scans is an error") {
+TEST_CASE("KITTI without times.txt says it assumes 10 Hz, a times.txt shorter than the scans is an error") {
   const KittiFixture f(3, 3);
   const KittiOdometryDataset data(f.options());
   REQUIRE(data.assumptions().size() == 1);

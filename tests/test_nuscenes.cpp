@@ -187,7 +187,7 @@ TEST_CASE("sweeps between keyframes get boxes interpolated between the two annot
 
 TEST_CASE("a synthetic dataset written in the nuScenes layout reads back the same") {
   SyntheticOptions so;
-  so.train_scenes = 2, so.test_scenes = 0, so.seconds = 2;
+  so.train_scenes = 2, so.test_scenes = 0, so.seconds = 2, so.lidar.azimuth_steps = 360;  // a coarse LiDAR: sweeps compared, not fitted
   const SyntheticDataset synthetic(so);
   const auto root = test::temp_dir("synth");
   const auto stats = write_nuscenes(synthetic, root);
@@ -236,7 +236,7 @@ TEST_CASE("a synthetic dataset written in the nuScenes layout reads back the sam
     CHECK(fs::exists(root / "v1.0-synthetic" / (std::string(table) + ".json")));
 }
 
-TEST_CASE("versions the devkit splits use its scene lists; official val is our test split") {
+TEST_CASE("versions the devkit splits use its scene lists, official val is our test split") {
   CHECK(nuscenes_official_split("v1.0-trainval", "scene-0003") == "val");
   CHECK(nuscenes_official_split("v1.0-trainval", "scene-0092") == "val");
   CHECK(nuscenes_official_split("v1.0-trainval", "scene-1073") == "val");

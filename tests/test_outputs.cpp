@@ -78,7 +78,7 @@ TEST_CASE("a run records its provenance in metrics.json and log.txt, and the cac
   CHECK_THAT(long_csv, Catch::Contains("default,axes,yaw,roc_auc,"));
 }
 
-TEST_CASE("every command answers --help with its options and exit 0; --version names the commit") {
+TEST_CASE("every command answers --help with its options and exit 0, --version names the commit") {
   for (const auto* command : {"run", "validate", "status", "slurm", "detect", "synth", "compare", "plot", "flow", "picture",
                               "bench", "bench synth", "bench nuscenes", "bench flow", "bench train", "sections", "plugins",
                               "plugins describe"}) {
@@ -151,7 +151,7 @@ TEST_CASE("compare warns when its columns come from different datasets or protoc
   CHECK(fs::exists(dir / "cmp" / "comparison_long.csv"));
 }
 
-TEST_CASE("plots: the four figures as PNG of their size, SVG and PDF; evaluation.plots chooses or turns them off") {
+TEST_CASE("plots: the four figures as PNG of their size, SVG and PDF, evaluation.plots chooses or turns them off") {
   const auto file = experiment(kRun + "variants: {a: {}, b: {detector.params.observable_sigma_deg: 0.8}}\n");
   const auto dir = file.parent_path();
   REQUIRE(test::run_flowcalib("-q run " + file.string() + " --out " + (dir / "run").string()).status == 0);
@@ -189,7 +189,7 @@ TEST_CASE("plots: the four figures as PNG of their size, SVG and PDF; evaluation
   CHECK_THAT(refused.output, Catch::Contains("predictions.csv"));
 }
 
-TEST_CASE("a plugin library path in an experiment file is relative to the file; plugins describe takes a .so") {
+TEST_CASE("a plugin library path in an experiment file is relative to the file, plugins describe takes a .so") {
   const auto file = experiment(kRun);
   const auto library = fs::path(FLOWCALIB_TEST_PLUGIN_DIR) / "flowcalib_test_zero_flow.so";
   const auto relative = fs::relative(library, file.parent_path());

@@ -87,8 +87,8 @@ TEST_CASE("a plugin whose factory throws is reported with its name") {
                     Catch::Contains("plugin 'test_throwing' failed to start: out of coffee"));
 }
 
-TEST_CASE("a library's identity is its build-id, wherever it lies; a file without one is keyed on its bytes") {
-  const fs::path core = fs::path(FLOWCALIB_BUILD_DIR) / "lib" / "libflowcalib_core.so";
+TEST_CASE("a library's identity is its build-id, wherever it lies, a file without one is keyed on its bytes") {
+  const fs::path core = fs::path(FLOWCALIB_BUILD_DIR) / "lib" / "libflowcalib_util.so";
   const auto id = library_identity(core);
   REQUIRE(id.rfind("build-id:", 0) == 0);
   CHECK(id.size() == std::string("build-id:").size() + 40);  // GNU ld's default: a SHA-1

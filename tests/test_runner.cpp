@@ -84,7 +84,7 @@ TEST_CASE("the same seed gives the same samples on 1 or 2 threads") {
   CHECK(other[0].truth.angles_deg != one[0].truth.angles_deg);
 }
 
-TEST_CASE("exact_mix gives each split the mix's proportions exactly; max_test_samples cuts the test split") {
+TEST_CASE("exact_mix gives each split the mix's proportions exactly, max_test_samples cuts the test split") {
   SyntheticOptions o;
   o.train_scenes = 1, o.test_scenes = 2, o.seconds = 2;
   const SyntheticDataset data(o);
@@ -100,7 +100,7 @@ TEST_CASE("exact_mix gives each split the mix's proportions exactly; max_test_sa
 
 TEST_CASE("the synthetic source and the same world written as nuScenes and read back give identical samples") {
   SyntheticOptions so;
-  so.train_scenes = 2, so.test_scenes = 1, so.seconds = 2;
+  so.train_scenes = 2, so.test_scenes = 1, so.seconds = 2, so.lidar.azimuth_steps = 360;  // a coarse LiDAR: sweeps compared, not fitted
   const SyntheticDataset synthetic(so);
   const auto root = test::temp_dir("identical");
   write_nuscenes(synthetic, root);

@@ -44,5 +44,4 @@ foreach(layer IN LISTS layers)
 endforeach()
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/cases.txt "${cases}")
 
-add_test(NAME "a header of a layer above, or of one not linked, fails the build; the layers below compile"
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.sh ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cases.txt)
+# The test that builds them is added by tests/CMakeLists.txt (release_only labels its folder's tests).

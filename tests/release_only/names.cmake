@@ -1,0 +1,12 @@
+# read_release_only(LIST OUT): the test names of LIST, one a line before its ' # why'.
+function(read_release_only list out)
+  file(STRINGS "${list}" lines)
+  set(names "")
+  foreach(line IN LISTS lines)
+    string(REGEX REPLACE "^ *#.*| +#.*" "" name "${line}")
+    if(name)
+      list(APPEND names "${name}")
+    endif()
+  endforeach()
+  set(${out} "${names}" PARENT_SCOPE)
+endfunction()
