@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The test suite under AddressSanitizer, LeakSanitizer and UBSan (the `sanitize` preset: GCC,
-# -O1 with line tables, -fno-sanitize-recover=undefined,float-cast-overflow,
+# The test suite under AddressSanitizer, LeakSanitizer and UBSan (the `sanitize` preset: clang,
+# -O2 with line tables, -fno-sanitize-recover=undefined,float-cast-overflow,
 # tests/sanitize/lsan.supp). Any report fails the test it comes from.
 # Usage: scripts/sanitize.sh [--all | --build-only] [ctest args], e.g. -R 'PCD header'.
 # By default (CI's stage) it builds the unit tests, the command line and the plugins they load,
@@ -13,7 +13,7 @@ case ${1:-} in
   --all) shift; build+=(--target all); tests=() ;;
   --build-only) shift; run_tests=false ;;
 esac
-scripts/setup.sh --tests --no-build
+scripts/setup.sh --tests --fuzz --no-build
 cmake --preset sanitize > /dev/null
 "${build[@]}"
 $run_tests || exit 0

@@ -207,9 +207,10 @@ void Panel::legend(const std::vector<LegendEntry>& entries) {
   const double row = 16, w = widest + 40, h = row * static_cast<double>(entries.size()) + 8;
   double x = 0, y = 0;
   long fewest = -1;
-  for (const auto& [cx, cy] : {std::pair{left_ + width_ - w - 8, top_ + height_ - h - 8}, std::pair{left_ + 8, top_ + 8},
-                               std::pair{left_ + width_ - w - 8, top_ + 8}, std::pair{left_ + 8, top_ + height_ - h - 8}}) {
-    const long covered = std::count_if(drawn_.begin(), drawn_.end(), [&](const auto& p) {
+  for (const auto& corner : {std::pair{left_ + width_ - w - 8, top_ + height_ - h - 8}, std::pair{left_ + 8, top_ + 8},
+                             std::pair{left_ + width_ - w - 8, top_ + 8}, std::pair{left_ + 8, top_ + height_ - h - 8}}) {
+    const auto [cx, cy] = corner;  // plain locals: clang 14 cannot capture a structured binding
+    const long covered = std::count_if(drawn_.begin(), drawn_.end(), [&, cx = cx, cy = cy](const auto& p) {
       return p[0] >= cx - 4 && p[0] <= cx + w + 4 && p[1] >= cy - 4 && p[1] <= cy + h + 4;
     });
     if (fewest < 0 || covered < fewest) fewest = covered, x = cx, y = cy;
