@@ -14,5 +14,6 @@ add_subdirectory(detectors/flowcalib_net)
 add_subdirectory(datasets/synthetic)
 add_subdirectory(datasets/nuscenes)
 add_subdirectory(datasets/kitti_odometry)
+add_subdirectory(datasets/logs)
 # The example of a dataset plugin is also the reader `flowcalib detect --points` uses.
 add_subdirectory(${PROJECT_SOURCE_DIR}/examples/point_folder_dataset ${CMAKE_CURRENT_BINARY_DIR}/datasets/point_folder)

@@ -36,6 +36,7 @@ add_executable(flowcalib_tests
   test_nn_batch.cpp
   test_flowcalib_net.cpp
   test_nsfp.cpp
+  test_logs.cpp
   # Plugins' parts tested alone: motion_geometry's fits, the dataset readers' classes.
   ${PROJECT_SOURCE_DIR}/plugins/detectors/motion_geometry/calibration.cpp
   ${PROJECT_SOURCE_DIR}/plugins/detectors/motion_geometry/noise_model.cpp
@@ -43,11 +44,13 @@ add_executable(flowcalib_tests
   ${PROJECT_SOURCE_DIR}/plugins/datasets/nuscenes/nuscenes_dataset.cpp
   ${PROJECT_SOURCE_DIR}/plugins/datasets/nuscenes/nuscenes_splits.cpp
   ${PROJECT_SOURCE_DIR}/plugins/datasets/kitti_odometry/kitti_dataset.cpp
+  ${PROJECT_SOURCE_DIR}/plugins/datasets/logs/logs_dataset.cpp
   ${PROJECT_SOURCE_DIR}/examples/point_folder_dataset/point_folder_dataset.cpp)
 target_link_libraries(flowcalib_tests PRIVATE flowcalib_runner flowcalib_plot flowcalib_nn flowcalib_fixtures Catch2::Catch2 simdjson::simdjson)
 target_include_directories(flowcalib_tests PRIVATE
   ${PROJECT_SOURCE_DIR}/plugins/detectors/motion_geometry ${PROJECT_SOURCE_DIR}/plugins/datasets/nuscenes
-  ${PROJECT_SOURCE_DIR}/plugins/datasets/kitti_odometry ${PROJECT_SOURCE_DIR}/examples/point_folder_dataset)
+  ${PROJECT_SOURCE_DIR}/plugins/datasets/kitti_odometry ${PROJECT_SOURCE_DIR}/plugins/datasets/logs
+  ${PROJECT_SOURCE_DIR}/examples/point_folder_dataset)
 target_compile_definitions(flowcalib_tests PRIVATE
   FLOWCALIB_TEST_PLUGIN_DIR="${TEST_PLUGIN_DIR}"
   FLOWCALIB_PLUGIN_DIR="${FLOWCALIB_PLUGIN_OUTPUT_DIR}"

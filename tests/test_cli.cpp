@@ -131,7 +131,7 @@ TEST_CASE("bad experiment files give one-line errors and a non-zero exit") {
       {kTiny, "--set detector.plugin=" + std::string(FLOWCALIB_TEST_PLUGIN_DIR) + "/flowcalib_not_a_plugin.so",
        "not a FlowCalib plugin"},
       {kTiny, "--set dataset.source=kitti",
-       "dataset.source: unknown dataset plugin 'kitti'; available: kitti_odometry, nuscenes, point_folder, synthetic"},
+       "dataset.source: unknown dataset plugin 'kitti'; available: kitti_odometry, logs, nuscenes, point_folder, synthetic"},
       {kTiny, "--set flow.params.max_iterations=0", "plugin 'icp': flow.params.max_iterations: must be >= 1"},
       {kTiny, "--set injection.min_deg=0.2", "injection.min_deg: aligned_max_deg 0.4, min_deg 0.2, max_deg 5: needs 0 <= aligned_max_deg < min_deg <= max_deg"},
       // Each options struct validates itself; its key comes out told about its section.

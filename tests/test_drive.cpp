@@ -13,10 +13,12 @@
 #include "flowcalib/pipeline/injection.hpp"
 #include "flowcalib/runner/drive_eval.hpp"
 #include "flowcalib/util/error.hpp"
+#include "drive_fixture.hpp"
 #include "kitti_fixture.hpp"
 #include "test_helpers.hpp"
 
 using namespace flowcalib;
+using test::csv_rows, test::extrinsic_flag, test::tiny_drive_run, test::vehicle_rotation;
 namespace fs = std::filesystem;
 
 namespace {
@@ -164,44 +166,6 @@ TEST_CASE("a knock drive starts aligned and takes its error in its middle half, 
   CHECK_THROWS_WITH(evaluation_mode("drives"), Catch::Contains("'drives'") && Catch::Contains("knock"));
 }
 
-namespace {
-
-// predictions.csv's rows as cells.
-std::vector<std::vector<std::string>> csv_rows(const fs::path& file) {
-  std::vector<std::vector<std::string>> rows;
-  std::istringstream in(test::read(file));
-  for (std::string line; std::getline(in, line);) {
-    rows.emplace_back();
-    std::stringstream cells(line);
-    for (std::string cell; std::getline(cells, cell, ',');) rows.back().push_back(cell);
-  }
-  return rows;
-}
-
-// The variant folder of tests/data/drive_tiny.yaml run in `mode`: a copy, the test's own, of
-// one run a build tree keeps in test-runs/ for all its test processes (ctest starts one a test
-// case). Under the lock the first computes the samples, the others rerun it from its sample
-// cache in a second or two (the cache's keys name the libraries' build-ids: a rebuilt plugin
-// recomputes).
-fs::path tiny_drive_run(const std::string& mode) {
-  static std::map<std::string, fs::path> runs;
-  if (runs.count(mode)) return runs[mode];
-  const auto shared = fs::path(FLOWCALIB_BUILD_DIR) / "test-runs" / ("drive_tiny-" + mode);
-  fs::create_directories(shared.parent_path());
-  const test::FileLock lock(shared.string() + ".lock");
-  const auto c = test::run_flowcalib("run " + (fs::path(FLOWCALIB_SOURCE_DIR) / "tests/data/drive_tiny.yaml").string() +
-                                     " --out " + shared.string() + " --set run.threads=2 --set evaluation.mode=" + mode);
-  INFO(c.output);
-  REQUIRE(c.status == 0);
-  const auto copy = test::temp_dir("drive-" + mode) / "run";
-  fs::create_directories(copy);
-  for (const auto& entry : fs::directory_iterator(shared))
-    if (entry.path().filename() != "cache") fs::copy(entry.path(), copy / entry.path().filename(), fs::copy_options::recursive);
-  return runs[mode] = copy / "default";
-}
-
-}  // namespace
-
 TEST_CASE("drive mode: one error per test scene, a timeline per drive, Table 4 and the drive metrics") {
   const auto dir = tiny_drive_run("drive");
   const auto predictions = csv_rows(dir / "predictions.csv");
@@ -274,20 +238,37 @@ TEST_CASE("flowcalib detect: a poses file shorter than the point files, a log sh
   cloud.points = Matrix3X::Random(3, 100) * 20;
   for (int i = 0; i < 5; ++i) write_point_file(dir / "points" / ("scan" + std::to_string(i) + ".bin"), cloud);
   test::write(dir / "short.txt", "# time x y z qx qy qz qw\n0 0 0 0 0 0 0 1\n0.1 1 0 0 0 0 0 1\n");
-  const auto points = "detect --model " + model.string() + " --points " + (dir / "points").string() + " --out " + (dir / "out").string();
+  const auto points = "detect --model " + model.string() + " --points " + (dir / "points").string() + " --extrinsic identity --out " +
+                     (dir / "out").string();
   auto c = test::run_flowcalib(points + " --poses " + (dir / "short.txt").string());
   CHECK(c.status == 1);
   CHECK(c.output.find("short.txt: 2 poses for the 5 point files") != std::string::npos);
   std::string poses;
   for (int i = 0; i < 5; ++i) poses += std::to_string(0.05 * i) + " " + std::to_string(i) + " 0 0 0 0 0 1\n";
   test::write(dir / "poses.txt", poses);
-  c = test::run_flowcalib(points + " --poses " + (dir / "poses.txt").string());  // 5 sweeps: no full keyframe interval of 10
+  c = test::run_flowcalib(points + " --poses " + (dir / "poses.txt").string());  // 5 sweeps over 0.2 s: no keyframe interval
   CHECK(c.status == 1);
-  CHECK(c.output.find("shorter than one keyframe interval") != std::string::npos);
+  CHECK(c.output.find("holds 0.20 s of sweeps (5): one keyframe interval, 0.5 s, is the least a log can be judged on") != std::string::npos);
   c = test::run_flowcalib("detect --model " + dir.string() + "/nothing --points " + (dir / "points").string() + " --poses " +
-                          (dir / "poses.txt").string() + " --out " + (dir / "out").string());
+                          (dir / "poses.txt").string() + " --extrinsic identity --out " + (dir / "out").string());
   CHECK(c.status == 1);
   CHECK(c.output.find("config.resolved.yaml is missing") != std::string::npos);
+  const auto bare = "detect --model " + model.string() + " --points " + (dir / "points").string() + " --out " + (dir / "out").string();
+  c = test::run_flowcalib(bare);  // no extrinsic is guessed
+  CHECK(c.status == 2);
+  CHECK_THAT(c.output, Catch::Contains("--points has no calibration beside it") && Catch::Contains("--extrinsic x,y,z,roll,pitch,yaw") &&
+                           Catch::Contains("--extrinsic identity on purpose"));
+  c = test::run_flowcalib(bare + " --extrinsic 1,2,3,4,5");
+  CHECK(c.status == 1);
+  CHECK_THAT(c.output, Catch::Contains("--extrinsic: expected 6 finite numbers x,y,z (m), roll,pitch,yaw (deg), got 5"));
+  c = test::run_flowcalib(bare + " --extrinsic 1,2,3,4,5,x");
+  CHECK(c.status == 2);
+  CHECK_THAT(c.output, Catch::Contains("'1,2,3,4,5,x' is neither x,y,z,roll,pitch,yaw (m, deg) nor a file of them, nor identity"));
+  fs::create_directories(dir / "log");
+  fs::copy(dir / "points", dir / "log" / "points");
+  c = test::run_flowcalib("detect --model " + model.string() + " --log " + (dir / "log").string() + " --out " + (dir / "out").string());
+  CHECK(c.status == 2);
+  CHECK_THAT(c.output, Catch::Contains("log has no extrinsic.txt: write it there, or give the LiDAR's calibration"));
   test::write(dir / "bad_poses.txt", "0 0 0 0 0 0 0\n");
   c = test::run_flowcalib(points + " --poses " + (dir / "bad_poses.txt").string());
   CHECK(c.output.find("bad_poses.txt:1: expected 8 finite numbers") != std::string::npos);
@@ -322,19 +303,6 @@ Eigen::Isometry3d write_point_log(const fs::path& dir, double seconds, const Eig
   }
   test::write(dir / "poses.txt", poses);
   return scene.extrinsic;
-}
-
-std::string extrinsic_flag(const Eigen::Isometry3d& E) {
-  const Eigen::Vector3d rpy = rpy_from_rotation(E.linear()) * kRadToDeg, t = E.translation();
-  char text[256];
-  std::snprintf(text, sizeof text, " --extrinsic %.9f,%.9f,%.9f,%.9f,%.9f,%.9f", t.x(), t.y(), t.z(), rpy.x(), rpy.y(), rpy.z());
-  return text;
-}
-
-Eigen::Isometry3d vehicle_rotation(double roll, double pitch, double yaw) {
-  SampleTruth t;
-  t.angles_deg = Eigen::Vector3d(roll, pitch, yaw);
-  return injection_transform(t, {});
 }
 
 }  // namespace

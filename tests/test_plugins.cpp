@@ -23,7 +23,7 @@ TEST_CASE("the shipped plugins load from shared libraries in the build's plugin 
   const auto& detector = registry.find(PluginKind::Detector, "motion_geometry");
   CHECK(registry.library_of(detector).filename() == "flowcalib_motion_geometry.so");
   CHECK_FALSE(detector.params.empty());
-  for (const auto* name : {"synthetic", "nuscenes", "kitti_odometry", "point_folder"})
+  for (const auto* name : {"synthetic", "nuscenes", "kitti_odometry", "logs", "point_folder"})
     CHECK(registry.find(PluginKind::Dataset, name).make_dataset);
   CHECK(registry.problems().empty());
 }

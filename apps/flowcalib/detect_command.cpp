@@ -1,6 +1,7 @@
-// `flowcalib detect`: a fitted variant run on a log with nothing injected (a nuScenes scene,
-// a KITTI sequence, a folder of point files with poses), each scene one drive through the
-// drive stage (docs/DRIVE.md): a timeline CSV and a verdict with the estimated correction.
+// `flowcalib detect`: a fitted variant run on a log with nothing injected (a log folder, a
+// folder of point files, a nuScenes scene, a KITTI sequence), each scene one drive through
+// the drive stage (docs/DRIVE.md): a timeline CSV and a verdict with the estimated
+// correction. The log's sweep rate sets the frames of a sample; the extrinsic is never guessed.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -9,6 +10,8 @@
 #include <memory>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "commands.hpp"
 #include "flowcalib/pipeline/injection.hpp"
 #include "flowcalib/plugin/registry.hpp"
@@ -16,6 +19,9 @@
 #include "flowcalib/util/atomic_file.hpp"
 #include "flowcalib/util/error.hpp"
 #include "flowcalib/util/text.hpp"
+#include "flowcalib/config/scalars.hpp"
+#include "flowcalib/data/log_folder.hpp"
+#include "flowcalib/eval/metrics.hpp"
 
 namespace flowcalib::cli {
 namespace fs = std::filesystem;
@@ -23,16 +29,41 @@ namespace {
 
 struct DetectArgs {
   fs::path model, out;
-  std::string nuscenes, version, scene, kitti, sequence, points, poses, poses_format, extrinsic;
-  int keyframe_every = 0, threads = 0;
+  std::string nuscenes, version, scene, kitti, sequence, log, points, poses, poses_format, times, extrinsic;
+  double rate = 0;
+  int threads = 0;
   std::vector<std::string> overrides;
 };
 
-ConfigNode list_of(const std::string& item) {
+ConfigNode list_of(const std::vector<std::string>& items) {
   ConfigNode n;
   n.kind = ConfigNode::Kind::List;
-  n.items.push_back(ConfigNode::scalar(item));
+  for (const auto& item : items) n.items.push_back(ConfigNode::scalar(item, {"flowcalib detect", 0}));
   return n;
+}
+
+// --extrinsic: "identity", six numbers x,y,z,roll,pitch,yaw, or a file of them.
+std::vector<double> extrinsic_values(const std::string& text) {
+  if (text == "identity") return std::vector<double>(6, 0.0);
+  std::vector<double> values;
+  std::stringstream in(text);
+  for (std::string item; std::getline(in, item, ',');) {
+    item.erase(0, item.find_first_not_of(' ')), item.erase(item.find_last_not_of(' ') + 1);
+    double v = 0;
+    if (!scalar_double(item, v)) {
+      if (fs::is_regular_file(text)) return read_extrinsic_file(text);
+      throw CLI::ValidationError("--extrinsic", "'" + text + "' is neither x,y,z,roll,pitch,yaw (m, deg) nor a file of them, nor identity");
+    }
+    values.push_back(v);
+  }
+  extrinsic_from_values(values, "--extrinsic");  // six finite numbers, or a one-line error
+  return values;
+}
+
+ConfigNode numbers(const std::vector<double>& values) {
+  std::vector<std::string> items;
+  for (const double v : values) items.push_back(param_text(v));
+  return list_of(items);
 }
 
 // The dataset section of the log the flags name.
@@ -43,18 +74,36 @@ ConfigNode log_dataset(const DetectArgs& a) {
   };
   if (!a.nuscenes.empty()) {
     set("source", "nuscenes"), set("dataroot", a.nuscenes), set("version", a.version);
-    if (!a.scene.empty()) d.child("scenes") = list_of(a.scene);
-  } else if (!a.kitti.empty()) {
+    if (!a.scene.empty()) d.child("scenes") = list_of({a.scene});
+    return d;
+  }
+  if (!a.kitti.empty()) {
     set("source", "kitti_odometry"), set("root", a.kitti);
     if (a.sequence.empty()) throw Error("detect: --kitti needs --sequence NN");
-    d.child("sequences") = list_of(a.sequence);
-  } else {
-    set("source", "point_folder"), set("folder", a.points), set("poses", a.poses), set("poses_format", a.poses_format);
-    if (a.poses.empty()) throw Error("detect: --points needs --poses FILE");
-    if (!a.extrinsic.empty()) d.child("extrinsic") = parse_yaml("[" + a.extrinsic + "]", "--extrinsic");
-    if (a.keyframe_every > 0) set("keyframe_every", std::to_string(a.keyframe_every));
+    d.child("sequences") = list_of({a.sequence});
+    return d;
   }
+  set("source", "logs");
+  if (!a.log.empty()) {
+    d.child("logs") = list_of({a.log});
+    d.child("test_logs") = list_of({log_folder_sources(a.log).name});
+  } else {
+    set("points", a.points), set("poses", a.poses), set("poses_format", a.poses_format), set("times", a.times);
+    d.child("test_logs") = list_of({log_name_of_points(a.points)});
+  }
+  if (!a.extrinsic.empty()) d.child("extrinsic") = numbers(extrinsic_values(a.extrinsic));
+  if (a.rate > 0) set("rate_hz", param_text(a.rate));
   return d;
+}
+
+// No extrinsic is guessed: a log folder without extrinsic.txt, or point files, need --extrinsic.
+void require_extrinsic(const DetectArgs& a) {
+  if (!a.extrinsic.empty()) return;
+  const char* how = "give the LiDAR's calibration, sensor -> vehicle, as --extrinsic x,y,z,roll,pitch,yaw (m, deg), a file of them, "
+                    "or --extrinsic identity on purpose";
+  if (!a.points.empty()) throw CLI::ValidationError("--extrinsic", std::string("--points has no calibration beside it: ") + how);
+  if (!a.log.empty() && is_log_folder(a.log) && !fs::exists(fs::path(a.log) / "extrinsic.txt"))
+    throw CLI::ValidationError("--extrinsic", a.log + " has no extrinsic.txt: write it there, or " + how);
 }
 
 // The resolved config of `variant` in the run folder's config.resolved.yaml.
@@ -80,12 +129,20 @@ ConfigNode resolved_variant(const fs::path& run_dir, const std::string& variant)
   throw Error("--model: " + file.string() + " has no variant '" + variant + "' (it has: " + join(names) + ")");
 }
 
+// The model detect uses without --model: the one that ships (models/README.md), where the
+// command line finds it as installed and in the build tree.
+constexpr const char* kShippedModel = "synthetic-hdl32e/default";
+fs::path shipped_model() {
+  return (fs::read_symlink("/proc/self/exe").parent_path() / FLOWCALIB_DATA_FROM_BINDIR / "models" / kShippedModel).lexically_normal();
+}
+
+std::string variant_name(const fs::path& model) { return (model.filename().empty() ? model.parent_path() : model).filename().string(); }
+
 // The variant's config on the log: nothing injected, nothing cached, every keyframe kept,
 // the detector's fitted model loaded.
-Experiment detect_experiment(const DetectArgs& a, const PluginRegistry& registry) {
-  const auto variant = a.model.filename().empty() ? a.model.parent_path().filename() : a.model.filename();
+ConfigNode detect_config(const DetectArgs& a) {
   const auto variant_dir = a.model.filename().empty() ? a.model.parent_path() : a.model;
-  ConfigNode config = resolved_variant(variant_dir.parent_path(), variant.string());
+  ConfigNode config = resolved_variant(variant_dir.parent_path(), variant_name(a.model));
   config.child("dataset") = log_dataset(a);
   auto& injection = config.child("injection");
   injection.child("mix") = parse_yaml("[1, 0, 0, 0, 0, 0, 0, 0]", "flowcalib detect");
@@ -99,7 +156,37 @@ Experiment detect_experiment(const DetectArgs& a, const PluginRegistry& registry
   if (!fs::exists(model)) throw Error("--model: " + model.string() + " is missing (the variant saved no fitted model)");
   config.child("detector").child("params").child("model") = ConfigNode::scalar(model.string());
   for (const auto& o : a.overrides) apply_override(config, o);
-  return resolve_experiment(config, variant.string(), registry);
+  return config;
+}
+
+// The model's sweep rate, as its run recorded it (metrics.json's provenance), or 0.
+double model_sweep_rate(const fs::path& model) {
+  std::ifstream in(model / "metrics.json");
+  if (!in) return 0;
+  const auto json = nlohmann::json::parse(in, nullptr, false);
+  const auto* rate = json.is_discarded() ? nullptr : json.contains("provenance") ? &json["provenance"]["dataset"]["sweep_rate_hz"] : nullptr;
+  return rate != nullptr && rate->is_number() ? rate->get<double>() : 0;
+}
+
+// The frames of a sample on this log: the model's, or as many sweeps as a keyframe interval
+// holds where it holds fewer (2 on a log of keyframes only), said in the log.
+int log_frames(const Dataset& data, int model_frames, double model_rate, const Globals& g) {
+  int frames = model_frames;
+  for (const auto& scene : data.scenes()) {
+    const int sweeps = sweeps_per_keyframe_interval(scene.sweeps);
+    const double seconds = scene.sweeps.empty() ? 0 : scene.sweeps.back().timestamp - scene.sweeps.front().timestamp;
+    if (sweeps < 2)
+      throw Error("detect: " + scene.name + " holds " + format_number(seconds) + " s of sweeps (" + std::to_string(scene.sweeps.size()) +
+                  "): one keyframe interval, 0.5 s, is the least a log can be judged on");
+    const double rate = sweep_rate_hz(scene.sweeps);
+    std::string line = scene.name + ": " + format_number(rate, 1) + " Hz sweeps, " + std::to_string(sweeps) + " a keyframe interval";
+    if (sweeps < frames) line += ": " + std::to_string(sweeps) + " frames a sample, where the model takes " + std::to_string(model_frames);
+    if (model_rate > 0 && std::abs(rate - model_rate) > 0.1 * model_rate)
+      line += " (the model was fitted on " + format_number(model_rate, 1) + " Hz sweeps)";
+    g.note(line);
+    frames = std::min(frames, sweeps);
+  }
+  return frames;
 }
 
 std::string signed_deg(double v) {
@@ -155,10 +242,22 @@ std::string verdict(const DriveOutcome& o, const Eigen::Isometry3d& extrinsic, A
   return out.str();
 }
 
-void detect(const DetectArgs& a, const Globals& g) {
+void detect(DetectArgs a, const Globals& g) {
+  if (a.model.empty()) {
+    a.model = shipped_model();
+    if (!fs::is_directory(a.model)) throw Error("detect: no --model given, and the shipped model is not at " + a.model.string());
+    std::cout << "model: " << a.model.string() << " (the shipped default: " << kShippedModel << ", its PROVENANCE.md says what it was fitted on)\n";
+  }
   const PluginRegistry registry(PluginRegistry::default_search_path());
-  const auto e = detect_experiment(a, registry);
+  auto config = detect_config(a);
+  auto e = resolve_experiment(config, variant_name(a.model), registry);
   const auto data = make_dataset(*e.dataset.descriptor, e.dataset.params);
+  for (const auto& line : data->assumptions()) g.note("note: " + line);
+  const int model_frames = e.sample.get_int("frames");
+  if (const int frames = log_frames(*data, model_frames, model_sweep_rate(a.model), g); frames != model_frames) {
+    config.child("sample").child("frames") = ConfigNode::scalar(std::to_string(frames), {"flowcalib detect", 0});
+    e = resolve_experiment(config, variant_name(a.model), registry);
+  }
   auto detector = make_detector(*e.detector.descriptor, e.detector.params);
   fs::create_directories(a.out);
   const auto log = [&g](const std::string& line) { g.note(line); };
@@ -198,25 +297,40 @@ void add_detect_command(CLI::App& app, Globals& g) {
   auto a = std::make_shared<DetectArgs>();
   auto* detect_cmd = app.add_subcommand("detect", "judge a log with a fitted variant: each scene one drive through the drive "
                                                   "stage; writes OUT/timeline.csv and prints the verdict with the correction");
-  detect_cmd->add_option("--model", a->model, "a variant folder of a run (RUN_DIR/VARIANT)")->required();
+  detect_cmd->add_option("--model", a->model,
+                         std::string("a variant folder of a run (RUN_DIR/VARIANT); default: the model that ships, ") + kShippedModel);
   detect_cmd->add_option("--out", a->out, "where timeline.csv and verdict.txt go")->required();
-  auto* nuscenes = detect_cmd->add_option("--nuscenes", a->nuscenes, "a nuScenes dataroot")->group("Log (one of)");
-  detect_cmd->add_option("--version", a->version, "its version (default v1.0-mini)")->needs(nuscenes)->group("Log (one of)");
-  detect_cmd->add_option("--scene", a->scene, "only this scene")->needs(nuscenes)->group("Log (one of)");
-  auto* kitti = detect_cmd->add_option("--kitti", a->kitti, "a KITTI odometry root")->group("Log (one of)");
-  detect_cmd->add_option("--sequence", a->sequence, "its sequence, NN")->needs(kitti)->group("Log (one of)");
-  auto* points = detect_cmd->add_option("--points", a->points, "a folder of point files in time order")->group("Log (one of)");
-  detect_cmd->add_option("--poses", a->poses, "their poses, one a file: the vehicle in the world")->needs(points)->group("Log (one of)");
-  detect_cmd->add_option("--poses-format", a->poses_format, "tum (time x y z qx qy qz qw) or kitti (3x4 [R|t], 10 Hz apart)")
-      ->needs(points)->group("Log (one of)");
-  detect_cmd->add_option("--extrinsic", a->extrinsic, "sensor->vehicle, metres and degrees")->type_name("x,y,z,r,p,y")->needs(points)->group("Log (one of)");
-  detect_cmd->add_option("--keyframe-every", a->keyframe_every, "a keyframe every K point files")->needs(points)->group("Log (one of)");
-  nuscenes->excludes(kitti)->excludes(points);
-  kitti->excludes(points);
+  const auto* group = "Log (one of)";
+  auto* log = detect_cmd->add_option("--log", a->log, "a log folder: points/, and poses.tum, times.txt, extrinsic.txt where it has them")->group(group);
+  auto* points = detect_cmd->add_option("--points", a->points, "or a folder of point files in time order (.bin, .pcd.bin, .pcd)")->group(group);
+  detect_cmd->add_option("--poses", a->poses, "their poses, one a file: the vehicle in the world (optional)")->needs(points)->group(group);
+  detect_cmd->add_option("--poses-format", a->poses_format, "tum (time x y z qx qy qz qw) or kitti (3x4 [R|t], no times)")
+      ->needs(points)->group(group);
+  detect_cmd->add_option("--times", a->times, "their times, one a line, seconds (optional)")->needs(points)->group(group);
+  auto* extrinsic = detect_cmd->add_option("--extrinsic", a->extrinsic,
+                                           "the LiDAR's calibration, sensor -> vehicle: x,y,z metres and roll,pitch,yaw degrees, "
+                                           "R = Rz(yaw) Ry(pitch) Rx(roll), rotating about the vehicle's fixed axes x forward, y left, "
+                                           "z up; or a file of the six; or identity. Required with --points, and with --log when the "
+                                           "folder has no extrinsic.txt (it wins over the file)")
+                        ->type_name("x,y,z,r,p,y|FILE|identity")->group(group);
+  auto* rate = detect_cmd->add_option("--rate", a->rate, "sweeps a second, where neither times nor TUM poses give them (default 10)")
+                   ->group(group);
+  auto* nuscenes = detect_cmd->add_option("--nuscenes", a->nuscenes, "or a nuScenes dataroot")->group(group);
+  detect_cmd->add_option("--version", a->version, "its version (default v1.0-mini)")->needs(nuscenes)->group(group);
+  detect_cmd->add_option("--scene", a->scene, "only this scene")->needs(nuscenes)->group(group);
+  auto* kitti = detect_cmd->add_option("--kitti", a->kitti, "or a KITTI odometry root")->group(group);
+  detect_cmd->add_option("--sequence", a->sequence, "its sequence, NN")->needs(kitti)->group(group);
+  for (auto* source : {log, points, nuscenes, kitti})
+    for (auto* other : {log, points, nuscenes, kitti})
+      if (source != other) source->excludes(other);
+  for (auto* option : {extrinsic, rate})
+    for (auto* other : {nuscenes, kitti}) option->excludes(other);
   detect_cmd->add_option("--threads", a->threads, "worker threads (0: every usable core)")->capture_default_str();
   detect_cmd->add_option("--set", a->overrides, "override a key of the variant's config: key.path=value")->type_name("KEY=VALUE")->allow_extra_args(false);
-  detect_cmd->callback([a, nuscenes, kitti, points, &g] {
-    if (nuscenes->count() + kitti->count() + points->count() == 0) throw CLI::RequiredError("one log: --nuscenes, --kitti or --points");
+  detect_cmd->callback([a, log, points, nuscenes, kitti, &g] {
+    if (log->count() + points->count() + nuscenes->count() + kitti->count() == 0)
+      throw CLI::RequiredError("one log: --log, --points, --nuscenes or --kitti");
+    require_extrinsic(*a);
     detect(*a, g);
   });
 }

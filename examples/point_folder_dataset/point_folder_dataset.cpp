@@ -3,7 +3,6 @@
 #include <algorithm>
 
 #include "flowcalib/data/point_files.hpp"
-#include "flowcalib/data/pose_files.hpp"
 #include "flowcalib/geometry/geometry.hpp"
 #include "flowcalib/util/error.hpp"
 
@@ -14,13 +13,6 @@ namespace {
 bool is_point_file(const fs::path& p) {
   const auto name = p.filename().string();
   return name.ends_with(".bin") || name.ends_with(".pcd");
-}
-
-std::vector<StampedPose> read_poses(const PointFolderOptions& o) {
-  if (o.poses_format == PoseFormat::Tum) return read_tum_poses(o.poses);
-  std::vector<StampedPose> out;
-  for (const auto& pose : read_kitti_poses(o.poses)) out.push_back({static_cast<double>(out.size()) / o.rate_hz, pose});
-  return out;
 }
 
 }  // namespace
@@ -41,7 +33,7 @@ PointFolderDataset::PointFolderDataset(const PointFolderOptions& o) {
   std::sort(files_.begin(), files_.end());
   if (files_.empty()) throw Error(o.folder + ": no point files (.bin, .pcd.bin, .pcd)");
   poses_ = o.poses;
-  const auto poses = read_poses(o);
+  const auto poses = read_poses(o.poses, o.poses_format, o.rate_hz);
   if (poses.size() != files_.size())
     throw Error(o.poses + ": " + std::to_string(poses.size()) + " poses for the " + std::to_string(files_.size()) +
                 " point files of " + o.folder + " (one pose a file, in name order)");

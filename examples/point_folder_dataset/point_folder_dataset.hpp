@@ -14,10 +14,9 @@
 
 #include "flowcalib/config/params.hpp"
 #include "flowcalib/data/dataset.hpp"
+#include "flowcalib/data/pose_files.hpp"
 
 namespace flowcalib {
-
-enum class PoseFormat { Tum, Kitti };
 
 struct PointFolderOptions {
   std::string folder, poses;

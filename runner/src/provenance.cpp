@@ -4,6 +4,7 @@
 #include <chrono>
 #include <ctime>
 
+#include "flowcalib/data/dataset.hpp"
 #include "flowcalib/runner/build_info.hpp"
 #include "flowcalib/util/atomic_file.hpp"
 
@@ -78,7 +79,9 @@ nlohmann::ordered_json provenance_json(const RunOrigin& origin, const Experiment
           {"started", origin.started},
           {"written", utc_timestamp()},
           {"threads", threads},
-          {"dataset", {{"source", e.dataset.params.get_string("source")}, {"splits", splits}}},
+          {"dataset", {{"source", e.dataset.params.get_string("source")},
+                       {"splits", splits},
+                       {"sweep_rate_hz", e.data ? sweep_rate_hz(*e.data) : 0.0}}},  // detect compares a log's with it
           {"cache", {{"samples", cache.samples},
                      {"resumed", cache.resumed},
                      {"hit_rate", cache.samples > 0 ? static_cast<double>(cache.resumed) / static_cast<double>(cache.samples) : NAN}}},

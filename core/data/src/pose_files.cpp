@@ -65,4 +65,11 @@ std::vector<Eigen::Isometry3d> read_kitti_poses(const fs::path& file) {
   return poses;
 }
 
+std::vector<StampedPose> read_poses(const fs::path& file, PoseFormat format, double rate_hz) {
+  if (format == PoseFormat::Tum) return read_tum_poses(file);
+  std::vector<StampedPose> out;
+  for (const auto& pose : read_kitti_poses(file)) out.push_back({static_cast<double>(out.size()) / rate_hz, pose});
+  return out;
+}
+
 }  // namespace flowcalib

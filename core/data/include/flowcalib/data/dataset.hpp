@@ -48,6 +48,14 @@ class Dataset {
 // as such), so that data rewritten in place does not pass for what a cache was computed from.
 std::uint64_t files_fingerprint(const std::vector<std::filesystem::path>& files);
 
+// The median number of sweeps from one keyframe to the next, both counted (2 for a log of
+// keyframes only); 0 when there are fewer than two keyframes.
+int sweeps_per_keyframe_interval(const std::vector<SweepInfo>& sweeps);
+// The median sweep rate of a scene, Hz (0 for fewer than two sweeps), and of a dataset's
+// scenes (the median of theirs).
+double sweep_rate_hz(const std::vector<SweepInfo>& sweeps);
+double sweep_rate_hz(const Dataset& data);
+
 using SplitScenes = std::map<std::string, std::vector<std::string>>;
 // The scene names of each split (train, val, test: always all three), in scene order.
 SplitScenes scenes_by_split(const Dataset& data);

@@ -12,6 +12,8 @@
 
 namespace flowcalib {
 
+enum class PoseFormat { Tum, Kitti };  // a poses file's lines: TUM, or KITTI's 3x4 with no times
+
 struct StampedPose {
   double time = 0.0;  // seconds
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
@@ -22,5 +24,7 @@ Eigen::Isometry3d read_3x4(std::istream& in, const std::string& what);
 std::vector<StampedPose> read_tum_poses(const std::filesystem::path& file);
 // Every line's pose; a rotation part further than 1e-3 from a rotation is an error.
 std::vector<Eigen::Isometry3d> read_kitti_poses(const std::filesystem::path& file);
+// Either format's poses; KITTI's are taken 1 / rate_hz apart from 0.
+std::vector<StampedPose> read_poses(const std::filesystem::path& file, PoseFormat format, double rate_hz);
 
 }  // namespace flowcalib

@@ -1,0 +1,207 @@
+// Log folders (log_folder.hpp), the logs dataset, and flowcalib detect on them: the real
+// development logs' first sweeps (tests/data/real/) and hand-made broken ones.
+#include <catch2/catch.hpp>
+
+#include <array>
+
+#include "drive_fixture.hpp"
+#include "flowcalib/data/log_folder.hpp"
+#include "flowcalib/data/point_files.hpp"
+#include "flowcalib/util/error.hpp"
+#include "logs_dataset.hpp"
+#include "test_helpers.hpp"
+
+using namespace flowcalib;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kReal = fs::path(FLOWCALIB_SOURCE_DIR) / "tests" / "data" / "real";
+
+// A copy of a real log in a fresh folder, without the parts named in `drop`.
+fs::path copy_log(const std::string& log, const std::vector<std::string>& drop = {}) {
+  const auto dir = test::temp_dir("log") / log;
+  fs::copy(kReal / log, dir, fs::copy_options::recursive);
+  for (const auto& part : drop) fs::remove(dir / part);
+  return dir;
+}
+
+// A log folder of `n` small clouds named 000000.bin..., with the given times.txt text.
+fs::path tiny_log(int n, const std::string& times, const std::string& extrinsic = "0,0,1.8,0,0,0\n") {
+  const auto dir = test::temp_dir("tiny") / "log";
+  fs::create_directories(dir / "points");
+  PointCloud cloud;
+  cloud.points = Matrix3X::Random(3, 50) * 10;
+  for (int i = 0; i < n; ++i) write_point_file(dir / "points" / (std::to_string(100000 + i) + ".bin"), cloud);
+  if (!times.empty()) test::write(dir / "times.txt", times);
+  if (!extrinsic.empty()) test::write(dir / "extrinsic.txt", extrinsic);
+  return dir;
+}
+
+std::string times_at(double rate, int n, double start = 0) {
+  std::string out;
+  for (int i = 0; i < n; ++i) out += std::to_string(start + i / rate) + "\n";
+  return out;
+}
+
+std::string error_of(const LogSources& s) {
+  try {
+    (void)read_log(s);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST_CASE("a real log folder reads with its published calibration, times and poses") {
+  const auto log = read_log(log_folder_sources(kReal / "kitti-raw-straight"));
+  CHECK(log.name == "kitti-raw-straight");
+  REQUIRE(log.files.size() == 6);
+  CHECK(log.sweeps[5].timestamp == Approx(0.5));
+  CHECK(log.extrinsic.translation().x() == Approx(0.810544));
+  CHECK(log.sweeps[1].ego_pose.translation().x() == Approx(0.748652));
+  CHECK(log.notes.empty());
+  CHECK(log.index_files.size() == 3);  // poses, times, extrinsic
+  const auto nuscenes = read_log(log_folder_sources(kReal / "nuscenes-scene-0523"));
+  CHECK(nuscenes.files.front().filename() == "000000.pcd.bin");
+  CHECK(read_point_file(nuscenes.files.front()).size() > 10000);
+}
+
+TEST_CASE("without poses a log's times come from times.txt, without either from an assumed rate, and the log says so") {
+  auto log = read_log(log_folder_sources(copy_log("kitti-raw-stopping", {"poses.tum"})));
+  CHECK(log.sweeps[3].timestamp == Approx(0.3));
+  CHECK(log.sweeps[3].ego_pose.isApprox(Eigen::Isometry3d::Identity()));
+  REQUIRE(log.notes.size() == 1);
+  CHECK_THAT(log.notes[0], Catch::Contains("no poses: the vehicle's motion comes from the scans"));
+  auto sources = log_folder_sources(copy_log("kitti-raw-stopping", {"poses.tum", "times.txt"}));
+  sources.assumed_rate_hz = 20;
+  log = read_log(sources);
+  CHECK(log.sweeps[3].timestamp == Approx(0.15));
+  CHECK_THAT(log.notes[0], Catch::Contains("sweeps taken 0.05 s apart (20 Hz assumed)"));
+}
+
+TEST_CASE("keyframes fall every 0.5 s of sweep time at 2, 10 and 20 Hz, and on jittered times") {
+  for (const auto& [rate, every] : {std::pair{2.0, 1}, {10.0, 5}, {20.0, 10}}) {
+    std::vector<SweepInfo> sweeps(static_cast<std::size_t>(rate * 3) + 1);
+    for (std::size_t i = 0; i < sweeps.size(); ++i) sweeps[i].timestamp = 100 + static_cast<double>(i) / rate;
+    mark_keyframes(sweeps, 0.5);
+    for (std::size_t i = 0; i < sweeps.size(); ++i) CHECK(sweeps[i].keyframe == (i % static_cast<std::size_t>(every) == 0));
+    CHECK(sweeps_per_keyframe_interval(sweeps) == every + 1);
+    CHECK(sweep_rate_hz(sweeps) == Approx(rate));
+  }
+  const auto log = read_log(log_folder_sources(kReal / "nuscenes-scene-0523"));  // 0, 0.501, 0.952 s
+  auto sweeps = log.sweeps;
+  mark_keyframes(sweeps, 0.5);
+  CHECK((sweeps[0].keyframe && sweeps[1].keyframe && sweeps[2].keyframe));
+  CHECK(sweeps_per_keyframe_interval(sweeps) == 2);
+}
+
+TEST_CASE("broken log folders are one-line errors naming the file and what is wrong") {
+  const auto dir = test::temp_dir("broken");
+  fs::create_directories(dir / "empty" / "points");
+  CHECK_THROWS_WITH(log_folder_sources(dir), Catch::Contains("not a log folder (no points/ in it)"));
+  CHECK_THAT(error_of(log_folder_sources(dir / "empty")), Catch::Contains("points: no point files (.bin, .pcd.bin, .pcd)"));
+
+  auto mixed = tiny_log(3, "");
+  fs::copy(kReal / "kitti-raw-straight" / "points" / "000000.pcd", mixed / "points" / "100003.pcd");
+  CHECK_THAT(error_of(log_folder_sources(mixed)), Catch::Contains("point files of mixed formats (100000.bin and 100003.pcd)"));
+
+  auto short_poses = copy_log("kitti-raw-straight");
+  test::write(short_poses / "poses.tum", "0 0 0 0 0 0 0 1\n0.1 1 0 0 0 0 0 1\n");
+  CHECK_THAT(error_of(log_folder_sources(short_poses)), Catch::Contains("poses.tum: 2 poses for the 6 point files"));
+
+  CHECK_THAT(error_of(log_folder_sources(tiny_log(3, "0\n0.1\n0.1\n"))), Catch::Contains("times.txt:3: time 0.1 does not increase on 0.1"));
+  CHECK_THAT(error_of(log_folder_sources(tiny_log(3, "0\n0.1\n"))), Catch::Contains("times.txt: 2 times for the 3 point files"));
+  CHECK_THAT(error_of(log_folder_sources(tiny_log(3, "0\n0.1\n1.7\n"))),
+             Catch::Contains("times.txt: a gap of 1.6 s after sweep 1 (at 0.1 s), more than 1 s"));
+  CHECK_THAT(error_of(log_folder_sources(tiny_log(2, "0\n0.1\n", "0,0,1.8,0,0\n"))),
+             Catch::Contains("extrinsic.txt: expected 6 finite numbers x,y,z (m), roll,pitch,yaw (deg), got 5"));
+  CHECK_THAT(error_of(log_folder_sources(tiny_log(2, "0\n0.1\n", "0,0,1.8,nan,0,0\n"))),
+             Catch::Contains("extrinsic.txt:1: a value that is not a finite number"));
+  CHECK_THAT(error_of(log_folder_sources(tiny_log(2, "0\n0.1\n", ""))), Catch::Contains("log: no extrinsic"));
+
+  auto disagree = copy_log("kitti-raw-straight");
+  test::write(disagree / "times.txt", times_at(20, 6));
+  CHECK_THAT(error_of(log_folder_sources(disagree)), Catch::Contains("poses.tum: pose 1 is 0.1 s after the first"));
+}
+
+TEST_CASE("the logs dataset splits logs by name and cuts each into scenes that share their boundary keyframe") {
+  const auto root = test::temp_dir("logs");
+  for (const auto& [name, n] : {std::pair{"a", 41}, {"b", 21}, {"c", 11}}) {
+    const auto dir = tiny_log(n, times_at(10, n, 5));
+    fs::rename(dir, root / name);
+  }
+  LogsOptions o;
+  o.logs = {root.string()};
+  o.test_logs = {"b"};
+  o.seconds = 2;
+  const LogsDataset data(o);
+  std::vector<std::string> names, splits;
+  for (const auto& s : data.scenes()) names.push_back(s.name), splits.push_back(s.split);
+  CHECK(names == std::vector<std::string>{"a-0", "a-1", "b-0", "c-0"});
+  CHECK(splits == std::vector<std::string>{"train", "train", "test", "train"});
+  CHECK(data.scenes()[0].sweeps.size() == 21);  // 0 to 2 s
+  CHECK(data.scenes()[1].sweeps.front().timestamp == data.scenes()[0].sweeps.back().timestamp);
+  CHECK(data.sweep_files(1, 0).front().filename() == "100020.bin");
+  CHECK(data.scenes()[3].sweeps.size() == 11);  // a scene shorter than `seconds` at a log's end
+
+  o.train_logs = {"a"};
+  CHECK_THROWS_WITH(LogsDataset(o), Catch::Contains("log 'c' is in none of train_logs, val_logs, test_logs"));
+  o.train_logs = {"a", "z"};
+  CHECK_THROWS_WITH(LogsDataset(o), Catch::Contains("dataset.train_logs: no log named 'z' (the logs: a, b, c)"));
+  o.train_logs = {"a", "b"};
+  CHECK_THROWS_WITH(LogsDataset(o), Catch::Contains("dataset.test_logs: log 'b' is in train already"));
+  o.train_logs.clear();
+  o.logs = {root.string(), (root / "a").string()};
+  CHECK_THROWS_WITH(LogsDataset(o), Catch::Contains("two logs named 'a'"));
+  o.logs = {(root / "missing").string()};
+  CHECK_THROWS_WITH(LogsDataset(o), Catch::Contains("missing is not a folder"));
+}
+
+namespace {
+
+// The last row of timeline.csv of `flowcalib detect --log LOG` with `flags` (the shipped model
+// but for a --model among them), after checking it ran.
+std::vector<std::string> detect_log(const fs::path& log, const std::string& flags = "") {
+  const auto out = test::temp_dir("detect-real");
+  const auto c = test::run_flowcalib("detect --log " + log.string() + flags + " --out " + out.string());
+  INFO(c.output);
+  REQUIRE(c.status == 0);
+  return test::csv_rows(out / "timeline.csv").back();
+}
+
+constexpr std::array<std::size_t, 3> kEstimateColumn = {2, 8, 14};  // roll_deg, pitch_deg, yaw_deg of timeline.csv
+const std::array<const char*, 3> kRealLogs = {"nuscenes-scene-0523", "kitti-raw-straight", "kitti-raw-stopping"};
+
+}  // namespace
+
+TEST_CASE("flowcalib detect --log judges each real log as its dataset calibrated it, the same with or without poses") {
+  for (const auto* name : kRealLogs) {
+    INFO(name);
+    const auto with = detect_log(kReal / name);
+    const auto without = detect_log(copy_log(name, {"poses.tum"}));
+    for (const auto column : kEstimateColumn) CHECK(with[column] == without[column]);
+  }
+  const auto out = test::temp_dir("detect-rate");
+  const auto c = test::run_flowcalib("detect --log " + (kReal / "nuscenes-scene-0523").string() + " --out " + out.string());
+  CHECK_THAT(c.output, Catch::Contains("(the shipped default: synthetic-hdl32e/default") &&
+                           Catch::Contains("nuscenes-scene-0523: 2.0 Hz sweeps, 2 a keyframe interval: 2 frames a sample, where the "
+                                           "model takes 5 (the model was fitted on 20.0 Hz sweeps)"));
+}
+
+TEST_CASE("a 1 degree rotation of a real log's extrinsic about each vehicle axis moves that axis's estimate by 1 degree") {
+  for (const auto* name : kRealLogs) {
+    const auto published = read_log(log_folder_sources(kReal / name)).extrinsic;
+    const auto base = detect_log(kReal / name);
+    for (std::size_t axis = 0; axis < 3; ++axis) {
+      Eigen::Vector3d degrees = Eigen::Vector3d::Zero();
+      degrees[static_cast<Eigen::Index>(axis)] = 1.0;
+      const auto moved = detect_log(kReal / name, test::extrinsic_flag(test::vehicle_rotation(degrees.x(), degrees.y(), degrees.z()) * published));
+      INFO(name << ", " << kAxisNames[axis] << ": " << base[kEstimateColumn[axis]] << " -> " << moved[kEstimateColumn[axis]]);
+      if (base[kEstimateColumn[axis]] == "" || moved[kEstimateColumn[axis]] == "") continue;  // not observable on this log
+      CHECK(std::stod(moved[kEstimateColumn[axis]]) - std::stod(base[kEstimateColumn[axis]]) == Approx(1.0).margin(0.15));
+    }
+  }
+}
