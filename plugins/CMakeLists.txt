@@ -15,5 +15,5 @@ add_subdirectory(datasets/synthetic)
 add_subdirectory(datasets/nuscenes)
 add_subdirectory(datasets/kitti_odometry)
 add_subdirectory(datasets/logs)
-# The example of a dataset plugin is also the reader `flowcalib detect --points` uses.
+# The example of a dataset plugin, built in the tree too so that the tests load it.
 add_subdirectory(${PROJECT_SOURCE_DIR}/examples/point_folder_dataset ${CMAKE_CURRENT_BINARY_DIR}/datasets/point_folder)

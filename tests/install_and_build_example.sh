@@ -43,3 +43,11 @@ grep -q "dataset point_folder: 1 scenes read" "$work/validate.txt" || { cat "$wo
 grep -q "test 1 (scans)" "$work/validate.txt" || { cat "$work/validate.txt"; exit 1; }
 grep -q "KITTI poses carry no times" "$work/validate.txt" || { cat "$work/validate.txt"; exit 1; }
 echo "installed flowcalib indexes a log through the out-of-tree dataset plugin point_folder"
+
+# The shipped model is installed beside the command, and detect finds it there.
+[ -f "$work/prefix/share/flowcalib/models/synthetic-hdl32e/default/model.fcm" ]
+"$flowcalib" detect --log "$source_dir/tests/data/real/kitti-raw-straight" --out "$work/detect" >"$work/detect.txt" 2>&1 ||
+  { cat "$work/detect.txt"; exit 1; }
+grep -q "model: $work/prefix/share/flowcalib/models/synthetic-hdl32e/default (the shipped default" "$work/detect.txt" ||
+  { cat "$work/detect.txt"; exit 1; }
+echo "installed flowcalib judges a real log folder with the model installed in share/flowcalib/models"

@@ -192,6 +192,7 @@ TEST_CASE("flowcalib detect --log judges each real log as its dataset calibrated
 }
 
 TEST_CASE("a 1 degree rotation of a real log's extrinsic about each vehicle axis moves that axis's estimate by 1 degree") {
+  int measured = 0;
   for (const auto* name : kRealLogs) {
     const auto published = read_log(log_folder_sources(kReal / name)).extrinsic;
     const auto base = detect_log(kReal / name);
@@ -202,6 +203,59 @@ TEST_CASE("a 1 degree rotation of a real log's extrinsic about each vehicle axis
       INFO(name << ", " << kAxisNames[axis] << ": " << base[kEstimateColumn[axis]] << " -> " << moved[kEstimateColumn[axis]]);
       if (base[kEstimateColumn[axis]] == "" || moved[kEstimateColumn[axis]] == "") continue;  // not observable on this log
       CHECK(std::stod(moved[kEstimateColumn[axis]]) - std::stod(base[kEstimateColumn[axis]]) == Approx(1.0).margin(0.15));
+      ++measured;
     }
   }
+  CHECK(measured == 8);  // all but the yaw of kitti-raw-stopping, which drives straight and stops
+}
+
+namespace {
+
+// The protocol on the real logs: fitted on one KITTI drive, calibrated on the nuScenes one,
+// tested on the other KITTI drive, each sample with an error of the paper's mix injected.
+// Keyframes 0.2 s apart so that the few sweeps of tests/data/real give the noise fit its
+// five samples (0.5 s as the paper's, the default, on logs of one's own).
+std::string real_logs_experiment() {
+  return "name: real-logs\nrun: {threads: 2}\n"
+         "dataset: {source: logs, logs: [" + kReal.string() + "], train_logs: [kitti-raw-stopping], val_logs: [nuscenes-scene-0523], "
+         "test_logs: [kitti-raw-straight], seconds: 1, keyframe_interval: 0.2}\n"
+         "sample: {frames: 2}\n"
+         "injection: {mix: [714, 112, 93, 117, 100, 109, 101, 321]}\n"
+         "flow: {plugin: icp}\nfeatures: [{plugin: motion_cues}]\n"
+         "detector: {plugin: motion_geometry, params: {calibrate: true, noise_fit: gaussian}}\n"
+         "evaluation: {mode: drive}\n";
+}
+
+}  // namespace
+
+TEST_CASE("the protocol runs on the logs dataset of the real logs, and detect uses the model it fits") {
+  const auto file = test::experiment_file(real_logs_experiment());
+  const auto run = file.parent_path() / "run";
+  const auto c = test::run_flowcalib("run " + file.string() + " --out " + run.string());
+  INFO(c.output);
+  REQUIRE(c.status == 0);
+  CHECK_THAT(c.output, Catch::Contains("splits: train 2 (kitti-raw-stopping-0, kitti-raw-stopping-1), val 1 (nuscenes-scene-0523-0), "
+                                       "test 1 (kitti-raw-straight-0)") &&
+                           Catch::Contains("7 train, 2 test samples, 0 skipped"));
+  for (const auto* f : {"model.fcm", "drive_model.yaml", "drives.csv", "timeline.csv"}) CHECK(fs::exists(run / "default" / f));
+  CHECK_THAT(test::read(run / "tables.md"), Catch::Contains("Table 4: misaligned drives detected by time driven"));
+  const auto rows = test::csv_rows(run / "default" / "predictions.csv");
+  REQUIRE(rows.size() == 3);
+  for (std::size_t r = 1; r < rows.size(); ++r) {  // an error injected, its pitch and yaw read on a real straight drive
+    INFO(rows[r][0]);
+    CHECK(rows[r][7] == "1");
+    CHECK(std::stod(rows[r][17]) == Approx(std::stod(rows[r][5])).margin(1.0));
+    CHECK(std::stod(rows[r][18]) == Approx(std::stod(rows[r][6])).margin(1.0));
+  }
+
+  const auto out = file.parent_path() / "detect";
+  const auto d = test::run_flowcalib("detect --log " + (kReal / "kitti-raw-straight").string() + " --model " + (run / "default").string() +
+                                     " --out " + out.string());
+  INFO(d.output);
+  REQUIRE(d.status == 0);
+  CHECK_THAT(d.output, Catch::Contains("loaded " + (run / "default" / "model.fcm").string()) &&
+                           Catch::Contains("kitti-raw-straight: 2 keyframes over 0.40 s"));  // the model's 0.2 s keyframes
+
+  const auto v = test::run_flowcalib("validate " + file.string() + " --set dataset.keyframe_interval=0.5 --set sample.frames=5");
+  CHECK_THAT(v.output, Catch::Contains("sample.frames 5: 2 keyframe intervals hold fewer sweeps and give no sample (nuscenes-scene-0523-0: 2)"));
 }

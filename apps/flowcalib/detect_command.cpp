@@ -143,7 +143,10 @@ std::string variant_name(const fs::path& model) { return (model.filename().empty
 ConfigNode detect_config(const DetectArgs& a) {
   const auto variant_dir = a.model.filename().empty() ? a.model.parent_path() : a.model;
   ConfigNode config = resolved_variant(variant_dir.parent_path(), variant_name(a.model));
-  config.child("dataset") = log_dataset(a);
+  ConfigNode dataset = log_dataset(a);
+  if (const auto* fitted_on = config.find("dataset"); fitted_on != nullptr && dataset.find("source")->value == "logs")
+    if (const auto* interval = fitted_on->find("keyframe_interval")) dataset.child("keyframe_interval") = *interval;  // the model's keyframes
+  config.child("dataset") = dataset;
   auto& injection = config.child("injection");
   injection.child("mix") = parse_yaml("[1, 0, 0, 0, 0, 0, 0, 0]", "flowcalib detect");
   injection.child("aligned_max_deg") = ConfigNode::scalar("0");

@@ -9,8 +9,8 @@ namespace {
 
 PluginDescriptor describe() {
   return dataset_descriptor("point_folder",
-                            "a log of your own:"
-                            " a folder of point files and a poses file (TUM or KITTI format), one scene to run detect on",
+                            "the example of a dataset plugin: a folder of point files and a poses file (TUM or KITTI format)"
+                            " as one test scene (logs of your own: the logs dataset)",
                             point_folder_param_specs(), make_point_folder_dataset);
 }
 

@@ -7,12 +7,14 @@
 #include <iostream>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <set>
 
 #include <nlohmann/json.hpp>
 
 #include "flowcalib/data/dataset.hpp"
 #include "flowcalib/pipeline/injection.hpp"
+#include "flowcalib/pipeline/samples.hpp"
 #include "flowcalib/plot/plots.hpp"
 #include "flowcalib/runner/drive_eval.hpp"
 #include "flowcalib/runner/provenance.hpp"
@@ -209,6 +211,22 @@ std::shared_ptr<const Dataset> shared_dataset(Experiment& e, std::map<std::strin
   return data;
 }
 
+// Keyframe intervals that give no sample, said rather than silently lost: a log of 2 Hz
+// keyframes holds 2 sweeps an interval, fewer than the 5 frames of the paper's samples.
+std::optional<std::string> short_interval_note(const Dataset& data, int frames) {
+  const auto scenes = short_intervals(data, frames);
+  if (scenes.empty()) return std::nullopt;
+  int total = 0;
+  std::vector<std::string> named;
+  for (const auto& [scene, n] : scenes) {
+    total += n;
+    if (named.size() < 4) named.push_back(scene + ": " + std::to_string(n));
+  }
+  if (scenes.size() > named.size()) named.push_back("...");
+  return "sample.frames " + std::to_string(frames) + ": " + std::to_string(total) + " keyframe intervals hold fewer sweeps and give no sample (" +
+         join(named) + "); a log of 2 Hz keyframes needs sample.frames: 2";
+}
+
 }  // namespace
 
 std::vector<Experiment> load_experiment(const RunRequest& request) {
@@ -254,6 +272,7 @@ std::vector<Experiment> load_experiment(const RunRequest& request) {
     if (out.back().split_scenes.at("test").empty()) throw Error("variant '" + name + "': the dataset has no test scene (" + splits + ")");
     out.back().notes.push_back("splits: " + splits);
     for (const auto& assumption : data->assumptions()) out.back().notes.push_back("dataset: " + assumption);
+    if (const auto note = short_interval_note(*data, e.sample.get_int("frames"))) out.back().notes.push_back(*note);
     for (const auto& format : e.evaluation.get_strings("plots")) {
       try {
         (void)plot_format(format);

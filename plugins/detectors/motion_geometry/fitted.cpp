@@ -9,7 +9,6 @@ namespace {
 
 constexpr const char* kKind = "motion_geometry";
 constexpr int kVersion = 2;
-constexpr const char* kCueNames[3] = {"translation", "rotation_axis", "ground"};
 constexpr const char* kAxisNames[3] = {"roll", "pitch", "yaw"};
 constexpr const char* kThresholdNames[4] = {"roll", "pitch", "yaw", "global"};
 

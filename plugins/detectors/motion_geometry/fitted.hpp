@@ -10,6 +10,8 @@
 
 namespace flowcalib::motion_geometry {
 
+constexpr const char* kCueNames[3] = {"translation", "rotation_axis", "ground"};
+
 struct Fitted {
   NoiseModel noise[3][3];                                    // [cue][axis]
   std::array<double, 4> thresholds = {0.5, 0.5, 0.5, 0.5};  // roll, pitch, yaw, global

@@ -6,6 +6,7 @@
 // thresholds, all fit on the training split and kept as the variant's model.fcm (fitted.hpp). It reasons about the vehicle's axes and answers
 // about the run's (axis_frame.hpp).
 #include <cmath>
+#include <functional>
 
 #include "fitted.hpp"
 #include "flowcalib/eval/metrics.hpp"
@@ -14,6 +15,7 @@
 #include "flowcalib/nn/nn.hpp"
 #include "flowcalib/plugin/plugin.hpp"
 #include "flowcalib/util/error.hpp"
+#include "flowcalib/util/text.hpp"
 
 namespace {
 
@@ -49,7 +51,7 @@ class MotionGeometry final : public Detector {
 
   void fit(const FitContext& context) override {
     if (o_.model.empty()) {
-      fit_noise_and_thresholds(context.train, context.validation);
+      fit_noise_and_thresholds(context.train, context.validation, context.log);
     } else {
       fitted_ = load_fitted(o_.model);
       if (fitted_.use_cue != o_.use_cue)
@@ -67,7 +69,8 @@ class MotionGeometry final : public Detector {
   }
 
  private:
-  void fit_noise_and_thresholds(const LabelledSamples& train, const LabelledSamples& validation) {
+  void fit_noise_and_thresholds(const LabelledSamples& train, const LabelledSamples& validation,
+                                const std::function<void(const std::string&)>& log) {
     const auto& samples = train.samples;
     if (samples.empty()) throw Error("motion_geometry: no training samples (to test on a dataset without any, give model: PATH of a fitted variant)");
     fitted_.use_cue = o_.use_cue;
@@ -75,6 +78,7 @@ class MotionGeometry final : public Detector {
     for (std::size_t i = 0; i < samples.size(); ++i) truths.push_back(truth_in_vehicle_axes(train.truths[i], samples[i]->axes));
     std::vector<std::array<CueReading, 3>> readings;
     for (const auto* s : samples) readings.push_back(cues_of(*s));
+    std::vector<std::string> unfitted;
     for (int c = 0; c < 3; ++c)
       for (int a = 0; a < 3; ++a) {
         if (!kSees[c][a]) continue;
@@ -86,7 +90,12 @@ class MotionGeometry final : public Detector {
           weights.push_back(r.weight);
         }
         fitted_.noise[c][a] = fit_noise_model(residuals, weights, o_.noise_fit);
+        if (o_.use_cue[static_cast<std::size_t>(c)] && !fitted_.noise[c][a].fitted)
+          unfitted.push_back(std::string(kCueNames[c]) + " " + kAxisNames[a] + " (" + std::to_string(residuals.size()) + ")");
       }
+    if (!unfitted.empty())
+      log("  motion_geometry: fewer than " + std::to_string(kMinNoiseSamples) + " training samples with evidence for " + join(unfitted) +
+          ": those cues are not used on those axes (an axis no cue reads is unobservable)");
     if (o_.calibrate) calibrate(validation.samples.empty() ? train : validation);
     const auto [scores, labels] = outputs(train);
     for (std::size_t k = 0; k < 4; ++k) fitted_.thresholds[k] = best_threshold(scores[k], labels[k]);

@@ -9,7 +9,7 @@ namespace flowcalib::motion_geometry {
 NoiseModel fit_noise_model(const std::vector<double>& residuals, const std::vector<double>& weights, NoiseFit fit) {
   const double cap = fit == NoiseFit::Capped ? 25.0 : INFINITY;
   NoiseModel m;
-  if (residuals.size() < 5) return m;
+  if (residuals.size() < kMinNoiseSamples) return m;
   std::vector<double> sorted = residuals;
   std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2), sorted.end());
   m.bias = sorted[sorted.size() / 2];

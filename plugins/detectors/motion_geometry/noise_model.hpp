@@ -3,6 +3,7 @@
 // s^2 / W + f^2 that falls with the weight W of the evidence down to a floor f (turning
 // slip, body roll and pitch, ground camber). Fit on the training split by maximum
 // likelihood.
+#include <cstddef>
 #include <vector>
 
 namespace flowcalib::motion_geometry {
@@ -20,6 +21,10 @@ struct NoiseModel {
 // and the variance ends up too small for them). gaussian: the plain likelihood, so weak
 // evidence is given the variance its residuals have.
 enum class NoiseFit { Capped, Gaussian };
+
+// The fewest readings a noise model is fitted from; with fewer it stays unfitted and the
+// cue is not used on that axis.
+constexpr std::size_t kMinNoiseSamples = 5;
 
 // `residuals` are reading - truth (degrees), `weights` their evidence weights (> 0).
 NoiseModel fit_noise_model(const std::vector<double>& residuals, const std::vector<double>& weights, NoiseFit fit);

@@ -1,6 +1,7 @@
 #pragma once
 // The sample builder, the paper's point cloud distillation (III-B): a keyframe and the
 // sweeps of the interval before it, n_t frames chosen as the farthest-apart time steps.
+#include <map>
 #include <string>
 #include <vector>
 
@@ -19,5 +20,8 @@ struct SampleSpec {
 // n_frames >= 2 frames per sample spread over the keyframe interval (the previous keyframe
 // to this one); every `keyframe_stride`-th keyframe that has a full interval before it.
 std::vector<SampleSpec> build_samples(const Dataset& dataset, int n_frames, int keyframe_stride = 1);
+// The scenes with keyframe intervals of fewer than n_frames sweeps, which build_samples
+// leaves out, and how many each has (every one of a 2 Hz log of keyframes for n_frames > 2).
+std::map<std::string, int> short_intervals(const Dataset& dataset, int n_frames);
 
 }  // namespace flowcalib
