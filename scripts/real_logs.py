@@ -6,17 +6,25 @@ translation rotated with it, as an injected error moves the sensor). Prints one 
 run: the final estimate and decision per axis, the verdict, and how far the rotated axis's
 estimate moved from the calibrated run's.
 
-Usage: scripts/real_logs.py LOG [LOG...] [--model M] [--degrees 1] [--flowcalib build/bin/flowcalib]
+With --cues, instead: per log, the median of each cue's own reading over the keyframes where it
+has evidence (detect's cues.csv, before the model's references), beside the reference the model
+subtracts (its model.fcm's noise biases): where a log's zero goes, cue by cue.
+
+Usage: scripts/real_logs.py LOG [LOG...] [--model M] [--degrees 1] [--cues] [--set KEY=VALUE ...]
+                            [--flowcalib build/bin/flowcalib]
 """
 import argparse
 import csv
+import json
 import math
+import statistics
 import pathlib
 import subprocess
 import sys
 import tempfile
 
 AXES = ("roll", "pitch", "yaw")
+REPOSITORY = pathlib.Path(__file__).resolve().parent.parent
 
 
 def rotation(roll, pitch, yaw):
@@ -48,17 +56,65 @@ def read_extrinsic(log):
     return values
 
 
-def detect(args, log, extrinsic):
+def detect(args, log, extrinsic, output="timeline.csv"):
+    """The rows of detect's `output` for the log judged with this extrinsic."""
     with tempfile.TemporaryDirectory() as out:
         command = [args.flowcalib, "-q", "detect", "--log", str(log), "--out", out,
                    "--extrinsic", ",".join(f"{v:.9f}" for v in extrinsic)]
         if args.model:
             command += ["--model", args.model]
+        for override in args.set:
+            command += ["--set", override]
         done = subprocess.run(command, capture_output=True, text=True)
         if done.returncode != 0:
             sys.exit(f"real_logs: {' '.join(command)}: exit {done.returncode}: {done.stderr.strip()}")
-        with open(pathlib.Path(out) / "timeline.csv", newline="") as f:
-            return list(csv.DictReader(f))[-1]
+        with open(pathlib.Path(out) / output, newline="") as f:
+            return list(csv.DictReader(f))
+
+
+# cues.csv's columns of each cue: its angles and its weight.
+CUES = {"translation": (("pitch", "yaw"), "translation_weight_m2"),
+        "rotation_axis": (("roll", "pitch"), "rotation_axis_weight_rad2"),
+        "ground": (("roll", "pitch"), "ground_frames")}
+
+
+def model_references(model):
+    """{(cue, axis): bias} of a motion_geometry model.fcm's header (its noise models)."""
+    path = pathlib.Path(model) / "model.fcm"
+    with open(path, "rb") as f:
+        if f.readline().strip() != b"FLOWCALIB-MODEL":
+            sys.exit(f"real_logs: {path}: not a FlowCalib model")
+        fields = dict(f.readline().decode().split(" ", 1) for _ in range(3))
+        header = f.read(int(fields["header"])).decode()
+    references, path_of = {}, []
+    for line in header.splitlines():
+        depth, key = (len(line) - len(line.lstrip())) // 2, line.strip().rstrip(":")
+        path_of = path_of[:depth] + [key.split(":")[0]]
+        if len(path_of) == 4 and path_of[0] == "noise" and path_of[3] == "bias":
+            references[(path_of[1], path_of[2])] = float(key.split(":")[1])
+    return references
+
+
+def shipped_model(args):
+    binary = pathlib.Path(args.flowcalib).resolve()
+    return args.model or str(binary.parent.parent / "share/flowcalib/models/synthetic-hdl32e/default")
+
+
+def cue_table(args):
+    references = model_references(shipped_model(args))
+    columns = [(cue, axis) for cue, (axes, _) in CUES.items() for axis in axes]
+    print("| log | " + " | ".join(f"{cue} {axis}" for cue, axis in columns) + " | ground offset (m) |")
+    print("| --- |" + " ---: |" * (len(columns) + 1))
+    print("| the model's reference | " + " | ".join(f"{references.get(c, 0):+.2f}" for c in columns) + " | |")
+    for log in args.logs:
+        rows = detect(args, log, read_extrinsic(log), "cues.csv")
+        cells = []
+        for cue, axis in columns:
+            weight = CUES[cue][1]
+            values = [float(r[f"{cue}_{axis}_deg"]) for r in rows if float(r[weight]) > 0]
+            cells.append(f"{statistics.median(values):+.2f} ({len(values)})" if values else "n/a")
+        offset = statistics.median(float(r["ground_offset_m"]) for r in rows)
+        print(f"| {log.name} | " + " | ".join(cells) + f" | {offset:.2f} |")
 
 
 def cell(row, axis):
@@ -72,22 +128,62 @@ def main():
     parser.add_argument("--model", default="")
     parser.add_argument("--degrees", type=float, default=1.0)
     parser.add_argument("--flowcalib", default="build/bin/flowcalib")
+    parser.add_argument("--cues", action="store_true", help="each cue's own reading per log, beside the model's reference")
+    parser.add_argument("--set", action="append", default=[], help="a key of the model's config for detect: key.path=value")
+    parser.add_argument("--leave-one-out", action="store_true",
+                        help="judge each log with the model's references refitted on the other logs (one car's drives)")
     args = parser.parse_args()
+    if args.cues:
+        return cue_table(args)
     print("| log | extrinsic | seconds | roll (deg) | pitch (deg) | yaw (deg) | verdict | moved by |")
     print("| --- | --- | ---: | --- | --- | --- | --- | ---: |")
     for log in args.logs:
-        published = read_extrinsic(log)
-        base = detect(args, log, published)
-        print(f"| {log.name} | as published | {float(base['time']):.1f} | " + " | ".join(cell(base, a) for a in AXES) +
-              f" | {base['decision']} | |")
-        for i, axis in enumerate(AXES):
-            error = [0.0, 0.0, 0.0]
-            error[i] = args.degrees
-            row = detect(args, log, rotated_extrinsic(published, error))
-            moved = (f"{float(row[f'{axis}_deg']) - float(base[f'{axis}_deg']):+.2f}"
-                     if row[f"{axis}_deg"] and base[f"{axis}_deg"] else "n/a")
-            print(f"| {log.name} | {axis} {args.degrees:+g} | {float(row['time']):.1f} | " +
-                  " | ".join(cell(row, a) for a in AXES) + f" | {row['decision']} | {moved} |")
+        if not args.leave_one_out:
+            sensitivity_rows(args, log)
+            continue
+        with tempfile.TemporaryDirectory() as work:
+            refit = argparse.Namespace(**vars(args))
+            refit.model = references_from(args, [other for other in args.logs if other != log], log, pathlib.Path(work))
+            sensitivity_rows(refit, log)
+
+
+def references_from(args, logs, held_out, work):
+    """A run that refits the shipped model's references on `logs` with nothing injected (the
+    experiment it was fitted with, models/NAME.yaml, on these logs; `held_out` its test split);
+    its variant folder."""
+    model = pathlib.Path(shipped_model(args))
+    experiment = {
+        "_base_": str(REPOSITORY / "models" / f"{model.parent.name}.yaml"), "name": "references",
+        "dataset": {"source": "logs", "logs": [str(log.resolve()) for log in logs + [held_out]],
+                    "train_logs": [log.name for log in logs], "test_logs": [held_out.name]},
+        "injection": {"mix": [1, 0, 0, 0, 0, 0, 0, 0], "aligned_max_deg": 0},
+        "detector": {"params": {"model": str(model / "model.fcm"), "refit_references": True}},
+        "evaluation": {"mode": "keyframe"},
+    }
+    (work / "references.yaml").write_text(json.dumps(experiment))  # JSON is YAML: no value spliced into syntax
+    command = [args.flowcalib, "-q", "run", str(work / "references.yaml"), "--variant", model.name, "--out", str(work / "run")]
+    for override in args.set:
+        command += ["--set", override]
+    done = subprocess.run(command, capture_output=True, text=True)
+    if done.returncode != 0:
+        sys.exit(f"real_logs: {' '.join(command)}: exit {done.returncode}: {done.stderr.strip()}")
+    return str(work / "run" / model.name)
+
+
+def sensitivity_rows(args, log):
+    """The log as published and with its extrinsic rotated about each axis: a Markdown row each."""
+    published = read_extrinsic(log)
+    base = detect(args, log, published)[-1]
+    print(f"| {log.name} | as published | {float(base['time']):.1f} | " + " | ".join(cell(base, a) for a in AXES) +
+          f" | {base['decision']} | |")
+    for i, axis in enumerate(AXES):
+        error = [0.0, 0.0, 0.0]
+        error[i] = args.degrees
+        row = detect(args, log, rotated_extrinsic(published, error))[-1]
+        moved = (f"{float(row[f'{axis}_deg']) - float(base[f'{axis}_deg']):+.2f}"
+                 if row[f"{axis}_deg"] and base[f"{axis}_deg"] else "n/a")
+        print(f"| {log.name} | {axis} {args.degrees:+g} | {float(row['time']):.1f} | " +
+              " | ".join(cell(row, a) for a in AXES) + f" | {row['decision']} | {moved} |")
 
 
 if __name__ == "__main__":

@@ -48,6 +48,6 @@ echo "installed flowcalib indexes a log through the out-of-tree dataset plugin p
 [ -f "$work/prefix/share/flowcalib/models/synthetic-hdl32e/default/model.fcm" ]
 "$flowcalib" detect --log "$source_dir/tests/data/real/kitti-raw-straight" --out "$work/detect" >"$work/detect.txt" 2>&1 ||
   { cat "$work/detect.txt"; exit 1; }
-grep -q "model: $work/prefix/share/flowcalib/models/synthetic-hdl32e/default (the shipped default" "$work/detect.txt" ||
+grep -q "model: $work/prefix/share/flowcalib/models/synthetic-hdl32e/default (shipped: synthetic-hdl32e/default" "$work/detect.txt" ||
   { cat "$work/detect.txt"; exit 1; }
 echo "installed flowcalib judges a real log folder with the model installed in share/flowcalib/models"

@@ -186,9 +186,23 @@ TEST_CASE("flowcalib detect --log judges each real log as its dataset calibrated
   }
   const auto out = test::temp_dir("detect-rate");
   const auto c = test::run_flowcalib("detect --log " + (kReal / "nuscenes-scene-0523").string() + " --out " + out.string());
-  CHECK_THAT(c.output, Catch::Contains("(the shipped default: synthetic-hdl32e/default") &&
+  CHECK_THAT(c.output, Catch::Contains("(shipped: synthetic-hdl32e/default") &&
                            Catch::Contains("nuscenes-scene-0523: 2.0 Hz sweeps, 2 a keyframe interval: 2 frames a sample, where the "
                                            "model takes 5 (the model was fitted on 20.0 Hz sweeps)"));
+  // --sensor picks the shipped model of another sensor's twin, fitted at its rate.
+  const auto kitti = test::run_flowcalib("detect --log " + (kReal / "kitti-raw-straight").string() + " --sensor hdl64e --out " + (out / "kitti").string());
+  CHECK(kitti.status == 0);
+  CHECK_THAT(kitti.output, Catch::Contains("(shipped: synthetic-hdl64e/default") && !Catch::Contains("the model was fitted on"));
+  const auto none = test::run_flowcalib("detect --log " + (kReal / "kitti-raw-straight").string() + " --sensor vlp16 --out " + (out / "none").string());
+  CHECK(none.status == 1);
+  CHECK_THAT(none.output, Catch::Contains("no shipped model for --sensor vlp16") && Catch::Contains("(there are: hdl32e, hdl64e)"));
+  // Each keyframe's cues as they read before the model's references: where the zero goes.
+  const auto cues = test::csv_rows(out / "cues.csv");
+  REQUIRE(cues.size() == 3);  // a header and the log's two keyframes
+  CHECK(cues[0][8] == "ground_roll_deg");
+  CHECK(cues[0][11] == "ground_offset_m");
+  CHECK(std::stod(cues[2][10]) == 2);  // both frames of the sample had a ground plane
+  CHECK(std::abs(std::stod(cues[2][11])) < 0.3);  // nuScenes' vehicle origin is on the ground
 }
 
 TEST_CASE("a 1 degree rotation of a real log's extrinsic about each vehicle axis moves that axis's estimate by 1 degree") {
@@ -258,4 +272,33 @@ TEST_CASE("the protocol runs on the logs dataset of the real logs, and detect us
 
   const auto v = test::run_flowcalib("validate " + file.string() + " --set dataset.keyframe_interval=0.5 --set sample.frames=5");
   CHECK_THAT(v.output, Catch::Contains("sample.frames 5: 2 keyframe intervals hold fewer sweeps and give no sample (nuscenes-scene-0523-0: 2)"));
+}
+
+TEST_CASE("refit_references takes each cue's zero from known-good drives and keeps the shipped model's scales") {
+  const auto shipped = fs::path(FLOWCALIB_BUILD_DIR) / "share/flowcalib/models/synthetic-hdl32e/default";
+  const auto experiment = [&](const std::string& params) {
+    return "_base_: " + (fs::path(FLOWCALIB_SOURCE_DIR) / "models/synthetic-hdl32e.yaml").string() +
+           "\nname: references\nrun: {threads: 2}\n"
+           "dataset: {source: logs, logs: [" + (kReal / "kitti-raw-stopping").string() + ", " + (kReal / "kitti-raw-straight").string() +
+           "], train_logs: [kitti-raw-stopping], test_logs: [kitti-raw-straight]}\n"
+           "injection: {mix: [1, 0, 0, 0, 0, 0, 0, 0], aligned_max_deg: 0}\nevaluation: {mode: keyframe}\n"
+           "detector: {params: " + params + "}\n";
+  };
+  const auto file = test::experiment_file(experiment("{model: " + (shipped / "model.fcm").string() + ", refit_references: true}"));
+  const auto run = file.parent_path() / "run";
+  const auto c = test::run_flowcalib("run " + file.string() + " --variant default --out " + run.string());
+  INFO(c.output);
+  REQUIRE(c.status == 0);
+  CHECK_THAT(c.output, Catch::Contains("motion_geometry: references refitted on 3 training samples: translation pitch 0.15 -> ") &&
+                           Catch::Contains("ground roll -0.94 -> "));
+  // The drive it was refitted on now reads as aligned where the shipped model read its pitch.
+  const auto shipped_reads = detect_log(kReal / "kitti-raw-stopping");
+  const auto refitted_reads = detect_log(kReal / "kitti-raw-stopping", " --model " + (run / "default").string());
+  CHECK(std::stod(shipped_reads[kEstimateColumn[1]]) < -0.4);
+  for (const auto axis : {0, 1}) CHECK(std::abs(std::stod(refitted_reads[kEstimateColumn[axis]])) < 0.25);
+
+  const auto bad = test::experiment_file(experiment("{refit_references: true}"));
+  const auto b = test::run_flowcalib("validate " + bad.string());
+  CHECK(b.status == 1);
+  CHECK_THAT(b.output, Catch::Contains("refit_references: needs model: PATH"));
 }

@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include "flowcalib/config/params.hpp"
 #include "flowcalib/data/synthetic_world.hpp"
 #include "flowcalib/geometry/geometry.hpp"
 #include "flowcalib/pipeline/samples.hpp"
@@ -50,6 +51,41 @@ TEST_CASE("a synthetic sweep looks like a nuScenes HDL-32E sweep") {
   }
   CHECK(ground > near / 3);
   CHECK(own > 1000);
+}
+
+TEST_CASE("the synthetic world's sensors: presets for nuScenes' HDL-32E, KITTI's HDL-64E, an OS1-64 and a VLP-16, and one key changed") {
+  const auto dataset_of = [](const std::string& yaml) {
+    return make_synthetic_dataset(Params(synthetic_param_specs(), parse_yaml("{train_scenes: 1, test_scenes: 0, seconds: 1, " + yaml + "}", "test"),
+                                         "dataset"));
+  };
+  struct Expected {
+    const char* sensor;
+    int rings;
+    std::size_t sweeps_a_second;
+    double height;
+  };
+  for (const auto& e : {Expected{"hdl32e", 32, 20, 1.84}, Expected{"hdl64e", 64, 10, 1.73}, Expected{"os1_64", 64, 10, 1.9},
+                        Expected{"vlp16", 16, 10, 1.8}}) {
+    INFO(e.sensor);
+    const auto data = dataset_of(std::string("sensor: ") + e.sensor + ", azimuth_steps: 180");
+    const auto& scene = data->scenes()[0];
+    CHECK(scene.sweeps.size() == e.sweeps_a_second);
+    CHECK(sweeps_per_keyframe_interval(scene.sweeps) == static_cast<int>(e.sweeps_a_second / 2 + 1));  // keyframes 0.5 s apart
+    CHECK(scene.extrinsic.translation().z() == Approx(e.height).margin(0.01));
+    const auto c = data->load_sweep(0, 0);
+    CHECK(*std::max_element(c.ring.begin(), c.ring.end()) == e.rings - 1);
+  }
+  const auto kitti = dataset_of("sensor: hdl64e, azimuth_steps: 180");
+  CHECK(kitti->scenes()[0].extrinsic.linear().isIdentity(1e-12));  // x forward, as KITTI's Velodyne
+  const auto changed = dataset_of("sensor: hdl64e, beams: 16, rate_hz: 20, mount: [1, 0, 2.5, 90], azimuth_steps: 180");
+  CHECK(changed->scenes()[0].sweeps.size() == 20);
+  CHECK(changed->scenes()[0].extrinsic.translation().z() == Approx(2.5));
+  CHECK(changed->scenes()[0].extrinsic.linear()(1, 0) == Approx(1.0));  // yawed 90 degrees
+  const auto c = changed->load_sweep(0, 0);
+  CHECK(*std::max_element(c.ring.begin(), c.ring.end()) == 15);
+  CHECK_THROWS_WITH(dataset_of("sensor: hdl64e, elevations_deg: [2, -24]"), Catch::Contains("dataset.elevations_deg: expected [lowest, highest]"));
+  CHECK_THROWS_WITH(dataset_of("mount: [1, 0, 1.8]"), Catch::Contains("dataset.mount: expected [x, y, z, yaw]"));
+  CHECK_THROWS_WITH(dataset_of("rate_hz: -10"), Catch::Contains("dataset.rate_hz: -10 is not within 0"));
 }
 
 TEST_CASE("the ego car drives forward and moving cars have boxes that move") {

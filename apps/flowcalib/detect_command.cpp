@@ -22,6 +22,7 @@
 #include "flowcalib/config/scalars.hpp"
 #include "flowcalib/data/log_folder.hpp"
 #include "flowcalib/eval/metrics.hpp"
+#include "flowcalib/geometry/motion_cues.hpp"
 
 namespace flowcalib::cli {
 namespace fs = std::filesystem;
@@ -29,7 +30,7 @@ namespace {
 
 struct DetectArgs {
   fs::path model, out;
-  std::string nuscenes, version, scene, kitti, sequence, log, points, poses, poses_format, times, extrinsic;
+  std::string nuscenes, version, scene, kitti, sequence, log, points, poses, poses_format, times, extrinsic, sensor;
   double rate = 0;
   int threads = 0;
   std::vector<std::string> overrides;
@@ -129,11 +130,26 @@ ConfigNode resolved_variant(const fs::path& run_dir, const std::string& variant)
   throw Error("--model: " + file.string() + " has no variant '" + variant + "' (it has: " + join(names) + ")");
 }
 
-// The model detect uses without --model: the one that ships (models/README.md), where the
-// command line finds it as installed and in the build tree.
-constexpr const char* kShippedModel = "synthetic-hdl32e/default";
-fs::path shipped_model() {
-  return (fs::read_symlink("/proc/self/exe").parent_path() / FLOWCALIB_DATA_FROM_BINDIR / "models" / kShippedModel).lexically_normal();
+// The models detect uses without --model: those that ship (models/README.md), one a
+// synthetic twin of a sensor, where the command line finds them as installed and in the
+// build tree; --sensor picks one, the HDL-32E's by default.
+constexpr const char* kDefaultSensor = "hdl32e";
+fs::path shipped_models() {
+  return (fs::read_symlink("/proc/self/exe").parent_path() / FLOWCALIB_DATA_FROM_BINDIR / "models").lexically_normal();
+}
+std::string shipped_name(const std::string& sensor) { return "synthetic-" + sensor + "/default"; }
+
+fs::path shipped_model(const std::string& sensor) {
+  const auto model = shipped_models() / shipped_name(sensor);
+  if (fs::is_directory(model)) return model;
+  std::vector<std::string> sensors;
+  if (fs::is_directory(shipped_models()))
+    for (const auto& entry : fs::directory_iterator(shipped_models()))
+      if (const auto name = entry.path().filename().string(); entry.is_directory() && name.starts_with("synthetic-"))
+        sensors.push_back(name.substr(std::string("synthetic-").size()));
+  std::sort(sensors.begin(), sensors.end());
+  throw Error("detect: no shipped model for --sensor " + sensor + " in " + shipped_models().string() +
+              (sensors.empty() ? " (none is there)" : " (there are: " + join(sensors) + ")"));
 }
 
 std::string variant_name(const fs::path& model) { return (model.filename().empty() ? model.parent_path() : model).filename().string(); }
@@ -245,11 +261,35 @@ std::string verdict(const DriveOutcome& o, const Eigen::Isometry3d& extrinsic, A
   return out.str();
 }
 
+// What each keyframe's cues read before the model's references are subtracted (the
+// motion_cues block, motion_cues.hpp), and the ground plane's height below the vehicle's
+// origin: where a log's zero goes, cue by cue (docs/RESULTS.md, "Real logs"). Empty without
+// the block.
+std::string cues_csv(const std::vector<SampleRecord>& records) {
+  std::string csv;
+  for (const auto& r : records) {
+    const auto block = r.input.features.find("motion_cues");
+    if (!r.skip_reason.empty() || block == r.input.features.end()) continue;
+    const auto cues = cues_from_block(block->second);
+    double height = 0;
+    for (const auto& plane : r.input.ground) height += plane.offset / static_cast<double>(r.input.ground.size());
+    const auto cell = [](double v) { return format_number(v, 4); };
+    csv += csv_cell(r.scene) + "," + format_number(r.time, 3) + "," + cell(cues[kTranslation].angle_deg[kPitch]) + "," +
+           cell(cues[kTranslation].angle_deg[kYaw]) + "," + cell(cues[kTranslation].weight) + "," + cell(cues[kRotationAxis].angle_deg[kRoll]) +
+           "," + cell(cues[kRotationAxis].angle_deg[kPitch]) + "," + cell(cues[kRotationAxis].weight) + "," +
+           cell(cues[kGround].angle_deg[kRoll]) + "," + cell(cues[kGround].angle_deg[kPitch]) + "," + cell(cues[kGround].weight) + "," +
+           cell(height) + "\n";
+  }
+  if (csv.empty()) return csv;
+  return "drive,time,translation_pitch_deg,translation_yaw_deg,translation_weight_m2,rotation_axis_roll_deg,rotation_axis_pitch_deg,"
+         "rotation_axis_weight_rad2,ground_roll_deg,ground_pitch_deg,ground_frames,ground_offset_m\n" + csv;
+}
+
 void detect(DetectArgs a, const Globals& g) {
   if (a.model.empty()) {
-    a.model = shipped_model();
+    a.model = shipped_model(a.sensor.empty() ? kDefaultSensor : a.sensor);
     if (!fs::is_directory(a.model)) throw Error("detect: no --model given, and the shipped model is not at " + a.model.string());
-    std::cout << "model: " << a.model.string() << " (the shipped default: " << kShippedModel << ", its PROVENANCE.md says what it was fitted on)\n";
+    std::cout << "model: " << a.model.string() << " (shipped: " << shipped_name(a.sensor.empty() ? kDefaultSensor : a.sensor) << ", its PROVENANCE.md says what it was fitted on)\n";
   }
   const PluginRegistry registry(PluginRegistry::default_search_path());
   auto config = detect_config(a);
@@ -291,6 +331,7 @@ void detect(DetectArgs a, const Globals& g) {
   }
   write_file_atomic(a.out / "timeline.csv", timeline_csv(outcomes));
   write_file_atomic(a.out / "verdict.txt", verdicts);
+  if (const auto cues = cues_csv(records); !cues.empty()) write_file_atomic(a.out / "cues.csv", cues);
   std::cout << verdicts << "timeline: " << (a.out / "timeline.csv").string() << "\n";
 }
 
@@ -301,7 +342,12 @@ void add_detect_command(CLI::App& app, Globals& g) {
   auto* detect_cmd = app.add_subcommand("detect", "judge a log with a fitted variant: each scene one drive through the drive "
                                                   "stage; writes OUT/timeline.csv and prints the verdict with the correction");
   detect_cmd->add_option("--model", a->model,
-                         std::string("a variant folder of a run (RUN_DIR/VARIANT); default: the model that ships, ") + kShippedModel);
+                         std::string("a variant folder of a run (RUN_DIR/VARIANT); default: the model that ships for --sensor, ") +
+                             shipped_name(kDefaultSensor));
+  detect_cmd->add_option("--sensor", a->sensor,
+                         "without --model: the shipped model of this sensor's synthetic twin, hdl32e (nuScenes' LiDAR, 20 Hz; the "
+                         "default) or hdl64e (KITTI's, 10 Hz)")
+      ->excludes("--model");
   detect_cmd->add_option("--out", a->out, "where timeline.csv and verdict.txt go")->required();
   const auto* group = "Log (one of)";
   auto* log = detect_cmd->add_option("--log", a->log, "a log folder: points/, and poses.tum, times.txt, extrinsic.txt where it has them")->group(group);

@@ -448,7 +448,7 @@ SyntheticScene make_synthetic_scene(const SyntheticOptions& o, int index, const 
     SweepInfo sweep;
     sweep.timestamp = static_cast<double>(k) * period;
     sweep.ego_pose = ego_pose_at(scene, sweep.timestamp);
-    sweep.keyframe = k % static_cast<std::size_t>(o.sweeps_per_keyframe) == 0;
+    sweep.keyframe = k % static_cast<std::size_t>(o.sweeps_per_keyframe()) == 0;
     scene.info.sweeps.push_back(sweep);
   }
   return scene;

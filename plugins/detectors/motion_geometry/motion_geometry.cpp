@@ -32,12 +32,14 @@ struct Options {
   double observable_sigma_deg = 1.0;
   std::string model;  // a fitted model.fcm to use instead of fitting
   bool calibrate = false;
+  bool refit_references = false;  // with model: each cue's reference from the training split
   NoiseFit noise_fit = NoiseFit::Capped;
 
   void validate() const {  // an Error "KEY: what is wrong" for the first broken constraint
     if (!(threshold_deg > 0)) throw Error("threshold_deg: must be > 0");
     if (!(observable_sigma_deg > 0)) throw Error("observable_sigma_deg: must be > 0");
     nn::check_model_param(model, "model");
+    if (refit_references && model.empty()) throw Error("refit_references: needs model: PATH, the model whose references it refits");
   }
 };
 
@@ -56,7 +58,8 @@ class MotionGeometry final : public Detector {
       fitted_ = load_fitted(o_.model);
       if (fitted_.use_cue != o_.use_cue)
         throw Error(o_.model + ": the model was fitted with other cues (use_translation, use_rotation_axis, use_ground) than this variant's");
-      context.log("  motion_geometry: loaded " + o_.model + "; nothing fitted");
+      context.log("  motion_geometry: loaded " + o_.model + (o_.refit_references ? "" : "; nothing fitted"));
+      if (o_.refit_references) refit_references(context.train, context.log);
     }
     save_fitted(context.output_dir / "model.fcm", fitted_);
   }
@@ -74,21 +77,12 @@ class MotionGeometry final : public Detector {
     const auto& samples = train.samples;
     if (samples.empty()) throw Error("motion_geometry: no training samples (to test on a dataset without any, give model: PATH of a fitted variant)");
     fitted_.use_cue = o_.use_cue;
-    std::vector<SampleTruth> truths;
-    for (std::size_t i = 0; i < samples.size(); ++i) truths.push_back(truth_in_vehicle_axes(train.truths[i], samples[i]->axes));
-    std::vector<std::array<CueReading, 3>> readings;
-    for (const auto* s : samples) readings.push_back(cues_of(*s));
+    const auto residuals_of = residuals(train);
     std::vector<std::string> unfitted;
     for (int c = 0; c < 3; ++c)
       for (int a = 0; a < 3; ++a) {
         if (!kSees[c][a]) continue;
-        std::vector<double> residuals, weights;
-        for (std::size_t i = 0; i < samples.size(); ++i) {
-          const auto& r = readings[i][static_cast<std::size_t>(c)];
-          if (r.weight <= 0) continue;
-          residuals.push_back(r.angle_deg[static_cast<std::size_t>(a)] - truths[i].angles_deg[a]);
-          weights.push_back(r.weight);
-        }
+        const auto& [residuals, weights] = residuals_of[c][a];
         fitted_.noise[c][a] = fit_noise_model(residuals, weights, o_.noise_fit);
         if (o_.use_cue[static_cast<std::size_t>(c)] && !fitted_.noise[c][a].fitted)
           unfitted.push_back(std::string(kCueNames[c]) + " " + kAxisNames[a] + " (" + std::to_string(residuals.size()) + ")");
@@ -99,6 +93,49 @@ class MotionGeometry final : public Detector {
     if (o_.calibrate) calibrate(validation.samples.empty() ? train : validation);
     const auto [scores, labels] = outputs(train);
     for (std::size_t k = 0; k < 4; ++k) fitted_.thresholds[k] = best_threshold(scores[k], labels[k]);
+  }
+
+  // Each cue's reading minus the truth, per axis it sees, with the evidence's weight, over
+  // the samples of `set` where the cue has any.
+  using Residuals = std::pair<std::vector<double>, std::vector<double>>;
+  [[nodiscard]] std::array<std::array<Residuals, 3>, 3> residuals(const LabelledSamples& set) const {
+    std::array<std::array<Residuals, 3>, 3> out;
+    for (std::size_t i = 0; i < set.samples.size(); ++i) {
+      const auto truth = truth_in_vehicle_axes(set.truths[i], set.samples[i]->axes);
+      const auto readings = cues_of(*set.samples[i]);
+      for (std::size_t c = 0; c < 3; ++c)
+        for (std::size_t a = 0; a < 3; ++a)
+          if (kSees[c][a] && readings[c].weight > 0) {
+            out[c][a].first.push_back(readings[c].angle_deg[a] - truth.angles_deg[static_cast<Eigen::Index>(a)]);
+            out[c][a].second.push_back(readings[c].weight);
+          }
+    }
+    return out;
+  }
+
+  // The loaded model's references (its noise models' biases: what each cue reads of an
+  // aligned sensor) re-estimated on `train`, as fit_noise_model does (the median residual):
+  // the zero of one's own car from its known-good drives, the scales and thresholds kept.
+  void refit_references(const LabelledSamples& train, const std::function<void(const std::string&)>& log) {
+    const auto residuals_of = residuals(train);
+    std::vector<std::string> changed, kept;
+    for (std::size_t c = 0; c < 3; ++c)
+      for (std::size_t a = 0; a < 3; ++a) {
+        auto& n = fitted_.noise[c][a];
+        if (!kSees[c][a] || !n.fitted || !o_.use_cue[c]) continue;
+        const std::string name = std::string(kCueNames[c]) + " " + kAxisNames[a];
+        auto residuals = residuals_of[c][a].first;
+        if (residuals.size() < kMinReferenceSamples) {
+          kept.push_back(name + " (" + std::to_string(residuals.size()) + ")");
+          continue;
+        }
+        const double before = n.bias;
+        n.bias = median(residuals);
+        changed.push_back(name + " " + format_number(before, 2) + " -> " + format_number(n.bias, 2));
+      }
+    log("  motion_geometry: references refitted on " + std::to_string(train.samples.size()) + " training samples: " +
+        (changed.empty() ? "none" : join(changed)) +
+        (kept.empty() ? "" : "; the model's kept where fewer than " + std::to_string(kMinReferenceSamples) + " had evidence: " + join(kept)));
   }
 
   // fn(fused prediction, truth), both about the vehicle's axes, for each sample of `set`.
@@ -194,6 +231,9 @@ const ParamTable<Options>& table() {
         .add("observable_sigma_deg", [](auto& o) -> auto& { return o.observable_sigma_deg; },
              "an axis is observable when its sigma (before calibrate's scale) is below this: above, it carries too little to count")
         .add("model", [](auto& o) -> auto& { return o.model; }, "a fitted model.fcm (a variant's) to use instead of fitting")
+        .add("refit_references", [](auto& o) -> auto& { return o.refit_references; },
+             "with model: re-estimate each cue's reference (what it reads of an aligned sensor) on the training split, "
+             "keeping the model's noise scales and thresholds: the zero of one's own car from known-good drives (ours)")
         .add("calibrate", [](auto& o) -> auto& { return o.calibrate; },
              "scale each axis's sigma so that error / sigma has a standard deviation of 1, then Platt-scale each "
              "probability, on the validation split (else the training split); ours, off by default")

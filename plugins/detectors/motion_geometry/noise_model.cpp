@@ -6,13 +6,16 @@
 
 namespace flowcalib::motion_geometry {
 
+double median(std::vector<double> values) {
+  std::nth_element(values.begin(), values.begin() + static_cast<long>(values.size() / 2), values.end());
+  return values[values.size() / 2];
+}
+
 NoiseModel fit_noise_model(const std::vector<double>& residuals, const std::vector<double>& weights, NoiseFit fit) {
   const double cap = fit == NoiseFit::Capped ? 25.0 : INFINITY;
   NoiseModel m;
   if (residuals.size() < kMinNoiseSamples) return m;
-  std::vector<double> sorted = residuals;
-  std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2), sorted.end());
-  m.bias = sorted[sorted.size() / 2];
+  m.bias = median(residuals);
   double best = INFINITY;
   for (int i = 0; i <= 40; ++i) {
     const double s = std::pow(10.0, -3.0 + 0.1 * i);

@@ -26,6 +26,13 @@ enum class NoiseFit { Capped, Gaussian };
 // cue is not used on that axis.
 constexpr std::size_t kMinNoiseSamples = 5;
 
+// The fewest readings a reference is refitted from (refit_references): a median of three
+// outvotes one bad keyframe.
+constexpr std::size_t kMinReferenceSamples = 3;
+
+// The median of `values` (not empty); the middle one above it for an even count.
+double median(std::vector<double> values);
+
 // `residuals` are reading - truth (degrees), `weights` their evidence weights (> 0).
 NoiseModel fit_noise_model(const std::vector<double>& residuals, const std::vector<double>& weights, NoiseFit fit);
 

@@ -3,6 +3,8 @@
 // Deterministic from a seed: the same options give the same sweeps on any thread count.
 #include <array>
 #include <cstdint>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "flowcalib/data/dataset.hpp"
@@ -22,13 +24,33 @@ struct LidarModel {
   bool motion_distortion = true;   // cast each azimuth column from the pose at its own time (nuScenes does not de-skew)
 };
 
+// The rotating LiDARs the synthetic world can twin (docs/SYNTHETIC_WORLD.md, "Sensors"):
+// nominal data-sheet beams, rate, columns and range, mounted as on a car that carries one.
+enum class SensorPreset { Hdl32e, Hdl64e, Os1_64, Vlp16 };
+const std::vector<std::pair<SensorPreset, std::string>>& sensor_preset_names();
+
+// A preset with what the user's sensor has otherwise: 0 or empty keeps the preset's.
+struct SensorChoice {
+  SensorPreset preset = SensorPreset::Hdl32e;
+  int beams = 0;
+  std::vector<double> elevations_deg;  // the lowest and highest beam, degrees
+  double rate_hz = 0;
+  int azimuth_steps = 0;               // columns a turn
+  double max_range = 0;                // metres
+  std::vector<double> mount;           // x, y, z (m, the vehicle's origin on the ground below the rear axle), yaw (deg)
+  void validate() const;               // an Error "KEY: what is wrong"
+};
+
+struct SyntheticOptions;
+// options.lidar and its mounting as `choice` makes them.
+void apply_sensor(const SensorChoice& choice, SyntheticOptions& options);
+
 struct SyntheticOptions {
   std::uint64_t seed = 1;
   int train_scenes = 8;
   int val_scenes = 0;
   int test_scenes = 8;
   double seconds = 10.0;  // per scene
-  int sweeps_per_keyframe = 10;  // 20 Hz sweeps, 2 Hz keyframes
   double max_speed = 14.0;       // m/s
   int moving_objects = 4;   // cars
   int pedestrians = 4;      // on the pavements
@@ -42,6 +64,8 @@ struct SyntheticOptions {
   double mount_yaw_deg = -90.0;
   // Throws an Error naming the first key out of range ("seconds: 0.5 is below 1 s, ...").
   void validate() const;
+  // Keyframes 0.5 s apart, as nuScenes' (2 Hz): 10 sweeps at 20 Hz, 5 at 10 Hz.
+  [[nodiscard]] int sweeps_per_keyframe() const;
 };
 
 // One primitive of the world; boxes turn about z only.
