@@ -155,3 +155,33 @@ TEST_CASE("a RANSAC ground that finds no plane says nothing on stderr and return
   CHECK(plane.inliers == 0);
   CHECK(test::read(log).empty());
 }
+
+TEST_CASE("on a cambered synthetic road the ground cue's corridor plane reads the lane the car stands on, the whole plane the crown") {
+  SyntheticOptions world;
+  world.max_grade = 0;
+  world.camber = 0.04;  // 2.3 degrees from the crown to the kerb
+  world.lidar.azimuth_steps = 540;
+  const auto scene = make_synthetic_scene(world, 0, "test");
+  PreprocessOptions whole, corridor;
+  corridor.ground_cue_corridor = {15, 2};
+  const auto roll_of = [](const Plane& p) { return -std::asin(p.normal.y()) * kRadToDeg; };
+  double whole_roll = 0, corridor_roll = 0;
+  const std::vector<std::size_t> sweeps = {20, 90, 160};
+  for (const auto sweep : sweeps) {
+    PreprocessStats stats;
+    const auto cloud = cast_sweep(scene, world, sweep);
+    const auto identity = Eigen::Isometry3d::Identity();
+    whole_roll += roll_of(preprocess_sweep(cloud, scene.info.extrinsic, {}, identity, whole, stats).ground) / 3;
+    const auto near = preprocess_sweep(cloud, scene.info.extrinsic, {}, identity, corridor, stats).ground;
+    CHECK(near.inliers > 500);
+    corridor_roll += roll_of(near) / 3;
+  }
+  INFO("roll of the whole plane " << whole_roll << ", of the corridor's " << corridor_roll);
+  CHECK(std::abs(whole_roll) > 1.0);
+  CHECK(std::abs(corridor_roll) < 0.3);
+  CHECK_THROWS_WITH([] {
+    PreprocessOptions o;
+    o.ground_cue_corridor = {15};
+    o.validate();
+  }(), Catch::Contains("ground_cue_corridor: expected [half length, half width]"));
+}

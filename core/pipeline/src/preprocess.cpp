@@ -4,6 +4,8 @@
 #include <cmath>
 #include <unordered_map>
 
+#include <Eigen/Eigenvalues>
+
 #include "flowcalib/data/point_files.hpp"
 #include "flowcalib/geometry/geometry.hpp"
 #include "flowcalib/util/error.hpp"
@@ -52,6 +54,9 @@ const ParamTable<PreprocessOptions>& table() {
              "union: a cone plane higher than the global plane at the sensor by more than this is refused, m")
         .add("union_cut", [](auto& o) -> auto& { return o.union_ground.cut; },
              "union: a point at most this far above its cone's plane (or below it) is ground, m")
+        .add("ground_cue_corridor", [](auto& o) -> auto& { return o.ground_cue_corridor; },
+             "[half length, half width], m: the ground cue's plane refitted on the ground points this near the vehicle's "
+             "origin in x and y (ours; []: the plane the ground removal fitted, over the whole range)")
         .add("voxel", [](auto& o) -> auto& { return o.voxel; }, "voxel size of the downsampling, m (0: off)")
         .add("min_points", [](auto& o) -> auto& { return o.min_points; }, "a frame with fewer non-ground points skips its sample");
     return t;
@@ -71,6 +76,8 @@ void PreprocessOptions::validate() const {
   if (!(ground_threshold > 0)) throw Error("ground_threshold: must be > 0");
   if (ground_iterations < 1) throw Error("ground_iterations: must be >= 1");
   if (!(voxel >= 0)) throw Error("voxel: must be >= 0");
+  if (!ground_cue_corridor.empty() && (ground_cue_corridor.size() != 2 || !(ground_cue_corridor[0] > 0) || !(ground_cue_corridor[1] > 0)))
+    throw Error("ground_cue_corridor: expected [half length, half width], both above 0 m ([]: off)");
   try {
     union_ground.validate();
   } catch (const Error& e) {
@@ -90,6 +97,32 @@ void UnionGroundOptions::validate() const {
   if (!std::isfinite(cone_max_rise)) throw Error("cone_max_rise: must be a number");
   if (!std::isfinite(cut)) throw Error("cut: must be a number");
 }
+
+namespace {
+
+// The least-squares plane of the ground points within the corridor (the normal: the
+// smallest principal axis of their scatter, up); no plane (0 inliers) for fewer than 30.
+Plane corridor_plane(const Matrix3X& points, const std::vector<bool>& ground, const std::vector<double>& corridor) {
+  std::vector<Eigen::Index> near;
+  for (Eigen::Index i = 0; i < points.cols(); ++i)
+    if (ground[static_cast<std::size_t>(i)] && std::abs(points(0, i)) <= corridor[0] && std::abs(points(1, i)) <= corridor[1]) near.push_back(i);
+  Plane plane;
+  if (near.size() < 30) return plane;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto i : near) mean += points.col(i);
+  mean /= static_cast<double>(near.size());
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const auto i : near) scatter += (points.col(i) - mean) * (points.col(i) - mean).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(scatter);
+  Eigen::Vector3d n = eigen.eigenvectors().col(0);
+  if (n.z() < 0) n = -n;
+  plane.normal = n;
+  plane.offset = -n.dot(mean);
+  plane.inliers = static_cast<Eigen::Index>(near.size());
+  return plane;
+}
+
+}  // namespace
 
 Plane remove_ground(const Matrix3X& points, const Eigen::Vector3d& sensor, const PreprocessOptions& o,
                     std::vector<bool>& ground) {
@@ -145,6 +178,7 @@ PreprocessedFrame preprocess_sweep(PointCloud cloud, const Eigen::Isometry3d& ex
   if (points.cols() >= 3) {
     std::vector<bool> ground;
     frame.ground = remove_ground(points, injection * extrinsic.translation(), o, ground);
+    if (!o.ground_cue_corridor.empty()) frame.ground = corridor_plane(points, ground, o.ground_cue_corridor);
     Matrix3X rest(3, points.cols());
     Eigen::Index n = 0;
     for (Eigen::Index i = 0; i < points.cols(); ++i)

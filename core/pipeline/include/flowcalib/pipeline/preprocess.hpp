@@ -41,6 +41,10 @@ struct PreprocessOptions {
   double ground_threshold = 0.15;   // RANSAC inlier distance, metres
   int ground_iterations = 200;
   double ground_max_tilt_deg = 10.0;  // the plane's normal within this of the vehicle z axis
+  // The ground cue's plane from the ground points within |x| <= [0] and |y| <= [1] of the
+  // vehicle's origin (the road the car stands on, not the far lane's camber or the kerbs);
+  // empty: the whole ground plane the removal fitted.
+  std::vector<double> ground_cue_corridor;
   double voxel = 0.3;               // metres; 0 keeps every point
   int min_points = 200;             // fewer non-ground points and the sample is skipped
   void validate() const;            // an Error "KEY: what is wrong" for the first broken constraint
