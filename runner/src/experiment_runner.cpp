@@ -75,15 +75,30 @@ struct DriveStageOutput {
   nlohmann::ordered_json json;  // null in keyframe mode
   std::vector<LongRow> long_rows;
 };
+// With no sample to fit the drive stage on (a detector loaded with `model:`, a dataset of
+// test scenes only), the drive_model.yaml beside the loaded model, as detect uses it; else
+// the defaults (no floor, no correlation).
+DriveCalibration loaded_drive_calibration(const Experiment& e, Log& log) {
+  const auto* model = e.detector.params.node().find("model");
+  const auto file = model != nullptr && !model->value.empty() ? fs::path(model->value).parent_path() / "drive_model.yaml" : fs::path();
+  if (file.empty() || !fs::exists(file)) {
+    log("  drive stage: nothing to fit it on and no drive_model.yaml beside a loaded model: no floor, no correlation");
+    return {};
+  }
+  log("  drive stage: nothing to fit it on; " + file.string() + ", the loaded model's");
+  return load_drive_calibration(file.string());
+}
+
 DriveStageOutput run_drive_stage(const Experiment& e, const Detector& detector,
                                                     const std::vector<const SampleRecord*>& fitting, const std::string& fitted_on,
                                                     const std::vector<const SampleRecord*>& test, const std::vector<EvalRecord>& evals,
-                                                    const fs::path& dir) {
+                                                    const fs::path& dir, Log& log) {
   const auto options = drive_options(e.drive);
   std::vector<Prediction> predictions;
   for (const auto* r : fitting) predictions.push_back(detector.predict(r->input));
-  const auto calibration = fit_drive_calibration(drives_of(fitting, predictions), options.tail_dof);
-  write_file_atomic(dir / "drive_model.yaml", drive_calibration_yaml(calibration, fitted_on));
+  const auto calibration = fitting.empty() ? loaded_drive_calibration(e, log)
+                                           : fit_drive_calibration(drives_of(fitting, predictions), options.tail_dof);
+  write_file_atomic(dir / "drive_model.yaml", drive_calibration_yaml(calibration, fitting.empty() ? "the loaded model's" : fitted_on));
   const auto mode = e.evaluation.get_string("mode");
   if (mode == "keyframe") return {};
   predictions.clear();
@@ -162,7 +177,7 @@ RunSummary run_variant(const Experiment& e, const std::vector<SampleRecord>& rec
   result.metrics = evaluate(evals, e.evaluation.get_int("calibration_bins"));
   result.seconds_per_sample = (seconds + predict_seconds) / static_cast<double>(test.size());
   const bool on_validation = !validation.empty();
-  const auto drive = run_drive_stage(e, *detector, on_validation ? validation : train, on_validation ? "val" : "train", test, evals, dir);
+  const auto drive = run_drive_stage(e, *detector, on_validation ? validation : train, on_validation ? "val" : "train", test, evals, dir, log);
   result.drive_tables = drive.markdown;
 
   write_file_atomic(dir / "predictions.csv", csv);

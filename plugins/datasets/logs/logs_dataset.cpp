@@ -76,6 +76,7 @@ void LogsOptions::validate() const {
     throw Error("seconds: 0 (a log is one scene) or at least one keyframe interval (" + param_text(keyframe_interval) + " s)");
   if (!(rate_hz > 0)) throw Error("rate_hz: must be above 0");
   if (!(max_gap > 0)) throw Error("max_gap: must be above 0 s");
+  if (copies < 1 || copies > 1000) throw Error("copies: " + std::to_string(copies) + " is not within 1 and 1000");
 }
 
 LogsDataset::LogsDataset(const LogsOptions& o) {
@@ -93,12 +94,15 @@ LogsDataset::LogsDataset(const LogsOptions& o) {
   for (std::size_t l = 0; l < logs_.size(); ++l) {
     auto& log = logs_[l];
     mark_keyframes(log.sweeps, o.keyframe_interval);
-    const auto add_scene = [&](std::size_t first, std::size_t last, std::string name) {
-      SceneInfo scene;
-      scene.name = std::move(name), scene.split = split.at(log.name), scene.extrinsic = log.extrinsic;
-      scene.sweeps.assign(log.sweeps.begin() + static_cast<std::ptrdiff_t>(first), log.sweeps.begin() + static_cast<std::ptrdiff_t>(last) + 1);
-      scenes_.push_back(std::move(scene));
-      parts_.push_back({l, first});
+    const auto add_scene = [&](std::size_t first, std::size_t last, const std::string& name) {
+      for (int copy = 0; copy < o.copies; ++copy) {  // each copy a drive of its own, with its own injected error
+        SceneInfo scene;
+        scene.name = copy == 0 ? name : name + "~" + std::to_string(copy);
+        scene.split = split.at(log.name), scene.extrinsic = log.extrinsic;
+        scene.sweeps.assign(log.sweeps.begin() + static_cast<std::ptrdiff_t>(first), log.sweeps.begin() + static_cast<std::ptrdiff_t>(last) + 1);
+        scenes_.push_back(std::move(scene));
+        parts_.push_back({l, first});
+      }
     };
     if (per_scene == 0) {
       add_scene(0, log.sweeps.size() - 1, log.name);
@@ -125,6 +129,8 @@ const ParamTable<LogsOptions>& table() {
   static const auto instance = [] {
     ParamTable<LogsOptions> t;
     t.add("logs", [](auto& o) -> auto& { return o.logs; }, "log folders (points/, poses.tum, times.txt, extrinsic.txt), or folders of them")
+        .add("copies", [](auto& o) -> auto& { return o.copies; },
+             "scenes made of each stretch of a log (NAME, NAME~1, ...): in drive mode each a drive with an error of its own")
         .add("points", [](auto& o) -> auto& { return o.points; }, "or one log part by part: its folder of point files")
         .add("poses", [](auto& o) -> auto& { return o.poses; }, "with points: its TUM poses, the vehicle in the world (optional)")
         .add("times", [](auto& o) -> auto& { return o.times; }, "with points: its times, one a sweep (optional)")

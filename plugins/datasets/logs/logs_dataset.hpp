@@ -24,6 +24,7 @@ struct LogsOptions {
   double keyframe_interval = 0.5;             // 2 Hz keyframes, as nuScenes' and the paper's
   double rate_hz = 10;                        // assumed where a log has neither times nor poses
   double max_gap = 1;                         // seconds between sweeps past which a log is refused
+  int copies = 1;                             // scenes of each stretch: many injected drives of one log
   void validate() const;                      // an Error naming the first broken constraint
 };
 

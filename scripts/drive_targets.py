@@ -1,0 +1,60 @@
+#!/usr/bin/env python3
+"""The drive targets of docs/RESULTS.md ("Real logs") from runs' drives.csv: misaligned drives
+(an axis at 0.5 degrees or more) ending with exactly their axes called misaligned, aligned
+drives ending misaligned (false alarms; the run's own tables count those ever called
+misaligned), and each axis's final angle MAE where it was estimated; counts with 95 % Wilson
+intervals, per variant and over all the variants given.
+
+Usage: scripts/drive_targets.py VARIANT_DIR [VARIANT_DIR...]
+"""
+import csv
+import math
+import pathlib
+import sys
+
+AXES = ("roll", "pitch", "yaw")
+
+
+def wilson(k, n, z=1.96):
+    if n == 0:
+        return "n/a"
+    p, d = k / n, 1 + z * z / n
+    centre, half = p + z * z / (2 * n), z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+    low, high = max(0.0, (centre - half) / d), min(1.0, (centre + half) / d)
+    return f"{k}/{n} = {100 * p:.1f} % [{100 * low:.1f}, {100 * high:.1f}]"
+
+
+def exact(row):
+    return all((abs(float(row[f"{a}_true"])) >= 0.5) == (row[f"{a}_decision"] == "misaligned") for a in AXES)
+
+
+def tally(rows):
+    misaligned = [r for r in rows if r["combination"] != "aligned"]
+    aligned = [r for r in rows if r["combination"] == "aligned"]
+    errors = {a: [abs(float(r[f"{a}_deg"]) - float(r[f"{a}_true"])) for r in rows if r[f"{a}_deg"]] for a in AXES}
+    return (sum(map(exact, misaligned)), len(misaligned), sum(r["decision"] == "misaligned" for r in aligned), len(aligned), errors)
+
+
+def line(name, t):
+    k, n, fa, m, errors = t
+    mae = ", ".join(f"{a} {sum(e) / len(e):.3f} ({len(e)})" if e else f"{a} n/a" for a, e in errors.items())
+    return f"| {name} | {wilson(k, n)} | {wilson(fa, m)} | {mae} |"
+
+
+def main():
+    if len(sys.argv) < 2:
+        sys.exit(__doc__)
+    print("| variant | exactly their axes, misaligned drives | aligned drives ending misaligned | final angle MAE, deg (drives) |")
+    print("| --- | --- | --- | --- |")
+    every = []
+    for folder in map(pathlib.Path, sys.argv[1:]):
+        with open(folder / "drives.csv", newline="") as f:
+            rows = list(csv.DictReader(f))
+        every += rows
+        print(line(f"{folder.parent.name}/{folder.name}", tally(rows)))
+    if len(sys.argv) > 2:
+        print(line("all", tally(every)))
+
+
+if __name__ == "__main__":
+    main()
