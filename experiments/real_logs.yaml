@@ -2,7 +2,7 @@
 # copied into `copies` drives, each drive holding one error of the paper's mix for the whole
 # log (drive mode), nothing fitted (the model and its drive_model.yaml as detect loads
 # them). As committed it runs on the first sweeps of the development logs in tests/data/real
-# (a minute); docs/RESULTS.md's figures are of the whole logs:
+# (12 s); docs/RESULTS.md's figures are of the whole logs:
 #   build/bin/flowcalib run experiments/real_logs.yaml --out runs/real_logs \
 #     --set variants.nuscenes.dataset.logs=[DIR/nuscenes-scene-0523] \
 #     --set variants.kitti.dataset.logs=[DIR/kitti-raw-straight,DIR/kitti-raw-stopping]

@@ -3,10 +3,12 @@
 #include <catch2/catch.hpp>
 
 #include <array>
+#include <set>
 
 #include "drive_fixture.hpp"
 #include "flowcalib/data/log_folder.hpp"
 #include "flowcalib/data/point_files.hpp"
+#include "flowcalib/runner/drive_eval.hpp"
 #include "flowcalib/util/error.hpp"
 #include "logs_dataset.hpp"
 #include "test_helpers.hpp"
@@ -146,6 +148,15 @@ TEST_CASE("the logs dataset splits logs by name and cuts each into scenes that s
   CHECK(data.scenes()[1].sweeps.front().timestamp == data.scenes()[0].sweeps.back().timestamp);
   CHECK(data.sweep_files(1, 0).front().filename() == "100020.bin");
   CHECK(data.scenes()[3].sweeps.size() == 11);  // a scene shorter than `seconds` at a log's end
+
+  o.copies = 3;  // each stretch three drives of its own
+  std::vector<std::string> copied;
+  const LogsDataset copies(o);
+  for (const auto& s : copies.scenes()) copied.push_back(s.name);
+  CHECK(copied == std::vector<std::string>{"a-0", "a-0~1", "a-0~2", "a-1", "a-1~1", "a-1~2", "b-0", "b-0~1", "b-0~2", "c-0", "c-0~1", "c-0~2"});
+  o.copies = 0;
+  CHECK_THROWS_WITH(o.validate(), Catch::Contains("copies: 0 is not within 1 and 1000"));
+  o.copies = 1;
 
   o.train_logs = {"a"};
   CHECK_THROWS_WITH(LogsDataset(o), Catch::Contains("log 'c' is in none of train_logs, val_logs, test_logs"));
@@ -301,4 +312,25 @@ TEST_CASE("refit_references takes each cue's zero from known-good drives and kee
   const auto b = test::run_flowcalib("validate " + bad.string());
   CHECK(b.status == 1);
   CHECK_THAT(b.output, Catch::Contains("refit_references: needs model: PATH"));
+}
+
+TEST_CASE("experiments/real_logs.yaml: a real log copied into drives with injected errors, judged by the shipped model and its drive stage") {
+  const auto source = fs::path(FLOWCALIB_SOURCE_DIR);
+  const auto out = test::temp_dir("real-logs") / "run";
+  const auto c = test::run_flowcalib("run " + (source / "experiments/real_logs.yaml").string() + " --variant nuscenes --out " + out.string() +
+                                     " --set variants.nuscenes.dataset.logs=[" + (kReal / "nuscenes-scene-0523").string() + "]" +
+                                     " --set detector.params.model=" + (source / "models/synthetic-hdl32e/default/model.fcm").string());
+  INFO(c.output);
+  REQUIRE(c.status == 0);
+  CHECK_THAT(c.output, Catch::Contains("test 20 (nuscenes-scene-0523-0, nuscenes-scene-0523-0~1,") &&
+                           Catch::Contains("drive stage: nothing to fit it on; " + (source / "models/synthetic-hdl32e/default/drive_model.yaml").string()));
+  const auto drives = test::csv_rows(out / "nuscenes" / "drives.csv");
+  CHECK(drives.size() == 21);
+  std::set<std::string> errors;  // each copy its own injected error
+  for (std::size_t d = 1; d < drives.size(); ++d) errors.insert(drives[d][3] + drives[d][4] + drives[d][5]);
+  CHECK(errors.size() == 20);
+  const auto shipped = load_drive_calibration((source / "models/synthetic-hdl32e/default/drive_model.yaml").string());
+  const auto used = load_drive_calibration((out / "nuscenes" / "drive_model.yaml").string());
+  CHECK(used.floor_deg == shipped.floor_deg);
+  CHECK(used.correlation == shipped.correlation);
 }
