@@ -2,8 +2,9 @@
 """The drive targets of docs/RESULTS.md ("Real logs") from runs' drives.csv: misaligned drives
 (an axis at 0.5 degrees or more) ending with exactly their axes called misaligned, aligned
 drives ending misaligned (false alarms; the run's own tables count those ever called
-misaligned), and each axis's final angle MAE where it was estimated; counts with 95 % Wilson
-intervals, per variant and over all the variants given.
+misaligned), change points on aligned drives, the share of final 95 % intervals (timeline.csv)
+that hold the true angle, and each axis's final angle MAE where it was estimated; counts with
+95 % Wilson intervals, per variant and over all the variants given.
 
 Usage: scripts/drive_targets.py VARIANT_DIR [VARIANT_DIR...]
 """
@@ -28,28 +29,46 @@ def exact(row):
     return all((abs(float(row[f"{a}_true"])) >= 0.5) == (row[f"{a}_decision"] == "misaligned") for a in AXES)
 
 
+def covers(row, axis):
+    low, high = row[f"{axis}_low"], row[f"{axis}_high"]
+    return float(low) <= float(row[f"{axis}_true"]) <= float(high)
+
+
 def tally(rows):
     misaligned = [r for r in rows if r["combination"] != "aligned"]
     aligned = [r for r in rows if r["combination"] == "aligned"]
+    estimated = [(r, a) for r in rows for a in AXES if r[f"{a}_deg"]]
     errors = {a: [abs(float(r[f"{a}_deg"]) - float(r[f"{a}_true"])) for r in rows if r[f"{a}_deg"]] for a in AXES}
-    return (sum(map(exact, misaligned)), len(misaligned), sum(r["decision"] == "misaligned" for r in aligned), len(aligned), errors)
+    return (sum(map(exact, misaligned)), len(misaligned), sum(r["decision"] == "misaligned" for r in aligned), len(aligned),
+            sum(int(r["changes"]) for r in aligned), sum(covers(r, a) for r, a in estimated), len(estimated), errors)
 
 
 def line(name, t):
-    k, n, fa, m, errors = t
+    k, n, fa, m, changes, covered, intervals, errors = t
     mae = ", ".join(f"{a} {sum(e) / len(e):.3f} ({len(e)})" if e else f"{a} n/a" for a, e in errors.items())
-    return f"| {name} | {wilson(k, n)} | {wilson(fa, m)} | {mae} |"
+    return f"| {name} | {wilson(k, n)} | {wilson(fa, m)} | {changes} | {wilson(covered, intervals)} | {mae} |"
+
+
+def final_intervals(folder, rows):
+    """Each drive's row with its axes' last 95 % interval from timeline.csv (x_low, x_high)."""
+    with open(folder / "timeline.csv", newline="") as f:
+        last = {r["drive"]: r for r in csv.DictReader(f)}
+    for row in rows:
+        for a in AXES:
+            row[f"{a}_low"], row[f"{a}_high"] = last[row["drive"]][f"{a}_low_deg"], last[row["drive"]][f"{a}_high_deg"]
+    return rows
 
 
 def main():
     if len(sys.argv) < 2:
         sys.exit(__doc__)
-    print("| variant | exactly their axes, misaligned drives | aligned drives ending misaligned | final angle MAE, deg (drives) |")
-    print("| --- | --- | --- | --- |")
+    print("| variant | exactly their axes, misaligned drives | aligned drives ending misaligned | change points, aligned drives "
+          "| final intervals holding the true angle | final angle MAE, deg (drives) |")
+    print("| --- | --- | --- | ---: | --- | --- |")
     every = []
     for folder in map(pathlib.Path, sys.argv[1:]):
         with open(folder / "drives.csv", newline="") as f:
-            rows = list(csv.DictReader(f))
+            rows = final_intervals(folder, list(csv.DictReader(f)))
         every += rows
         print(line(f"{folder.parent.name}/{folder.name}", tally(rows)))
     if len(sys.argv) > 2:

@@ -334,3 +334,47 @@ TEST_CASE("experiments/real_logs.yaml: a real log copied into drives with inject
   CHECK(used.floor_deg == shipped.floor_deg);
   CHECK(used.correlation == shipped.correlation);
 }
+
+TEST_CASE("experiments/real_floor.yaml fits the drive stage on the other real logs, of other rates, and detect --drive-model takes it") {
+  const auto source = fs::path(FLOWCALIB_SOURCE_DIR);
+  const auto out = test::temp_dir("real-floor") / "run";
+  const auto model = source / "models/synthetic-hdl32e/default";
+  const auto logs = "[" + (kReal / "nuscenes-scene-0523").string() + "," + (kReal / "kitti-raw-straight").string() + "," +
+                    (kReal / "kitti-raw-stopping").string() + "]";
+  const auto c = test::run_flowcalib("run " + (source / "experiments/real_floor.yaml").string() + " --variant kitti_stopping --out " +
+                                     out.string() + " --set dataset.logs=" + logs + " --set detector.params.model=" + (model / "model.fcm").string());
+  INFO(c.output);
+  REQUIRE(c.status == 0);
+  CHECK_THAT(c.output, !Catch::Contains("give no sample"));  // the 2 Hz nuScenes keyframes give samples of 2 frames
+  const auto fitted = load_drive_calibration((out / "kitti_stopping" / "drive_model.yaml").string());
+  CHECK(fitted.floor_deg[0] > 0.3);  // the nuScenes log's roll (+1.05 on its first second), not the synthetic floor of 0
+  CHECK(load_drive_calibration((model / "drive_model.yaml").string()).floor_deg[0] == 0);
+  CHECK(test::read(out / "kitti_stopping" / "drive_model.yaml").find("fitted_on: \"val\"") != std::string::npos);
+
+  // detect with that drive stage: the same estimate, its interval widened by the floor.
+  const auto interval = [&](const std::string& extra, const std::string& name) {
+    const auto dir = test::temp_dir("real-floor") / name;
+    const auto d = test::run_flowcalib("detect --log " + (kReal / "nuscenes-scene-0523").string() + " --out " + dir.string() + extra);
+    INFO(d.output);
+    REQUIRE(d.status == 0);
+    const auto rows = test::csv_rows(dir / "timeline.csv");
+    return std::array<double, 3>{std::stod(rows.back()[2]), std::stod(rows.back()[3]), std::stod(rows.back()[4])};
+  };
+  const auto shipped = interval("", "shipped");
+  const auto floored = interval(" --drive-model " + (out / "kitti_stopping" / "drive_model.yaml").string(), "floored");
+  CHECK(floored[0] == Approx(shipped[0]));
+  CHECK(floored[2] - floored[1] > shipped[2] - shipped[1] + 1.0);
+  CHECK(floored[1] < 0);  // the interval now holds the published calibration's zero
+
+  // The same file through a run's drive.calibration; a missing one is an error naming it.
+  const auto again = test::run_flowcalib("run " + (source / "experiments/real_floor.yaml").string() + " --variant kitti_stopping --out " +
+                                         (out.parent_path() / "again").string() + " --set dataset.logs=" + logs + " --set detector.params.model=" +
+                                         (model / "model.fcm").string() + " --set drive.calibration=" + (out / "kitti_stopping" / "drive_model.yaml").string());
+  INFO(again.output);
+  REQUIRE(again.status == 0);
+  CHECK(load_drive_calibration((out.parent_path() / "again" / "kitti_stopping" / "drive_model.yaml").string()).floor_deg == fitted.floor_deg);
+  const auto missing = test::run_flowcalib("run " + (source / "experiments/real_floor.yaml").string() + " --out " + (out.parent_path() / "missing").string() +
+                                           " --set drive.calibration=/no/such/drive_model.yaml");
+  CHECK(missing.status != 0);
+  CHECK_THAT(missing.output, Catch::Contains("drive.calibration: /no/such/drive_model.yaml: no such file"));
+}

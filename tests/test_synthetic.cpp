@@ -113,4 +113,10 @@ TEST_CASE("the sample builder picks n_t farthest-apart frames of each keyframe i
   CHECK(build_samples(data, 11).size() == 6);
   CHECK(build_samples(data, 12).empty());
   CHECK_THROWS(build_samples(data, 1));
+  const auto fewer = build_samples(data, 12, 1, true);  // sample.short_intervals: fewer_frames
+  REQUIRE(fewer.size() == 6);
+  CHECK(fewer[0].frames.size() == 11);  // every sweep of the interval
+  CHECK(fewer[0].frames.front() == 0);
+  CHECK(fewer[0].frames.back() == 10);
+  CHECK(build_samples(data, 5, 1, true)[0].frames == samples[0].frames);  // a full interval: the same frames
 }

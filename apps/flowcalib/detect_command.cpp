@@ -30,7 +30,7 @@ namespace {
 
 struct DetectArgs {
   fs::path model, out;
-  std::string nuscenes, version, scene, kitti, sequence, log, points, poses, poses_format, times, extrinsic, sensor;
+  std::string nuscenes, version, scene, kitti, sequence, log, points, poses, poses_format, times, extrinsic, sensor, drive_model;
   double rate = 0;
   int threads = 0;
   std::vector<std::string> overrides;
@@ -171,6 +171,8 @@ ConfigNode detect_config(const DetectArgs& a) {
   config.child("run").child("cache") = ConfigNode::scalar("false");
   config.child("run").child("threads") = ConfigNode::scalar(std::to_string(a.threads));
   config.child("sample").child("max_test_samples") = ConfigNode::scalar("0");
+  config.child("sample").child("short_intervals") = ConfigNode::scalar("fewer_frames");  // a log of 2 Hz keyframes: 2 frames
+  if (!a.drive_model.empty()) config.child("drive").child("calibration") = ConfigNode::scalar(a.drive_model, {"--drive-model", 0});
   const auto model = variant_dir / "model.fcm";
   if (!fs::exists(model)) throw Error("--model: " + model.string() + " is missing (the variant saved no fitted model)");
   config.child("detector").child("params").child("model") = ConfigNode::scalar(model.string());
@@ -187,10 +189,9 @@ double model_sweep_rate(const fs::path& model) {
   return rate != nullptr && rate->is_number() ? rate->get<double>() : 0;
 }
 
-// The frames of a sample on this log: the model's, or as many sweeps as a keyframe interval
-// holds where it holds fewer (2 on a log of keyframes only), said in the log.
-int log_frames(const Dataset& data, int model_frames, double model_rate, const Globals& g) {
-  int frames = model_frames;
+// Each log's rate and the frames of its samples: the model's, or as many sweeps as a
+// keyframe interval holds where it holds fewer (2 on a log of keyframes only).
+void note_log_rates(const Dataset& data, int model_frames, double model_rate, const Globals& g) {
   for (const auto& scene : data.scenes()) {
     const int sweeps = sweeps_per_keyframe_interval(scene.sweeps);
     const double seconds = scene.sweeps.empty() ? 0 : scene.sweeps.back().timestamp - scene.sweeps.front().timestamp;
@@ -199,13 +200,11 @@ int log_frames(const Dataset& data, int model_frames, double model_rate, const G
                   "): one keyframe interval, 0.5 s, is the least a log can be judged on");
     const double rate = sweep_rate_hz(scene.sweeps);
     std::string line = scene.name + ": " + format_number(rate, 1) + " Hz sweeps, " + std::to_string(sweeps) + " a keyframe interval";
-    if (sweeps < frames) line += ": " + std::to_string(sweeps) + " frames a sample, where the model takes " + std::to_string(model_frames);
+    if (sweeps < model_frames) line += ": " + std::to_string(sweeps) + " frames a sample, where the model takes " + std::to_string(model_frames);
     if (model_rate > 0 && std::abs(rate - model_rate) > 0.1 * model_rate)
       line += " (the model was fitted on " + format_number(model_rate, 1) + " Hz sweeps)";
     g.note(line);
-    frames = std::min(frames, sweeps);
   }
-  return frames;
 }
 
 std::string signed_deg(double v) {
@@ -293,14 +292,10 @@ void detect(DetectArgs a, const Globals& g) {
   }
   const PluginRegistry registry(PluginRegistry::default_search_path());
   auto config = detect_config(a);
-  auto e = resolve_experiment(config, variant_name(a.model), registry);
+  const auto e = resolve_experiment(config, variant_name(a.model), registry);
   const auto data = make_dataset(*e.dataset.descriptor, e.dataset.params);
   for (const auto& line : data->assumptions()) g.note("note: " + line);
-  const int model_frames = e.sample.get_int("frames");
-  if (const int frames = log_frames(*data, model_frames, model_sweep_rate(a.model), g); frames != model_frames) {
-    config.child("sample").child("frames") = ConfigNode::scalar(std::to_string(frames), {"flowcalib detect", 0});
-    e = resolve_experiment(config, variant_name(a.model), registry);
-  }
+  note_log_rates(*data, e.sample.get_int("frames"), model_sweep_rate(a.model), g);
   auto detector = make_detector(*e.detector.descriptor, e.detector.params);
   fs::create_directories(a.out);
   const auto log = [&g](const std::string& line) { g.note(line); };
@@ -316,8 +311,8 @@ void detect(DetectArgs a, const Globals& g) {
   if (samples.empty())
     throw Error("detect: no keyframe to judge in the log (" + std::to_string(records.size()) +
                 " keyframes with a full interval before them, all skipped or none: is the log shorter than one keyframe interval?)");
-  const auto calibration = load_drive_calibration((a.model / "drive_model.yaml").string());
   const auto options = drive_options(e.drive);
+  const auto calibration = load_drive_calibration(options.calibration.empty() ? (a.model / "drive_model.yaml").string() : options.calibration);
   const auto drives = group_drives(samples);
   std::vector<DriveOutcome> outcomes;
   std::string verdicts;
@@ -348,6 +343,10 @@ void add_detect_command(CLI::App& app, Globals& g) {
                          "without --model: the shipped model of this sensor's synthetic twin, hdl32e (nuScenes' LiDAR, 20 Hz; the "
                          "default) or hdl64e (KITTI's, 10 Hz)")
       ->excludes("--model");
+  detect_cmd->add_option("--drive-model", a->drive_model,
+                         "the drive stage's floor, correlation and prior from this drive_model.yaml (one fitted on known-good "
+                         "drives of the car: README, \"Your own logs\"), not the model's")
+      ->check(CLI::ExistingFile);
   detect_cmd->add_option("--out", a->out, "where timeline.csv and verdict.txt go")->required();
   const auto* group = "Log (one of)";
   auto* log = detect_cmd->add_option("--log", a->log, "a log folder: points/, and poses.tum, times.txt, extrinsic.txt where it has them")->group(group);

@@ -95,7 +95,7 @@ std::string drive_calibration_yaml(const DriveCalibration& c, const std::string&
     return "[" + param_text(v[0]) + ", " + param_text(v[1]) + ", " + param_text(v[2]) + "]";
   };
   return "# The drive stage's calibration (docs/DRIVE.md section 5), per axis roll, pitch, yaw.\ncorrelation: " +
-         list(c.correlation) + "\nfloor_deg: " + list(c.floor_deg) + "\nprior: " + list(c.prior) + "\nfitted_on: \"" + fitted_on + "\"\n";
+         list(c.correlation) + "\nfloor_deg: " + list(c.floor_deg) + "\nprior: " + list(c.prior) + "\nfitted_on: " + nlohmann::json(fitted_on).dump() + "\n";  // JSON's string is YAML's
 }
 
 DriveCalibration load_drive_calibration(const std::string& file) {

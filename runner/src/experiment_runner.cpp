@@ -75,18 +75,26 @@ struct DriveStageOutput {
   nlohmann::ordered_json json;  // null in keyframe mode
   std::vector<LongRow> long_rows;
 };
-// With no sample to fit the drive stage on (a detector loaded with `model:`, a dataset of
-// test scenes only), the drive_model.yaml beside the loaded model, as detect uses it; else
-// the defaults (no floor, no correlation).
-DriveCalibration loaded_drive_calibration(const Experiment& e, Log& log) {
+// The drive stage's calibration and what it was fitted on: drive.calibration's file where one
+// is given; else fitted on the validation split's drives (else the training split's); with
+// none (a detector loaded with `model:`, a dataset of test scenes only), the drive_model.yaml
+// beside the loaded model, as detect uses it; else the defaults (no floor, no correlation).
+std::pair<DriveCalibration, std::string> drive_calibration_of(const Experiment& e, const DriveOptions& options,
+                                                              const std::vector<DriveRecord>& fitting, const std::string& fitted_on,
+                                                              Log& log) {
+  if (!options.calibration.empty()) {
+    log("  drive stage: drive.calibration, " + options.calibration);
+    return {load_drive_calibration(options.calibration), "drive.calibration: " + options.calibration};
+  }
+  if (!fitting.empty()) return {fit_drive_calibration(fitting, options.tail_dof), fitted_on};
   const auto* model = e.detector.params.node().find("model");
   const auto file = model != nullptr && !model->value.empty() ? fs::path(model->value).parent_path() / "drive_model.yaml" : fs::path();
   if (file.empty() || !fs::exists(file)) {
     log("  drive stage: nothing to fit it on and no drive_model.yaml beside a loaded model: no floor, no correlation");
-    return {};
+    return {{}, "nothing"};
   }
   log("  drive stage: nothing to fit it on; " + file.string() + ", the loaded model's");
-  return load_drive_calibration(file.string());
+  return {load_drive_calibration(file.string()), "the loaded model's"};
 }
 
 DriveStageOutput run_drive_stage(const Experiment& e, const Detector& detector,
@@ -95,10 +103,13 @@ DriveStageOutput run_drive_stage(const Experiment& e, const Detector& detector,
                                                     const fs::path& dir, Log& log) {
   const auto options = drive_options(e.drive);
   std::vector<Prediction> predictions;
-  for (const auto* r : fitting) predictions.push_back(detector.predict(r->input));
-  const auto calibration = fitting.empty() ? loaded_drive_calibration(e, log)
-                                           : fit_drive_calibration(drives_of(fitting, predictions), options.tail_dof);
-  write_file_atomic(dir / "drive_model.yaml", drive_calibration_yaml(calibration, fitting.empty() ? "the loaded model's" : fitted_on));
+  std::vector<DriveRecord> fitting_drives;  // none where drive.calibration gives the stage's
+  if (options.calibration.empty()) {
+    for (const auto* r : fitting) predictions.push_back(detector.predict(r->input));
+    fitting_drives = drives_of(fitting, predictions);
+  }
+  const auto [calibration, source] = drive_calibration_of(e, options, fitting_drives, fitted_on, log);
+  write_file_atomic(dir / "drive_model.yaml", drive_calibration_yaml(calibration, source));
   const auto mode = e.evaluation.get_string("mode");
   if (mode == "keyframe") return {};
   predictions.clear();
@@ -239,7 +250,7 @@ std::optional<std::string> short_interval_note(const Dataset& data, int frames) 
   }
   if (scenes.size() > named.size()) named.push_back("...");
   return "sample.frames " + std::to_string(frames) + ": " + std::to_string(total) + " keyframe intervals hold fewer sweeps and give no sample (" +
-         join(named) + "); a log of 2 Hz keyframes needs sample.frames: 2";
+         join(named) + "); a log of 2 Hz keyframes needs sample.frames: 2 or sample.short_intervals: fewer_frames";
 }
 
 }  // namespace
@@ -287,7 +298,8 @@ std::vector<Experiment> load_experiment(const RunRequest& request) {
     if (out.back().split_scenes.at("test").empty()) throw Error("variant '" + name + "': the dataset has no test scene (" + splits + ")");
     out.back().notes.push_back("splits: " + splits);
     for (const auto& assumption : data->assumptions()) out.back().notes.push_back("dataset: " + assumption);
-    if (const auto note = short_interval_note(*data, e.sample.get_int("frames"))) out.back().notes.push_back(*note);
+    if (e.sample.get_string("short_intervals") == "skip")
+      if (const auto note = short_interval_note(*data, e.sample.get_int("frames"))) out.back().notes.push_back(*note);
     for (const auto& format : e.evaluation.get_strings("plots")) {
       try {
         (void)plot_format(format);

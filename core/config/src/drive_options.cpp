@@ -1,5 +1,7 @@
 #include "flowcalib/config/drive_options.hpp"
 
+#include <filesystem>
+
 #include "flowcalib/util/error.hpp"
 
 namespace flowcalib {
@@ -25,7 +27,11 @@ const ParamTable<DriveOptions>& table() {
         .add("change_clip", [](auto& o) -> auto& { return o.change_clip; },
              "one keyframe adds at most this to the CUSUM (one outlier cannot raise an alarm)")
         .add("change_min_keyframes", [](auto& o) -> auto& { return o.change_min_keyframes; },
-             "keyframes of evidence in a segment before it decides or watches for a change");
+             "keyframes of evidence in a segment before it decides or watches for a change")
+        .add("calibration", [](auto& o) -> auto& { return o.calibration; },
+             "a drive_model.yaml (one fitted on real drives of the car, say) whose floor, correlation and prior the stage "
+             "takes, rather than fitting them on the run's validation scenes or reading those beside a loaded model "
+             "(\"\": none)");
     return t;
   }();
   return instance;
@@ -44,6 +50,7 @@ void DriveOptions::validate() const {
   if (!(change_threshold > 0)) throw Error("change_threshold: must be > 0");
   if (!(change_clip > 0)) throw Error("change_clip: must be > 0");
   if (change_min_keyframes < 1) throw Error("change_min_keyframes: must be >= 1");
+  if (!calibration.empty() && !std::filesystem::is_regular_file(calibration)) throw Error("calibration: " + calibration + ": no such file");
 }
 
 DriveOptions drive_options(const Params& params) { return table().read(params); }

@@ -25,6 +25,10 @@ const std::vector<ParamSpec>& sample_specs() {
   static const std::vector<ParamSpec> specs = {
       {"frames", ParamType::Int, "5", "n_t: frames per sample over the keyframe interval, the keyframe last", {}},
       {"keyframe_stride", ParamType::Int, "1", "use every k-th keyframe", {}},
+      {"short_intervals", ParamType::String, "skip",
+       "a keyframe interval of fewer sweeps than `frames`: skip it (every sample n_t frames, the paper's), or "
+       "fewer_frames: a sample of all its sweeps (a log of 2 Hz keyframes; logs of several rates in one run)",
+       {"skip", "fewer_frames"}},
       {"max_test_samples", ParamType::Int, "0", "at most this many test samples, the first in scene order (0: all)", {}},
   };
   return specs;

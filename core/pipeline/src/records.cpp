@@ -223,7 +223,8 @@ class Progress {
 }  // namespace
 
 std::vector<SampleSpec> experiment_samples(const Experiment& e, const Dataset& data) {
-  auto specs = build_samples(data, e.sample.get_int("frames"), e.sample.get_int("keyframe_stride"));
+  auto specs = build_samples(data, e.sample.get_int("frames"), e.sample.get_int("keyframe_stride"),
+                             e.sample.get_string("short_intervals") == "fewer_frames");
   const auto max_test = e.sample.get_int("max_test_samples");
   if (max_test > 0) {
     long test = 0;

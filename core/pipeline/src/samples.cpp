@@ -1,5 +1,6 @@
 #include "flowcalib/pipeline/samples.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "flowcalib/util/error.hpp"
@@ -16,7 +17,7 @@ std::vector<std::size_t> keyframes_of(const SceneInfo& scene) {
 
 }  // namespace
 
-std::vector<SampleSpec> build_samples(const Dataset& dataset, int n_frames, int keyframe_stride) {
+std::vector<SampleSpec> build_samples(const Dataset& dataset, int n_frames, int keyframe_stride, bool fewer_frames) {
   if (n_frames < 2) throw Error("sample.frames: needs at least 2 frames, got " + std::to_string(n_frames));
   if (keyframe_stride < 1) throw Error("sample.keyframe_stride: must be >= 1");
   std::vector<SampleSpec> out;
@@ -26,15 +27,16 @@ std::vector<SampleSpec> build_samples(const Dataset& dataset, int n_frames, int 
     for (std::size_t k = 1; k < keyframes.size(); k += static_cast<std::size_t>(keyframe_stride)) {
       const std::size_t first = keyframes[k - 1], last = keyframes[k];
       const auto span = static_cast<double>(last - first);
-      if (span + 1 < n_frames) continue;  // fewer sweeps in the interval than frames asked for
+      if (span + 1 < n_frames && !fewer_frames) continue;  // fewer sweeps in the interval than frames asked for
+      const int frames = std::min(n_frames, static_cast<int>(span) + 1);
       SampleSpec spec;
       spec.scene = s;
       spec.keyframe = last;
       spec.split = scenes[s].split;
       spec.id = scenes[s].name + "/" + std::to_string(k);
       // f_select: the farthest-apart time steps, evenly spread over the interval.
-      for (int j = 0; j < n_frames; ++j)
-        spec.frames.push_back(first + static_cast<std::size_t>(std::lround(span * j / (n_frames - 1))));
+      for (int j = 0; j < frames; ++j)
+        spec.frames.push_back(first + static_cast<std::size_t>(std::lround(span * j / (frames - 1))));
       out.push_back(std::move(spec));
     }
   }

@@ -1,6 +1,7 @@
 #pragma once
 // The options of the drive stage (runner/include/flowcalib/drive_monitor.hpp, docs/DRIVE.md),
 // in core so that experiment files are checked without the runner.
+#include <string>
 #include <vector>
 
 #include "flowcalib/config/params.hpp"
@@ -19,6 +20,7 @@ struct DriveOptions {
   double change_threshold = 20;     // CUSUM alarm level (log-likelihood ratio): 7 clipped keyframes
   double change_clip = 3;           // one keyframe adds at most this to the CUSUM
   int change_min_keyframes = 4;     // evidence in a segment before it decides or watches for a change
+  std::string calibration;          // a drive_model.yaml to take instead of fitting one ("" none)
   void validate() const;            // an Error "KEY: what is wrong" for the first broken constraint
 };
 DriveOptions drive_options(const Params& params);

@@ -18,8 +18,10 @@ struct SampleSpec {
 };
 
 // n_frames >= 2 frames per sample spread over the keyframe interval (the previous keyframe
-// to this one); every `keyframe_stride`-th keyframe that has a full interval before it.
-std::vector<SampleSpec> build_samples(const Dataset& dataset, int n_frames, int keyframe_stride = 1);
+// to this one); every `keyframe_stride`-th keyframe that has a full interval before it. An
+// interval of fewer sweeps is left out, or with `fewer_frames` gives a sample of all of them
+// (sample.short_intervals: a log of 2 Hz keyframes, logs of several rates in one run).
+std::vector<SampleSpec> build_samples(const Dataset& dataset, int n_frames, int keyframe_stride = 1, bool fewer_frames = false);
 // The scenes with keyframe intervals of fewer than n_frames sweeps, which build_samples
 // leaves out, and how many each has (every one of a 2 Hz log of keyframes for n_frames > 2).
 std::map<std::string, int> short_intervals(const Dataset& dataset, int n_frames);
