@@ -1,7 +1,8 @@
 # The drive protocol (docs/PROTOCOL.md section 7, ours): each test scene is one drive of
 # 20 s holding one error drawn from the paper's mix; the drive stage (docs/DRIVE.md) fuses
 # motion_geometry's keyframes and decides per axis. Variant `knock`: each test scene starts
-# aligned and is knocked at a random time in its middle half. About 7 minutes a mode on 2
+# aligned and is knocked at a random time in its middle half (knock_cusum: the same with the
+# CUSUM change detector, for comparison). About 7 minutes a mode on 2
 # cores (411 s for the 2080 samples of drive; drive_capped reuses them); docs/RESULTS.md's
 # figures are of scripts/drive_protocol.sh, the same with 200 drives.
 _base_: _base/synthetic.yaml
@@ -28,3 +29,6 @@ variants:
     detector.params.noise_fit: capped
   knock:
     evaluation.mode: knock
+  knock_cusum:                  # the change detector before the GLR: a shift of change_deg only
+    evaluation.mode: knock      # (reuses knock's samples)
+    drive.change_detector: cusum

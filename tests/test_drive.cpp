@@ -82,6 +82,41 @@ TEST_CASE("a knock in mid-drive is a change point near its time, and the estimat
   CHECK(monitor.state().axes[0].decision == AxisDecision::Aligned);
 }
 
+TEST_CASE("a knock larger than change_deg counts at its own size, on an axis whose keyframes drift together") {
+  DriveCalibration c;
+  c.correlation = {0.89, 0, 0};  // roll's on the synthetic drives: each keyframe's long-run spread 4.2 sigma
+  const auto knock = [&](ChangeDetector detector) {
+    DriveOptions o;
+    o.change_detector = detector;
+    DriveMonitor monitor(o, c, true);
+    Rng rng(21);
+    for (int k = 1; k <= 60; ++k) monitor.add(0.5 * k, estimate({k * 0.5 < 15 ? 0.0 : 3.0, 0, 0}, 0.3, rng));
+    REQUIRE(monitor.changes().size() == 1);
+    CHECK(monitor.changes().front().axis == 0);
+    CHECK(monitor.state().axes[0].estimate_deg == Approx(3.0).margin(0.3));
+    return monitor.changes().front();
+  };
+  const auto glr = knock(ChangeDetector::Glr);
+  CHECK(glr.changed_at == Approx(15.0).margin(1.0));
+  CHECK(glr.detected_at - 15.0 < 5.0);
+  // The CUSUM scores the shift at change_deg (0.5): about 0.9 a keyframe here, 23 keyframes.
+  CHECK(knock(ChangeDetector::Cusum).detected_at - 15.0 > 10.0);
+}
+
+TEST_CASE("no one keyframe adds more than change_clip to the change detector: six wild ones are no knock, seven are") {
+  const auto run = [](int wild) {
+    DriveMonitor monitor({}, {}, true);
+    Rng rng(4);
+    for (int k = 1; k <= 40; ++k) {
+      const bool out = k > 10 && k <= 10 + wild;
+      monitor.add(0.5 * k, estimate({out ? 50.0 : 0.0, 0, 0}, 0.1, rng));
+    }
+    return monitor.changes().size();
+  };
+  CHECK(run(6) == 0);  // 6 x 3 = 18 < 20
+  CHECK(run(7) >= 1);
+}
+
 TEST_CASE("probabilities only: log-odds add up to a decision by Wald's thresholds") {
   DriveOptions o;
   Prediction high, low;

@@ -120,30 +120,64 @@ double DriveMonitor::change_score(int axis, const Evidence& e, double direction)
   return std::clamp(score, -o_.change_clip, o_.change_clip);
 }
 
+// Estimates: a generalised likelihood ratio of a shift, over its start and its size
+// (docs/DRIVE.md section 4). For each start k, the shift delta of the keyframes since k from
+// the segment's fused estimate (their weighted median, so one wild keyframe does not set it;
+// |delta| >= change_deg) and its log-likelihood ratio, the sum of each keyframe's
+// (delta r_i - delta^2 / 2) / V_i clipped to +-change_clip, so that one keyframe adds at most
+// change_clip and a shift larger than change_deg counts at its own size. V_i is the keyframe's
+// long-run spread sigma_i^2 (1 + phi) / (1 - phi), so a slow drift is not a knock. The start
+// of the likeliest change where its ratio reaches change_threshold.
+std::optional<std::size_t> DriveMonitor::shift_start(int axis, const Evidence& next) const {
+  const auto& segment = segments_[static_cast<std::size_t>(axis)];  // fused before `next` joins it
+  const double phi = c_.correlation[static_cast<std::size_t>(axis)];
+  std::vector<double> residuals, weights;  // of the keyframes since k
+  double best = 0;
+  std::optional<std::size_t> start;
+  for (std::size_t k = segment.evidence.size() + 1; k-- > 0;) {
+    const Evidence& e = k == segment.evidence.size() ? next : segment.evidence[k];
+    const double spread = std::hypot(e.sigma * std::sqrt((1 + phi) / (1 - phi)), segment.spread);
+    residuals.push_back(e.value - segment.mean), weights.push_back(1 / (spread * spread));
+    const double median = weighted_median(residuals, weights);
+    const double shift = std::copysign(std::max(std::abs(median), o_.change_deg), median);
+    double ratio = 0;
+    for (std::size_t i = 0; i < residuals.size(); ++i)
+      ratio += std::clamp((shift * residuals[i] - 0.5 * shift * shift) * weights[i], -o_.change_clip, o_.change_clip);
+    if (ratio > best) best = ratio, start = k;
+  }
+  return best >= o_.change_threshold ? start : std::nullopt;
+}
+
 bool DriveMonitor::change_detected(int axis, const Evidence& next) {
   auto& s = segments_[static_cast<std::size_t>(axis)];
   if (static_cast<int>(s.evidence.size()) < o_.change_min_keyframes) return false;
+  const bool glr = estimates_ && o_.change_detector == ChangeDetector::Glr;
+  const std::optional<std::size_t> start = glr ? shift_start(axis, next) : cusum_start(axis, next);
+  if (!start) return false;
+  const double changed_at = *start < s.evidence.size() ? s.evidence[*start].time : next.time;
+  s.evidence.erase(s.evidence.begin(), s.evidence.begin() + static_cast<long>(*start));
+  s.cusum_up = s.cusum_down = 0;
+  changes_.push_back({axis, next.time, changed_at});
+  state_.axes[static_cast<std::size_t>(axis)].decision = AxisDecision::Undecided;
+  state_.axes[static_cast<std::size_t>(axis)].decided_at = AxisState::kNone;
+  return true;
+}
+
+// Page's two-sided CUSUM of change_score; for probabilities watched only toward the other
+// state (they measure the state, not a departure from it). The start of its run where it
+// alarms.
+std::optional<std::size_t> DriveMonitor::cusum_start(int axis, const Evidence& next) {
+  auto& s = segments_[static_cast<std::size_t>(axis)];
   const auto decision = state_.axes[static_cast<std::size_t>(axis)].decision;
-  // Probabilities measure the state, not a departure from it: watch for the other state.
-  const bool watch_up = estimates_ || decision == AxisDecision::Aligned;
-  const bool watch_down = estimates_ || decision == AxisDecision::Misaligned;
   const auto step = [&](bool watch, double& g, std::size_t& start, double direction) {
     if (!watch) return (g = 0, false);
     if (g <= 0) start = s.evidence.size();
     g = std::max(0.0, g + change_score(axis, next, direction));
     return g >= o_.change_threshold;
   };
-  std::size_t start = 0;
-  if (step(watch_up, s.cusum_up, s.up_start, +1)) start = s.up_start;
-  else if (step(watch_down, s.cusum_down, s.down_start, -1)) start = s.down_start;
-  else return false;
-  const double changed_at = start < s.evidence.size() ? s.evidence[start].time : next.time;
-  s.evidence.erase(s.evidence.begin(), s.evidence.begin() + static_cast<long>(start));
-  s.cusum_up = s.cusum_down = 0;
-  changes_.push_back({axis, next.time, changed_at});
-  state_.axes[static_cast<std::size_t>(axis)].decision = AxisDecision::Undecided;
-  state_.axes[static_cast<std::size_t>(axis)].decided_at = AxisState::kNone;
-  return true;
+  if (step(estimates_ || decision == AxisDecision::Aligned, s.cusum_up, s.up_start, +1)) return s.up_start;
+  if (step(estimates_ || decision == AxisDecision::Misaligned, s.cusum_down, s.down_start, -1)) return s.down_start;
+  return std::nullopt;
 }
 
 void DriveMonitor::update_axis(int axis, double time) {

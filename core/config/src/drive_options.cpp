@@ -21,6 +21,10 @@ const ParamTable<DriveOptions>& table() {
              "Student-t degrees of freedom of the robust fusion (small: outliers weigh less)")
         .add("evidence_weight", [](auto& o) -> auto& { return o.evidence_weight; },
              "detectors without estimates: the share of each keyframe's log-odds counted (keyframes are correlated)")
+        .add_enum("change_detector", [](auto& o) -> auto& { return o.change_detector; },
+                  {{ChangeDetector::Glr, "glr"}, {ChangeDetector::Cusum, "cusum"}},
+                  "estimates: glr (a shift's likelihood ratio over its start and size, ours) or cusum (Page's, of a "
+                  "shift of change_deg); probabilities always cusum")
         .add("change_deg", [](auto& o) -> auto& { return o.change_deg; }, "the smallest knock the change detector looks for, degrees")
         .add("change_threshold", [](auto& o) -> auto& { return o.change_threshold; },
              "CUSUM alarm level, a log-likelihood ratio")

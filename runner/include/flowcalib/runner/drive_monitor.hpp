@@ -76,12 +76,14 @@ class DriveMonitor {
   };
   struct Segment {
     std::vector<Evidence> evidence;
-    double cusum_up = 0, cusum_down = 0;
+    double cusum_up = 0, cusum_down = 0;        // probabilities' change detector
     std::size_t up_start = 0, down_start = 0;  // first evidence after each CUSUM's last zero
     double mean = 0, spread = 0;  // the evidence's fused estimate and its correlated standard error, as update_axis left them
   };
   void update_axis(int axis, double time);
   [[nodiscard]] bool change_detected(int axis, const Evidence& next);
+  [[nodiscard]] std::optional<std::size_t> shift_start(int axis, const Evidence& next) const;
+  [[nodiscard]] std::optional<std::size_t> cusum_start(int axis, const Evidence& next);
   [[nodiscard]] double change_score(int axis, const Evidence& e, double direction) const;
 
   DriveOptions o_;

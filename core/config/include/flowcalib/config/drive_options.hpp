@@ -8,6 +8,11 @@
 
 namespace flowcalib {
 
+// How the drive stage finds a knock in an axis's estimates (docs/DRIVE.md section 4): a
+// generalised likelihood ratio over the shift's start and size, or Page's CUSUM of a shift
+// of change_deg. Probabilities always take the CUSUM.
+enum class ChangeDetector { Glr, Cusum };
+
 // The `drive` section of an experiment (README: experiment files).
 struct DriveOptions {
   double aligned_max_deg = 0.4;     // H0 of an axis: |angle| <= this (the protocol's aligned)
@@ -16,6 +21,7 @@ struct DriveOptions {
   double miss = 0.01;               // beta: its chance of calling a misaligned axis aligned
   double tail_dof = 4;              // Student-t degrees of freedom of the fusion's weights
   double evidence_weight = 1.0;     // probabilities: the share of a keyframe's log-odds counted
+  ChangeDetector change_detector = ChangeDetector::Glr;
   double change_deg = 0.5;          // the smallest knock the change detector looks for
   double change_threshold = 20;     // CUSUM alarm level (log-likelihood ratio): 7 clipped keyframes
   double change_clip = 3;           // one keyframe adds at most this to the CUSUM
