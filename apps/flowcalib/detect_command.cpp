@@ -291,7 +291,7 @@ void detect(DetectArgs a, const Globals& g) {
     std::cout << "model: " << a.model.string() << " (shipped: " << shipped_name(a.sensor.empty() ? kDefaultSensor : a.sensor) << ", its PROVENANCE.md says what it was fitted on)\n";
   }
   const PluginRegistry registry(PluginRegistry::default_search_path());
-  auto config = detect_config(a);
+  const auto config = detect_config(a);
   const auto e = resolve_experiment(config, variant_name(a.model), registry);
   const auto data = make_dataset(*e.dataset.descriptor, e.dataset.params);
   for (const auto& line : data->assumptions()) g.note("note: " + line);
