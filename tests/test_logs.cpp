@@ -204,9 +204,9 @@ TEST_CASE("flowcalib detect --log judges each real log as its dataset calibrated
   const auto kitti = test::run_flowcalib("detect --log " + (kReal / "kitti-raw-straight").string() + " --sensor hdl64e --out " + (out / "kitti").string());
   CHECK(kitti.status == 0);
   CHECK_THAT(kitti.output, Catch::Contains("(shipped: synthetic-hdl64e/default") && !Catch::Contains("the model was fitted on"));
-  const auto none = test::run_flowcalib("detect --log " + (kReal / "kitti-raw-straight").string() + " --sensor vlp16 --out " + (out / "none").string());
+  const auto none = test::run_flowcalib("detect --log " + (kReal / "kitti-raw-straight").string() + " --sensor hdl128 --out " + (out / "none").string());
   CHECK(none.status == 1);
-  CHECK_THAT(none.output, Catch::Contains("no shipped model for --sensor vlp16") && Catch::Contains("(there are: hdl32e, hdl64e)"));
+  CHECK_THAT(none.output, Catch::Contains("no shipped model for --sensor hdl128") && Catch::Contains("(there are: hdl32e, hdl64e, os1_64, vlp16)"));
   // Each keyframe's cues as they read before the model's references: where the zero goes.
   const auto cues = test::csv_rows(out / "cues.csv");
   REQUIRE(cues.size() == 3);  // a header and the log's two keyframes

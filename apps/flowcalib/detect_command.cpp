@@ -341,7 +341,7 @@ void add_detect_command(CLI::App& app, Globals& g) {
                              shipped_name(kDefaultSensor));
   detect_cmd->add_option("--sensor", a->sensor,
                          "without --model: the shipped model of this sensor's synthetic twin, hdl32e (nuScenes' LiDAR, 20 Hz; the "
-                         "default) or hdl64e (KITTI's, 10 Hz)")
+                         "default), hdl64e (KITTI's, 10 Hz), os1_64 or vlp16 (10 Hz)")
       ->excludes("--model");
   detect_cmd->add_option("--drive-model", a->drive_model,
                          "the drive stage's floor, correlation and prior from this drive_model.yaml (one fitted on known-good "
