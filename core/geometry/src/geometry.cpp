@@ -1,5 +1,6 @@
 #include "flowcalib/geometry/geometry.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
@@ -111,6 +112,16 @@ Matrix3X voxel_downsample(const Matrix3X& points, double voxel, VoxelPoint keep)
     out.col(static_cast<Eigen::Index>(i)) =
         keep == VoxelPoint::First ? Eigen::Vector3d(points.col(ordered[i]->first)) : Eigen::Vector3d(ordered[i]->sum / ordered[i]->count);
   return out;
+}
+
+PrincipalAxes principal_axes(const Matrix3X& points, const std::vector<Eigen::Index>& indices) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto i : indices) mean += points.col(i);
+  mean /= static_cast<double>(indices.size());
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const auto i : indices) scatter += (points.col(i) - mean) * (points.col(i) - mean).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(scatter);
+  return {mean, eigen.eigenvalues(), eigen.eigenvectors()};
 }
 
 }  // namespace flowcalib

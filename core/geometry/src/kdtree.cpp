@@ -1,7 +1,8 @@
 #include "flowcalib/geometry/kdtree.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <nanoflann.hpp>
+
+#include "flowcalib/geometry/geometry.hpp"
 
 namespace flowcalib {
 namespace {
@@ -58,15 +59,10 @@ Eigen::Vector3d pca_normal(const KdTree& tree, Eigen::Index i, std::size_t k) {
   const Matrix3X& p = tree.points();
   tree.knn(p.col(i), k, idx, d2);
   if (idx.size() < 3) return Eigen::Vector3d::Zero();
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const auto j : idx) mean += p.col(j);
-  mean /= static_cast<double>(idx.size());
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (const auto j : idx) cov += (p.col(j) - mean) * (p.col(j) - mean).transpose();
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  const auto pca = principal_axes(p, idx);
   // Neighbours along a line (one LiDAR ring, a pole's edge) fix no plane: no normal.
-  if (eig.eigenvalues()(1) < 0.01 * eig.eigenvalues()(2)) return Eigen::Vector3d::Zero();
-  return eig.eigenvectors().col(0);  // smallest eigenvalue
+  if (pca.eigenvalues(1) < 0.01 * pca.eigenvalues(2)) return Eigen::Vector3d::Zero();
+  return pca.axes.col(0);  // smallest eigenvalue
 }
 
 }  // namespace

@@ -4,8 +4,6 @@
 #include <cmath>
 #include <unordered_map>
 
-#include <Eigen/Eigenvalues>
-
 #include "flowcalib/data/point_files.hpp"
 #include "flowcalib/geometry/geometry.hpp"
 #include "flowcalib/util/error.hpp"
@@ -108,16 +106,10 @@ Plane corridor_plane(const Matrix3X& points, const std::vector<bool>& ground, co
     if (ground[static_cast<std::size_t>(i)] && std::abs(points(0, i)) <= corridor[0] && std::abs(points(1, i)) <= corridor[1]) near.push_back(i);
   Plane plane;
   if (near.size() < 30) return plane;
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const auto i : near) mean += points.col(i);
-  mean /= static_cast<double>(near.size());
-  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
-  for (const auto i : near) scatter += (points.col(i) - mean) * (points.col(i) - mean).transpose();
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(scatter);
-  Eigen::Vector3d n = eigen.eigenvectors().col(0);
-  if (n.z() < 0) n = -n;
+  const auto pca = principal_axes(points, near);
+  const Eigen::Vector3d n = pca.axes.col(0).z() < 0 ? Eigen::Vector3d(-pca.axes.col(0)) : Eigen::Vector3d(pca.axes.col(0));
   plane.normal = n;
-  plane.offset = -n.dot(mean);
+  plane.offset = -n.dot(pca.mean);
   plane.inliers = static_cast<Eigen::Index>(near.size());
   return plane;
 }

@@ -124,7 +124,7 @@ class MotionGeometry final : public Detector {
         auto& n = fitted_.noise[c][a];
         if (!kSees[c][a] || !n.fitted || !o_.use_cue[c]) continue;
         const std::string name = std::string(kCueNames[c]) + " " + kAxisNames[a];
-        auto residuals = residuals_of[c][a].first;
+        const auto& residuals = residuals_of[c][a].first;
         if (residuals.size() < kMinReferenceSamples) {
           kept.push_back(name + " (" + std::to_string(residuals.size()) + ")");
           continue;

@@ -44,4 +44,13 @@ RobustRigidFit fit_rigid_robust(const Matrix3X& src, const Matrix3X& dst, int it
 enum class VoxelPoint { Centroid, First };
 Matrix3X voxel_downsample(const Matrix3X& points, double voxel, VoxelPoint keep = VoxelPoint::Centroid);
 
+// The mean of the points at `indices` (at least one) and the principal axes of their scatter:
+// eigenvalues ascending, the eigenvectors' columns in that order (the first a plane's normal).
+struct PrincipalAxes {
+  Eigen::Vector3d mean;
+  Eigen::Vector3d eigenvalues;
+  Eigen::Matrix3d axes;
+};
+PrincipalAxes principal_axes(const Matrix3X& points, const std::vector<Eigen::Index>& indices);
+
 }  // namespace flowcalib
