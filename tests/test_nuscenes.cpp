@@ -132,6 +132,19 @@ TEST_CASE("bad nuScenes databases give errors naming the table or token") {
     CHECK_THROWS_WITH(NuScenesDataset(fixture_options(root)),
                       Catch::Contains("sample_data 694595c9") && Catch::Contains("ego_pose_token '0000' points nowhere"));
   }
+  // nuscenes_table (fuzzer): a row of 7 fields, one given twice in place of
+  // calibrated_sensor_token, was taken for a whole row, and its missing extrinsic was read.
+  SECTION("a field given twice in place of one missing") {
+    const auto root = fixture_copy();
+    replace_in(root / "v1.01-fixture/sample_data.json",
+               R"("calibrated_sensor_token": "82130f5d48b806b62fec95989081337218fbf338ebcc95115d8afcebb305630c")",
+               R"("filename": "lidar/again.bin")");
+    CHECK_THROWS_WITH(NuScenesDataset(fixture_options(root)),
+                      Catch::Contains("sample_data.json: row") && Catch::Contains("no field 'calibrated_sensor_token'"));
+    const auto again = fixture_copy();
+    replace_in(again / "v1.01-fixture/sample_annotation.json", R"("rotation": [)", R"("translation": [1, 2, 3], "unused": [)");
+    CHECK_THROWS_WITH(NuScenesDataset(fixture_options(again)), Catch::Contains("no field 'rotation'"));
+  }
   SECTION("NaN or an overflow in a pose") {
     const auto root = fixture_copy();
     replace_in(root / "v1.01-fixture/ego_pose.json", "458.4931161174909", "1e999");

@@ -44,20 +44,23 @@ std::array<double, N> numbers(od::value v, const char* key) {
   return out;
 }
 
-// A pose's translation and rotation (w, x, y, z), read as the row's fields come.
+// A pose's translation and rotation (w, x, y, z), read as the row's fields come; a field
+// given twice counts once.
 struct PoseFields {
   std::array<double, 3> t{};
   std::array<double, 4> q{};
-  int seen = 0;
+  unsigned seen = 0;  // bit 0 translation, bit 1 rotation
+  void translation(od::value v) { t = numbers<3>(v, "translation"), seen |= 1U; }
+  void rotation(od::value v) { q = numbers<4>(v, "rotation"), seen |= 2U; }
   bool take(od::raw_json_string key, od::value v) {
-    if (key == "translation") return t = numbers<3>(v, "translation"), ++seen, true;
-    if (key == "rotation") return q = numbers<4>(v, "rotation"), ++seen, true;
+    if (key == "translation") return translation(v), true;
+    if (key == "rotation") return rotation(v), true;
     return false;
   }
   // `what()` names the row in an error; it is only called when there is one.
   template <class What>
   [[nodiscard]] Eigen::Isometry3d pose(const What& what) const {
-    if (seen != 2) throw RowError("no translation or rotation");
+    if (seen != 3U) throw RowError((seen & 1U) != 0 ? "no field 'rotation'" : "no field 'translation'");
     for (const double v : t)
       if (!std::isfinite(v)) throw Error(what() + ": translation is not finite");
     for (const double v : q)
@@ -66,15 +69,24 @@ struct PoseFields {
   }
 };
 
-// Calls take(key, value) for each field of the row, in the row's order (keys compared as
-// they stand in the file: the schema's keys need no unescaping); throws unless
-// `required` of them were taken (the fields it reads are there).
-template <class Take>
-int fields(od::object& row, int required, Take&& take) {
-  int taken = 0;
-  for (auto field : row) taken += take(field.key(), field.value()) ? 1 : 0;
-  if (taken < required) throw RowError("a field the reader needs is missing");
-  return taken;
+// Calls take(i, value) for each field of the row whose key is keys[i], in the row's order
+// (keys compared as they stand in the file: the schema's keys need no unescaping); a key
+// given twice counts once. take returning false ends the row: then false is returned.
+// Else throws naming the first of keys[0, required) the row lacks.
+template <std::size_t N, class Take>
+bool fields(od::object& row, const std::array<std::string_view, N>& keys, std::size_t required, Take&& take) {
+  static_assert(N <= 32);
+  std::uint32_t seen = 0;
+  for (auto field : row) {
+    const od::raw_json_string key = field.key();
+    const auto i = static_cast<std::size_t>(std::find_if(keys.begin(), keys.end(), [&](std::string_view k) { return key == k; }) - keys.begin());
+    if (i == N) continue;
+    if (!take(i, field.value())) return false;
+    seen |= std::uint32_t{1} << i;
+  }
+  for (std::size_t i = 0; i < required; ++i)
+    if ((seen >> i & 1U) == 0) throw RowError("no field '" + std::string(keys[i]) + "'");
+  return true;
 }
 
 template <class Map, class What>
@@ -147,7 +159,7 @@ SmallTables read_small_tables(const fs::path& dir, const std::string& channel, T
          const auto what = [&] { return "calibrated_sensor " + text; };
          if (lookup(channel_of_sensor, token_of(sensor), sensor, [&] { return what() + ": sensor_token"; }) != channel) return;
          PoseFields p;
-         p.t = numbers<3>(r["translation"], "translation"), p.q = numbers<4>(r["rotation"], "rotation"), p.seen = 2;
+         p.translation(r["translation"]), p.rotation(r["rotation"]);
          out.emplace_back(token_of(text), p.pose(what));
        }))
     for (auto& [k, v] : part) t.extrinsic.insert(k, v);
@@ -176,11 +188,12 @@ SmallTables read_small_tables(const fs::path& dir, const std::string& channel, T
   for (auto& part : read_table<std::vector<std::pair<Token, SampleRow>>>(dir / "sample.json", pool, [](od::object& r, auto& out) {
          SampleRow s;
          Token k;
-         fields(r, 3, [&](od::raw_json_string key, od::value v) {
-           if (key == "token") return k = token(v), true;
-           if (key == "scene_token") return s.scene = token(v), true;
-           if (key == "timestamp") return s.time = v.get_double() * kMicro, true;
-           return false;
+         static constexpr std::array<std::string_view, 3> kKeys = {"token", "scene_token", "timestamp"};
+         fields(r, kKeys, kKeys.size(), [&](std::size_t i, od::value v) {
+           if (i == 0) k = token(v);
+           if (i == 1) s.scene = token(v);
+           if (i == 2) s.time = v.get_double() * kMicro;
+           return true;
          });
          out.emplace_back(k, s);
        }))
@@ -197,24 +210,20 @@ std::vector<SweepRow> read_sweeps(const fs::path& dir, const SmallTables& t, Thr
   return concat(read_table<std::vector<SweepRow>>(dir / "sample_data.json", pool, [&](od::object& r, std::vector<SweepRow>& out) {
     SweepRow row;
     std::string_view token_text, sample_text, ego_pose_text, filename;
-    bool keep = true;
-    const int taken = fields(r, 0, [&](od::raw_json_string key, od::value v) {
-      if (key == "calibrated_sensor_token") {
-        row.extrinsic = t.extrinsic.find(token(v));
-        keep = row.extrinsic != nullptr;  // another channel (or a dangling token: then no channel has it)
-        return true;
+    static constexpr std::array<std::string_view, 7> kKeys = {"calibrated_sensor_token", "token", "sample_token", "ego_pose_token",
+                                                              "filename", "timestamp", "is_key_frame"};
+    const bool of_channel = fields(r, kKeys, kKeys.size(), [&](std::size_t i, od::value v) {
+      switch (i) {
+        case 0: return (row.extrinsic = t.extrinsic.find(token(v))) != nullptr;  // else another channel (or a dangling token: then no channel has it)
+        case 1: return token_text = text_of(v), true;
+        case 2: return sample_text = text_of(v), true;
+        case 3: return ego_pose_text = text_of(v), true;
+        case 4: return filename = text_of(v), true;
+        case 5: return row.timestamp = v.get_double() * kMicro, true;
+        default: return row.keyframe = v.get_bool(), true;
       }
-      if (!keep) return false;
-      if (key == "token") return token_text = text_of(v), true;
-      if (key == "sample_token") return sample_text = text_of(v), true;
-      if (key == "ego_pose_token") return ego_pose_text = text_of(v), true;
-      if (key == "filename") return filename = text_of(v), true;
-      if (key == "timestamp") return row.timestamp = v.get_double() * kMicro, true;
-      if (key == "is_key_frame") return row.keyframe = v.get_bool(), true;
-      return false;
     });
-    if (!keep) return;  // the tokens of other channels' rows are never converted
-    if (taken < 7) throw RowError("a field the reader needs is missing");
+    if (!of_channel) return;  // the tokens of other channels' rows are never converted
     row.token = token_of(token_text), row.sample = token_of(sample_text), row.ego_pose = token_of(ego_pose_text);
     row.filename = filename;
     const auto& sample = lookup(t.samples, row.sample, sample_text, [&] { return "sample_data " + std::string(token_text) + ": sample_token"; });
@@ -255,21 +264,25 @@ std::vector<Annotation> read_annotations(const fs::path& dir, const SmallTables&
     std::string_view text, instance;
     std::array<double, 3> size{};  // w, l, h
     PoseFields p;
-    fields(r, 7, [&](od::raw_json_string key, od::value v) {
-      if (key == "token") return text = text_of(v), a.token = token_of(text), true;
-      if (key == "sample_token") return a.sample = token(v), true;
-      if (key == "instance_token") return instance = text_of(v), true;
-      if (key == "next") return a.next = token(v), true;
-      if (key == "size") return size = numbers<3>(v, "size"), true;
-      if (key == "attribute_tokens") {
-        for (auto item : v.get_array()) {
-          const auto attribute = text_of(item.value());
-          a.moving = lookup(t.moving_attribute, token_of(attribute), attribute,
-                            [&] { return "sample_annotation " + std::string(text) + ": attribute token"; }) || a.moving;
-        }
-        return false;  // optional
+    static constexpr std::array<std::string_view, 8> kKeys = {"token", "sample_token", "instance_token", "next", "size",
+                                                              "translation", "rotation", "attribute_tokens"};  // the last optional
+    fields(r, kKeys, kKeys.size() - 1, [&](std::size_t i, od::value v) {
+      switch (i) {
+        case 0: text = text_of(v), a.token = token_of(text); break;
+        case 1: a.sample = token(v); break;
+        case 2: instance = text_of(v); break;
+        case 3: a.next = token(v); break;
+        case 4: size = numbers<3>(v, "size"); break;
+        case 5: p.translation(v); break;
+        case 6: p.rotation(v); break;
+        default:
+          for (auto item : v.get_array()) {
+            const auto attribute = text_of(item.value());
+            a.moving = lookup(t.moving_attribute, token_of(attribute), attribute,
+                              [&] { return "sample_annotation " + std::string(text) + ": attribute token"; }) || a.moving;
+          }
       }
-      return p.take(key, v);
+      return true;
     });
     const auto what = [&] { return "sample_annotation " + std::string(text); };
     const auto pose = p.pose(what);
