@@ -44,10 +44,10 @@ grep -q "test 1 (scans)" "$work/validate.txt" || { cat "$work/validate.txt"; exi
 grep -q "KITTI poses carry no times" "$work/validate.txt" || { cat "$work/validate.txt"; exit 1; }
 echo "installed flowcalib indexes a log through the out-of-tree dataset plugin point_folder"
 
-# The shipped model is installed beside the command, and detect finds it there.
+# The shipped models are installed beside the command, and detect finds the one of the log's sensor there.
 [ -f "$work/prefix/share/flowcalib/models/synthetic-hdl32e/default/model.fcm" ]
 "$flowcalib" detect --log "$source_dir/tests/data/real/kitti-raw-straight" --out "$work/detect" >"$work/detect.txt" 2>&1 ||
   { cat "$work/detect.txt"; exit 1; }
-grep -q "model: $work/prefix/share/flowcalib/models/synthetic-hdl32e/default (shipped: synthetic-hdl32e/default" "$work/detect.txt" ||
+grep -q "model: $work/prefix/share/flowcalib/models/synthetic-hdl64e/default (shipped: synthetic-hdl64e/default" "$work/detect.txt" ||
   { cat "$work/detect.txt"; exit 1; }
 echo "installed flowcalib judges a real log folder with the model installed in share/flowcalib/models"

@@ -8,6 +8,7 @@
 #include "drive_fixture.hpp"
 #include "flowcalib/data/log_folder.hpp"
 #include "flowcalib/data/point_files.hpp"
+#include "flowcalib/data/sensor_identity.hpp"
 #include "flowcalib/runner/drive_eval.hpp"
 #include "flowcalib/util/error.hpp"
 #include "logs_dataset.hpp"
@@ -56,6 +57,26 @@ std::string error_of(const LogSources& s) {
 }
 
 }  // namespace
+
+// The patterns printed here are in docs/SYNTHETIC_WORLD.md, "Telling the sensor from its sweeps".
+TEST_CASE("a real log's sensor is told from its beams, nuScenes' an HDL-32E and KITTI's an HDL-64E, and a cloud without beams is none") {
+  // The logs' copies keep every k-th point in file order, which drops whole rings: an
+  // eighth of the first sweep of each, every point in it, is in tests/data/real/beams.
+  for (const auto& [file, expected] : {std::pair{"nuscenes-scene-0523.pcd.bin", SensorPreset::Hdl32e},
+                                       {"kitti-raw-straight.bin", SensorPreset::Hdl64e}, {"kitti-raw-stopping.bin", SensorPreset::Hdl64e}}) {
+    const auto pattern = beam_pattern({read_point_file(kReal / "beams" / file)});
+    const auto name = file;
+    INFO(name << ": " << pattern.rings << " rings, " << pattern.spacing_deg << " deg apart, highest " << pattern.highest_deg << ", "
+              << pattern.returns << " returns");
+    CHECK(matching_preset(pattern) == expected);
+  }
+  PointCloud scattered;
+  scattered.points = Matrix3X::Random(3, 20000) * 30;
+  const auto pattern = beam_pattern({scattered});
+  CHECK(pattern.returns > 500);
+  CHECK_FALSE(matching_preset(pattern));
+  CHECK_FALSE(matching_preset(beam_pattern({PointCloud{}})));
+}
 
 TEST_CASE("a real log folder reads with its published calibration, times and poses") {
   const auto log = read_log(log_folder_sources(kReal / "kitti-raw-straight"));
@@ -197,13 +218,20 @@ TEST_CASE("flowcalib detect --log judges each real log as its dataset calibrated
   }
   const auto out = test::temp_dir("detect-rate");
   const auto c = test::run_flowcalib("detect --log " + (kReal / "nuscenes-scene-0523").string() + " --out " + out.string());
-  CHECK_THAT(c.output, Catch::Contains("(shipped: synthetic-hdl32e/default") &&
+  // The copy keeps every other point in file order, so every other ring: no preset is alike.
+  CHECK_THAT(c.output, Catch::Contains("note: no sensor preset has beams like this log's (16 rings, ") &&
+                           Catch::Contains("(shipped: synthetic-hdl32e/default") &&
                            Catch::Contains("nuscenes-scene-0523: 2.0 Hz sweeps, 2 a keyframe interval: 2 frames a sample, where the "
                                            "model takes 5 (the model was fitted on 20.0 Hz sweeps)"));
-  // --sensor picks the shipped model of another sensor's twin, fitted at its rate.
-  const auto kitti = test::run_flowcalib("detect --log " + (kReal / "kitti-raw-straight").string() + " --sensor hdl64e --out " + (out / "kitti").string());
+  // The beams of KITTI's sweeps tell its HDL-64E: the shipped model of its twin, fitted at
+  // its rate; --sensor names one without looking.
+  const auto told = test::run_flowcalib("detect --log " + (kReal / "kitti-raw-straight").string() + " --out " + (out / "told").string());
+  CHECK(told.status == 0);
+  CHECK_THAT(told.output, Catch::Contains("sensor: hdl64e, told from the log's beams (beams 0.3") &&
+                              Catch::Contains("(shipped: synthetic-hdl64e/default") && !Catch::Contains("the model was fitted on"));
+  const auto kitti = test::run_flowcalib("detect --log " + (kReal / "kitti-raw-straight").string() + " --sensor vlp16 --out " + (out / "kitti").string());
   CHECK(kitti.status == 0);
-  CHECK_THAT(kitti.output, Catch::Contains("(shipped: synthetic-hdl64e/default") && !Catch::Contains("the model was fitted on"));
+  CHECK_THAT(kitti.output, Catch::Contains("(shipped: synthetic-vlp16/default") && !Catch::Contains("told from"));
   const auto none = test::run_flowcalib("detect --log " + (kReal / "kitti-raw-straight").string() + " --sensor hdl128 --out " + (out / "none").string());
   CHECK(none.status == 1);
   CHECK_THAT(none.output, Catch::Contains("no shipped model for --sensor hdl128") && Catch::Contains("(there are: hdl32e, hdl64e, os1_64, vlp16)"));

@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include "flowcalib/config/params.hpp"
+#include "flowcalib/data/sensor_identity.hpp"
 #include "flowcalib/data/synthetic_world.hpp"
 #include "flowcalib/geometry/geometry.hpp"
 #include "flowcalib/pipeline/samples.hpp"
@@ -74,6 +75,12 @@ TEST_CASE("the synthetic world's sensors: presets for nuScenes' HDL-32E, KITTI's
     CHECK(scene.extrinsic.translation().z() == Approx(e.height).margin(0.01));
     const auto c = data->load_sweep(0, 0);
     CHECK(*std::max_element(c.ring.begin(), c.ring.end()) == e.rings - 1);
+    // Its beams tell the preset, with the ring numbers and without (as KITTI's files are).
+    auto no_rings = c;
+    no_rings.ring.clear();
+    const auto preset = std::find_if(sensor_preset_names().begin(), sensor_preset_names().end(), [&](const auto& p) { return p.second == e.sensor; });
+    CHECK(matching_preset(beam_pattern({c})) == preset->first);
+    CHECK(matching_preset(beam_pattern({no_rings})) == preset->first);
   }
   const auto kitti = dataset_of("sensor: hdl64e, azimuth_steps: 180");
   CHECK(kitti->scenes()[0].extrinsic.linear().isIdentity(1e-12));  // x forward, as KITTI's Velodyne

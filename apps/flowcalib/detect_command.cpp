@@ -21,6 +21,7 @@
 #include "flowcalib/util/text.hpp"
 #include "flowcalib/config/scalars.hpp"
 #include "flowcalib/data/log_folder.hpp"
+#include "flowcalib/data/sensor_identity.hpp"
 #include "flowcalib/eval/metrics.hpp"
 #include "flowcalib/geometry/motion_cues.hpp"
 
@@ -132,7 +133,7 @@ ConfigNode resolved_variant(const fs::path& run_dir, const std::string& variant)
 
 // The models detect uses without --model: those that ship (models/README.md), one a
 // synthetic twin of a sensor, where the command line finds them as installed and in the
-// build tree; --sensor picks one, the HDL-32E's by default.
+// build tree; --sensor picks one, else the log's beams do, else the HDL-32E's is taken.
 constexpr const char* kDefaultSensor = "hdl32e";
 fs::path shipped_models() {
   return (fs::read_symlink("/proc/self/exe").parent_path() / FLOWCALIB_DATA_FROM_BINDIR / "models").lexically_normal();
@@ -219,17 +220,18 @@ std::string signed_deg(double v) {
 std::string verdict(const DriveOutcome& o, const Eigen::Isometry3d& extrinsic, AxisFrame frame, double threshold) {
   std::ostringstream out;
   const auto& end = o.timeline.back();
-  out << o.drive->name << ": " << o.drive->keyframes.size() << " keyframes over " << format_number(o.drive->duration) << " s\n";
+  const auto keyframes = [](std::size_t n) { return std::to_string(n) + (n == 1 ? " keyframe" : " keyframes"); };
+  out << o.drive->name << ": " << keyframes(o.drive->keyframes.size()) << " over " << format_number(o.drive->duration) << " s\n";
   SampleTruth correction;
   correction.frame = frame;
   std::vector<std::string> off;
   for (std::size_t a = 0; a < 3; ++a) {
     const auto& s = end.axes[a];
     char line[256];
-    std::snprintf(line, sizeof line, "  %-5s %s deg [%s, %s]  P(|angle| > %.2f) %s  %-12s (since %.1f s, %d keyframes)\n",
+    std::snprintf(line, sizeof line, "  %-5s %s deg [%s, %s]  P(|angle| > %.2f) %s  %-12s (since %.1f s, %s)\n",
                   kAxisNames[a], signed_deg(s.estimate_deg).c_str(), signed_deg(s.low_deg).c_str(), signed_deg(s.high_deg).c_str(),
                   threshold, std::isfinite(s.p_misaligned) ? std::to_string(s.p_misaligned).substr(0, 5).c_str() : "n/a",
-                  to_string(s.decision), s.decided_at, s.keyframes);
+                  to_string(s.decision), s.decided_at, keyframes(static_cast<std::size_t>(s.keyframes)).c_str());
     out << line;
     if (s.decision == AxisDecision::Misaligned && std::isfinite(s.estimate_deg))
       correction.angles_deg[static_cast<Eigen::Index>(a)] = s.estimate_deg, off.push_back(kAxisNames[a]);
@@ -284,16 +286,53 @@ std::string cues_csv(const std::vector<SampleRecord>& records) {
          "rotation_axis_weight_rad2,ground_roll_deg,ground_pitch_deg,ground_frames,ground_offset_m\n" + csv;
 }
 
-void detect(DetectArgs a, const Globals& g) {
-  if (a.model.empty()) {
-    a.model = shipped_model(a.sensor.empty() ? kDefaultSensor : a.sensor);
-    if (!fs::is_directory(a.model)) throw Error("detect: no --model given, and the shipped model is not at " + a.model.string());
-    std::cout << "model: " << a.model.string() << " (shipped: " << shipped_name(a.sensor.empty() ? kDefaultSensor : a.sensor) << ", its PROVENANCE.md says what it was fitted on)\n";
+// The log read for a model: the variant's experiment on it, and its scenes.
+struct LogRun {
+  Experiment e;
+  std::unique_ptr<Dataset> data;
+};
+LogRun read_log_for(const DetectArgs& a, const PluginRegistry& registry) {
+  LogRun run{resolve_experiment(detect_config(a), variant_name(a.model), registry), nullptr};
+  run.data = make_dataset(*run.e.dataset.descriptor, run.e.dataset.params);
+  return run;
+}
+
+// The preset whose beams are like those of the first, middle and last sweep of the log's
+// first scene (sensor_identity.hpp), or the default where none is alike; says which and why.
+std::string sensor_of_log(const Dataset& data, const Globals& g) {
+  const auto& sweeps = data.scenes().front().sweeps;
+  std::vector<PointCloud> clouds;
+  for (const std::size_t k : {std::size_t{0}, sweeps.size() / 2, sweeps.size() - 1}) clouds.push_back(data.load_sweep(0, k));
+  const auto pattern = beam_pattern(clouds);
+  const auto beams = (pattern.rings > 0 ? std::to_string(pattern.rings) + " rings, " : std::string()) + "beams " +
+                     format_number(pattern.spacing_deg, 2) + " deg apart above -8 deg, the highest at " + format_number(pattern.highest_deg, 1) +
+                     " deg, in " + std::to_string(pattern.returns) + " returns of 3 sweeps";
+  const auto preset = matching_preset(pattern);
+  if (!preset) {
+    g.note("note: no sensor preset has beams like this log's (" + beams + "): the " + std::string(kDefaultSensor) +
+           " model is used; --sensor or --model names the right one (README, \"Your own logs\")");
+    return kDefaultSensor;
   }
+  const auto& names = sensor_preset_names();
+  const auto& name = std::find_if(names.begin(), names.end(), [&](const auto& p) { return p.first == *preset; })->second;
+  g.note("sensor: " + name + ", told from the log's beams (" + beams + "); --sensor names another");
+  return name;
+}
+
+void detect(DetectArgs a, const Globals& g) {
   const PluginRegistry registry(PluginRegistry::default_search_path());
-  const auto config = detect_config(a);
-  const auto e = resolve_experiment(config, variant_name(a.model), registry);
-  const auto data = make_dataset(*e.dataset.descriptor, e.dataset.params);
+  const bool shipped = a.model.empty();
+  if (shipped) a.model = shipped_model(a.sensor.empty() ? kDefaultSensor : a.sensor);
+  auto run = read_log_for(a, registry);
+  if (shipped && a.sensor.empty()) {
+    a.sensor = sensor_of_log(*run.data, g);
+    if (a.sensor != kDefaultSensor) a.model = shipped_model(a.sensor), run = read_log_for(a, registry);
+  }
+  if (shipped)
+    std::cout << "model: " << a.model.string() << " (shipped: " << shipped_name(a.sensor.empty() ? kDefaultSensor : a.sensor)
+              << ", its PROVENANCE.md says what it was fitted on)\n";
+  const auto& e = run.e;
+  const auto& data = run.data;
   for (const auto& line : data->assumptions()) g.note("note: " + line);
   note_log_rates(*data, e.sample.get_int("frames"), model_sweep_rate(a.model), g);
   auto detector = make_detector(*e.detector.descriptor, e.detector.params);
@@ -337,11 +376,12 @@ void add_detect_command(CLI::App& app, Globals& g) {
   auto* detect_cmd = app.add_subcommand("detect", "judge a log with a fitted variant: each scene one drive through the drive "
                                                   "stage; writes OUT/timeline.csv and prints the verdict with the correction");
   detect_cmd->add_option("--model", a->model,
-                         std::string("a variant folder of a run (RUN_DIR/VARIANT); default: the model that ships for --sensor, ") +
-                             shipped_name(kDefaultSensor));
+                         std::string("a variant folder of a run (RUN_DIR/VARIANT); default: the model that ships for the log's sensor "
+                                     "(--sensor), as ") + shipped_name(kDefaultSensor));
   detect_cmd->add_option("--sensor", a->sensor,
-                         "without --model: the shipped model of this sensor's synthetic twin, hdl32e (nuScenes' LiDAR, 20 Hz; the "
-                         "default), hdl64e (KITTI's, 10 Hz), os1_64 or vlp16 (10 Hz)")
+                         "without --model: the shipped model of this sensor's synthetic twin, hdl32e (nuScenes' LiDAR, 20 Hz), "
+                         "hdl64e (KITTI's, 10 Hz), os1_64 or vlp16 (10 Hz); default: the one whose beams are like the log's, "
+                         "else hdl32e")
       ->excludes("--model");
   detect_cmd->add_option("--drive-model", a->drive_model,
                          "the drive stage's floor, correlation and prior from this drive_model.yaml (one fitted on known-good "
