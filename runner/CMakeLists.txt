@@ -14,6 +14,7 @@ flowcalib_add_library(runner SOURCES
   ${build_info_cpp}
   src/experiment_runner.cpp
   src/provenance.cpp
+  src/run_files.cpp
   src/run_lock.cpp
   src/drive_monitor.cpp
   src/drive_eval.cpp)

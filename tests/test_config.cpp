@@ -104,3 +104,18 @@ TEST_CASE("closest_match finds the nearest spelling") {
   CHECK(closest_match("detecter", {"dataset", "detector", "features"}) == "detector");
   CHECK(closest_match("x", {}).empty());
 }
+
+// Issue 31: eleven levels of ten aliases each ("billion laughs") took validate to 5 GB.
+TEST_CASE("YAML whose aliases expand past a million values is refused at once") {
+  std::string text = "l0: &l0 [x, x, x, x, x, x, x, x, x, x]\n";
+  for (int level = 1; level <= 10; ++level) {
+    text += "l" + std::to_string(level) + ": &l" + std::to_string(level) + " [";
+    for (int k = 0; k < 10; ++k) text += (k ? ", *l" : "*l") + std::to_string(level - 1);
+    text += "]\n";
+  }
+  CHECK_THROWS_WITH(parse_yaml(text, "bomb.yaml"), Catch::Contains("bomb.yaml: more than 1000000 values or 64 MB once its aliases are expanded"));
+  std::string wide = "a: &a " + std::string(1 << 20, 'x') + "\nb: [*a";  // a megabyte, seventy times
+  for (int i = 0; i < 70; ++i) wide += ", *a";
+  CHECK_THROWS_WITH(parse_yaml(wide + "]\n", "wide.yaml"), Catch::Contains("wide.yaml: more than"));
+  CHECK(parse_yaml("a: &a {x: 1}\nb: *a\n", "ok.yaml").find("b")->find("x")->value == "1");  // aliases themselves are fine
+}

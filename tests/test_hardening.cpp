@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <sstream>
 
 #include "flowcalib/data/point_files.hpp"
 #include "flowcalib/util/atomic_file.hpp"
@@ -220,4 +221,131 @@ TEST_CASE("the temporaries of a process killed mid-write are removed, a live one
   CHECK_FALSE(fs::exists(dir / (here + "4000000.1")));
   CHECK(fs::exists(dir / (here + std::to_string(getpid()) + ".1")));
   CHECK(fs::exists(dir / "x.rec.tmp.another-host.4000000.1"));
+}
+
+// Issue 31, data loss: detect --out at a variant folder replaced its model.fcm.
+TEST_CASE("detect writes no model anywhere and refuses a run's folder for its verdict") {
+  const auto run = test::temp_dir("shipped") / "synthetic-hdl64e";
+  fs::copy(fs::path(FLOWCALIB_SOURCE_DIR) / "models" / "synthetic-hdl64e", run, fs::copy_options::recursive);
+  const auto model = test::read(run / "default" / "model.fcm");
+  const auto log = (fs::path(FLOWCALIB_SOURCE_DIR) / "tests/data/real/kitti-raw-straight").string();
+  const auto into = test::run_flowcalib("detect --model " + (run / "default").string() + " --log " + log + " --out " + (run / "default").string());
+  CHECK(into.status == 1);
+  CHECK_THAT(into.output, Catch::Contains("holds a run's model.fcm: give a folder of its own for the verdict"));
+  CHECK(test::read(run / "default" / "model.fcm") == model);
+  CHECK_FALSE(fs::exists(run / "default" / "timeline.csv"));
+  const auto out = test::temp_dir("verdict");
+  const auto fresh = test::run_flowcalib("detect --model " + (run / "default").string() + " --log " + log + " --out " + out.string());
+  INFO(fresh.output);
+  CHECK(fresh.status == 0);
+  CHECK(fs::exists(out / "timeline.csv"));
+  CHECK_FALSE(fs::exists(out / "model.fcm"));
+}
+
+// Issue 31, data loss: a variant named after a run file replaced it (cache, slurm) or broke the run's end.
+TEST_CASE("a variant may not take the name of a file or folder of the run's own") {
+  for (const char* name : {"cache", "slurm", "plots", "log.txt", "tables.md", "tables_long.csv", ".incomplete", ".lock", "config.resolved.yaml"}) {
+    INFO(name);
+    const auto file = test::experiment_file(test::kTinyExperiment);
+    const auto c = test::run_flowcalib("validate " + file.string() + " --set 'variants={\"" + std::string(name) + "\": {}}'");
+    CHECK(c.status == 1);
+    CHECK_THAT(c.output, Catch::Contains("variant name: '" + std::string(name) + "' is the run folder's own"));
+  }
+  const auto file = test::experiment_file(test::kTinyExperiment);
+  CHECK(test::run_flowcalib("validate " + file.string() + " --set 'variants={cached: {}, log: {}}'").status == 0);
+}
+
+// Issue 31, data loss: `run --variant X` into a folder of others rewrote its config and tables with X alone.
+TEST_CASE("a run of one variant into a folder of others keeps theirs in the run's config and tables") {
+  const auto file = fs::path(FLOWCALIB_SOURCE_DIR) / "tests" / "data" / "two_variants.yaml";
+  const auto out = test::temp_dir("one-variant") / "run";
+  REQUIRE(test::run_flowcalib("-q run " + file.string() + " --out " + out.string()).status == 0);
+  const auto long_rows = test::read(out / "tables_long.csv");
+  const auto again = test::run_flowcalib("-q run " + file.string() + " --variant motion_only --out " + out.string());
+  REQUIRE(again.status == 0);
+  const auto config = test::read(out / "config.resolved.yaml");
+  CHECK(config.find("variant: with_ground") < config.find("variant: motion_only"));  // the file's order stays
+  const auto tables = test::read(out / "tables.md");
+  CHECK(tables.find("## Variant with_ground") < tables.find("## Variant motion_only"));
+  CHECK_THAT(tables, Catch::Contains("## Variants side by side") && Catch::Contains("| with_ground | motion_only |"));
+  CHECK(test::read(out / "tables_long.csv") == long_rows);  // the same samples, the same fit: the same figures
+  CHECK(fs::exists(out / "with_ground" / "config.resolved.yaml"));
+  const auto shown = test::run_flowcalib("detect --model " + (out / "with_ground").string() + " --log " +
+                                         (fs::path(FLOWCALIB_SOURCE_DIR) / "tests/data/real/kitti-raw-straight").string() + " --out " +
+                                         (out.parent_path() / "verdict").string());
+  INFO(shown.output);
+  CHECK(shown.status == 0);
+}
+
+// Issue 31, security: a run followed links planted in its out folder (the log appended
+// elsewhere, the lock created elsewhere, the cache kept elsewhere).
+TEST_CASE("a run refuses links planted in its out folder and writes nothing through them") {
+  const auto file = test::experiment_file(test::kTinyExperiment);
+  for (const char* name : {"log.txt", ".lock", "cache", "tables.md", "default"}) {
+    INFO(name);
+    const auto dir = test::temp_dir("planted");
+    const auto out = dir / "run", elsewhere = dir / "elsewhere";
+    fs::create_directories(out);
+    if (std::string(name) == "cache" || std::string(name) == "default") fs::create_directories(elsewhere);
+    else test::write(elsewhere, "someone's file\n");
+    fs::create_symlink(elsewhere, out / name);
+    const auto c = test::run_flowcalib("-q run " + file.string() + " --out " + out.string());
+    CHECK(c.status == 1);
+    CHECK_THAT(c.output, Catch::Contains((out / name).string() + ": is a symbolic link"));
+    if (fs::is_directory(elsewhere)) CHECK(fs::is_empty(elsewhere));
+    else CHECK(test::read(elsewhere) == "someone's file\n");
+  }
+  // A file written atomically is never written through a link at its temporary's name either.
+  const auto dir = test::temp_dir("planted-open");
+  test::write(dir / "target", "kept\n");
+  fs::create_symlink(dir / "target", dir / "link");
+  CHECK_THROWS_WITH(open_own_file(dir / "link", O_WRONLY | O_APPEND), Catch::Contains("link: is a symbolic link"));
+  CHECK(test::read(dir / "target") == "kept\n");
+}
+
+namespace {
+
+// `csv` with the cell of `column` in its first row set to `value`.
+std::string with_cell(const std::string& csv, const std::string& column, const std::string& value) {
+  std::vector<std::string> lines;
+  std::stringstream in(csv);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  const auto cells = [](const std::string& line) {
+    std::vector<std::string> out;
+    std::stringstream s(line);
+    for (std::string cell; std::getline(s, cell, ',');) out.push_back(cell);
+    return out;
+  };
+  const auto header = cells(lines.at(0));
+  auto row = cells(lines.at(1));
+  row.at(static_cast<std::size_t>(std::find(header.begin(), header.end(), column) - header.begin())) = value;
+  std::string out = lines[0] + "\n";
+  for (std::size_t i = 0; i < row.size(); ++i) out += (i ? "," : "") + row[i];
+  out += "\n";
+  for (std::size_t i = 2; i < lines.size(); ++i) out += lines[i] + "\n";
+  return out;
+}
+
+}  // namespace
+
+// Issue 31, hang: plot looped forever on an infinite probability (its axis ticks never passed it).
+TEST_CASE("plot refuses predictions it cannot draw, naming the line: a probability outside 0 to 1, a label not 0 or 1, a row twice") {
+  const auto file = test::experiment_file(test::kTinyExperiment);
+  const auto out = file.parent_path() / "run";
+  REQUIRE(test::run_flowcalib("-q run " + file.string() + " --set 'evaluation.plots=[]' --out " + out.string()).status == 0);
+  const auto csv = test::read(out / "default" / "predictions.csv");
+  const auto first_row = csv.substr(csv.find('\n') + 1, csv.find('\n', csv.find('\n') + 1) - csv.find('\n'));
+  for (const auto& [edited, expected] : std::vector<std::pair<std::string, std::string>>{
+           {with_cell(csv, "p_global", "nan"), "predictions.csv:2: probability 'nan' is not within 0 and 1"},
+           {with_cell(csv, "p_global", "inf"), "predictions.csv:2: probability 'inf' is not within 0 and 1"},
+           {with_cell(csv, "p_roll", "2.5"), "probability '2.5' is not within 0 and 1"},
+           {with_cell(csv, "misaligned_pred", "7"), "predictions.csv:2: label '7' is not 0 or 1"},
+           {with_cell(csv, "roll_true", "inf"), "angle 'inf' is not finite"},
+           {csv + first_row, "is in the file twice"}}) {
+    INFO(expected);
+    test::write(out / "default" / "predictions.csv", edited);
+    const auto c = test::run_flowcalib("plot " + (out / "default").string() + " --out " + (out / "plots").string());
+    CHECK(c.status == 1);
+    CHECK_THAT(c.output, Catch::Contains(expected));
+  }
 }

@@ -61,10 +61,10 @@ std::string error_of(const LogSources& s) {
 // The patterns printed here are in docs/SYNTHETIC_WORLD.md, "Telling the sensor from its sweeps".
 TEST_CASE("a real log's sensor is told from its beams, nuScenes' an HDL-32E and KITTI's an HDL-64E, and a cloud without beams is none") {
   // The logs' copies keep every k-th point in file order, which drops whole rings: an
-  // eighth of the first sweep of each, every point in it, is in tests/data/real/beams.
+  // eighth of the first sweep of each, every point in it, is in tests/data/real-beams.
   for (const auto& [file, expected] : {std::pair{"nuscenes-scene-0523.pcd.bin", SensorPreset::Hdl32e},
                                        {"kitti-raw-straight.bin", SensorPreset::Hdl64e}, {"kitti-raw-stopping.bin", SensorPreset::Hdl64e}}) {
-    const auto pattern = beam_pattern({read_point_file(kReal / "beams" / file)});
+    const auto pattern = beam_pattern({read_point_file(kReal.parent_path() / "real-beams" / file)});
     const auto name = file;
     INFO(name << ": " << pattern.rings << " rings, " << pattern.spacing_deg << " deg apart, highest " << pattern.highest_deg << ", "
               << pattern.returns << " returns");
@@ -259,7 +259,7 @@ TEST_CASE("a 1 degree rotation of a real log's extrinsic about each vehicle axis
       ++measured;
     }
   }
-  CHECK(measured == 8);  // all but the yaw of kitti-raw-stopping, which drives straight and stops
+  CHECK(measured == 9);  // every axis: yaw on kitti-raw-stopping from its one moving keyframe (the HDL-64E's model, told from its beams)
 }
 
 namespace {

@@ -190,13 +190,18 @@ TEST_CASE("flowcalib slurm writes an array job and a merge job, and says so when
   CHECK_THAT(test::read(out / "slurm" / "submit.sh"), Catch::Contains("--dependency=afterok:"));
   // Usage errors (exit 2) name the flag; --shard belongs to the array job (exit 1).
   for (const auto& [bad, status] : std::vector<std::pair<std::string, int>>{
-           {"--shards 0", 2}, {"--cpus-per-task 0", 2}, {"--shards x", 2}, {"--shard 0/2", 1}}) {
+           {"--shards 0", 2}, {"--cpus-per-task 0", 2}, {"--shards x", 2}, {"--shard 0/2", 1},
+           // Issue 31: values that would have written a shell line or a directive into the job scripts.
+           {"--mem " + shell_word("4G\ntouch injected"), 2}, {"--time " + shell_word("30\n#SBATCH --wrap=touch"), 2},
+           {"--partition " + shell_word("gpu\ntouch injected"), 2}, {"--account " + shell_word("lab;touch injected"), 2},
+           {"--set " + shell_word("name=\"a\\n#SBATCH --wrap=touch\""), 1}}) {
     const auto b = test::run_flowcalib("slurm " + experiment_file().string() + " " + bad + " --out " + out.string());
     INFO(b.output);
     CHECK(b.status == status);
-    CHECK_THAT(b.output, Catch::Contains(bad.substr(0, bad.find(' '))));
+    CHECK_THAT(b.output, Catch::Contains(bad.find("name=") != std::string::npos ? "the experiment's name holds a line break" : bad.substr(0, bad.find(' '))));
     CHECK(std::count(b.output.begin(), b.output.end(), '\n') == 1);
   }
+  CHECK_THAT(test::read(out / "slurm" / "merge.sbatch"), !Catch::Contains("injected") && !Catch::Contains("--wrap"));
 }
 
 TEST_CASE("flowcalib status counts the samples done and missing per shard") {

@@ -8,6 +8,7 @@
 #include "bench_args.hpp"
 #include "flowcalib/pipeline/injection.hpp"
 #include "flowcalib/plugin/registry.hpp"
+#include "flowcalib/util/scratch_dir.hpp"
 #include "flowcalib/util/thread_pool.hpp"
 #include "perceived_sample.hpp"
 
@@ -46,8 +47,8 @@ int bench_train(const BenchArgs& a) {
     set.truths.push_back(truths[i]);
   }
   context.threads = threads;
-  context.output_dir = std::filesystem::temp_directory_path() / ("flowcalib-bench-train-" + std::to_string(::getpid()));
-  std::filesystem::create_directories(context.output_dir);
+  const ScratchDir scratch("flowcalib-bench-train");  // the trained model is not kept
+  context.output_dir = scratch.path();
   int epochs = 0;
   context.log = [&](const std::string& line) {
     std::cerr << line << "\n";
@@ -57,7 +58,6 @@ int bench_train(const BenchArgs& a) {
   const auto t0 = Clock::now();
   detector->fit(context);
   const double seconds = since(t0);
-  std::filesystem::remove_all(context.output_dir);
   emit({{"benchmark", "train"}, {"detector", "flowcalib_net"}, {"train_samples", samples},
         {"validation_samples", context.validation.samples.size()},
         {"points_per_sample", data[0].features["flow_points"].rows()}, {"threads", threads}, {"epochs", epochs},

@@ -18,6 +18,7 @@
 #include "flowcalib/runner/drive_eval.hpp"
 #include "flowcalib/util/atomic_file.hpp"
 #include "flowcalib/util/error.hpp"
+#include "flowcalib/util/scratch_dir.hpp"
 #include "flowcalib/util/text.hpp"
 #include "flowcalib/config/scalars.hpp"
 #include "flowcalib/data/log_folder.hpp"
@@ -108,9 +109,11 @@ void require_extrinsic(const DetectArgs& a) {
     throw CLI::ValidationError("--extrinsic", a.log + " has no extrinsic.txt: write it there, or " + how);
 }
 
-// The resolved config of `variant` in the run folder's config.resolved.yaml.
+// The resolved config of `variant`: the variant folder's own config.resolved.yaml, or for
+// runs from before variants kept theirs (and the shipped models), the run folder's.
 ConfigNode resolved_variant(const fs::path& run_dir, const std::string& variant) {
-  const auto file = run_dir / "config.resolved.yaml";
+  const auto own = run_dir / variant / "config.resolved.yaml";
+  const auto file = fs::exists(own) ? own : run_dir / "config.resolved.yaml";
   std::ifstream in(file);
   if (!in) throw Error("--model: " + file.string() + " is missing (give a variant folder of a finished run, RUN_DIR/VARIANT)");
   std::vector<std::string> documents;
@@ -319,7 +322,16 @@ std::string sensor_of_log(const Dataset& data, const Globals& g) {
   return name;
 }
 
+// A run's own folder or a variant's (its model, its resolved config) is no place for a
+// verdict: its files would be replaced or mixed with detect's.
+void refuse_run_folder(const fs::path& out) {
+  for (const char* file : {"model.fcm", "config.resolved.yaml", "metrics.json"})
+    if (fs::exists(out / file))
+      throw Error("detect: --out " + out.string() + " holds a run's " + file + ": give a folder of its own for the verdict");
+}
+
 void detect(DetectArgs a, const Globals& g) {
+  refuse_run_folder(a.out);
   const PluginRegistry registry(PluginRegistry::default_search_path());
   const bool shipped = a.model.empty();
   if (shipped) a.model = shipped_model(a.sensor.empty() ? kDefaultSensor : a.sensor);
@@ -338,8 +350,9 @@ void detect(DetectArgs a, const Globals& g) {
   auto detector = make_detector(*e.detector.descriptor, e.detector.params);
   fs::create_directories(a.out);
   const auto log = [&g](const std::string& line) { g.note(line); };
+  const ScratchDir scratch("flowcalib-detect");  // where the detector keeps the model it loaded: not --out, which may be anyone's
   FitContext context;
-  context.output_dir = a.out;
+  context.output_dir = scratch.path();
   context.log = log;
   detector->fit(context);  // loads the model: no sample to fit on
   const auto records = compute_records(e, *data, {}, log, {std::nullopt, detector->reads_flow()});

@@ -3,11 +3,13 @@
 // them (afterok) and fits and writes the tables (docs/CLUSTER.md).
 #include <boost/dll/runtime_symbol_info.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <regex>
 #include <sstream>
 
 #include "commands.hpp"
@@ -26,7 +28,15 @@ struct SlurmOptions {
   bool submit = false;
 };
 
+// A value of an #SBATCH line: one line of printable characters (Slurm reads no quoting there).
+const std::string& directive_value(const std::string& value, const char* what) {
+  if (std::any_of(value.begin(), value.end(), [](unsigned char c) { return c < 0x20 || c == 0x7f; }))
+    throw Error(std::string("slurm: ") + what + " holds a line break or control character, which an #SBATCH line cannot");
+  return value;
+}
+
 std::string header(const SlurmOptions& o, const std::string& name, const fs::path& log) {
+  directive_value(name, "the experiment's name"), directive_value(log.string(), "the out folder");
   std::ostringstream s;
   s << "#!/bin/bash\n#SBATCH --job-name=" << name << "\n#SBATCH --cpus-per-task=" << o.cpus_per_task << "\n#SBATCH --mem=" << o.mem
     << "\n#SBATCH --time=" << o.time << "\n#SBATCH --output=" << log.string() << "\n";
@@ -43,6 +53,12 @@ std::string run_command(const RunRequest& r, const fs::path& out) {
   for (const auto& sweep : r.sweeps) cmd += " --sweep " + shell_word(sweep);
   if (r.variant) cmd += " --variant " + shell_word(*r.variant);
   return cmd;
+}
+
+// Slurm's own grammar for an option's value (sbatch(1)); what it is, for the error.
+CLI::Validator slurm_grammar(const char* pattern, const std::string& what) {
+  return CLI::Validator(
+      [re = std::regex(pattern), what](std::string& value) { return std::regex_match(value, re) ? std::string() : "not " + what; }, "");
 }
 
 bool on_path(const std::string& tool) {
@@ -112,10 +128,16 @@ void add_slurm_command(CLI::App& app, Globals&) {
   add_experiment_options(*slurm, *request, true);
   slurm->add_option("--shards", o->shards, "array tasks")->capture_default_str()->check(CLI::Range(1, 1 << 20));
   slurm->add_option("--cpus-per-task", o->cpus_per_task, "CPUs of each task")->capture_default_str()->check(CLI::Range(1, 1 << 20));
-  slurm->add_option("--mem", o->mem, "memory of each task")->capture_default_str();
-  slurm->add_option("--time", o->time, "time limit of each task")->capture_default_str();
-  slurm->add_option("--partition", o->partition, "Slurm partition");
-  slurm->add_option("--account", o->account, "Slurm account");
+  slurm->add_option("--mem", o->mem, "memory of each task: a number, with K, M, G or T")
+      ->capture_default_str()
+      ->check(slurm_grammar("[0-9]+[KMGT]?", "a Slurm memory size (a number, with K, M, G or T: 4G)"));
+  slurm->add_option("--time", o->time, "time limit of each task: [days-]hours:minutes:seconds, minutes, ...")
+      ->capture_default_str()
+      ->check(slurm_grammar("([0-9]+-)?[0-9]+(:[0-9]+){0,2}|UNLIMITED|INFINITE",
+                            "a Slurm time (minutes, minutes:seconds, hours:minutes:seconds, days-hours[:minutes[:seconds]])"));
+  const auto names = slurm_grammar("[A-Za-z0-9_.+-]+(,[A-Za-z0-9_.+-]+)*", "a Slurm name (letters, digits, _ . + -; a comma between several)");
+  slurm->add_option("--partition", o->partition, "Slurm partition")->check(names);
+  slurm->add_option("--account", o->account, "Slurm account")->check(names);
   slurm->add_flag("--submit", o->submit, "submit the jobs (sbatch must be on the PATH)");
   slurm->callback([o, request] { write_slurm_jobs(*o, *request); });
 }

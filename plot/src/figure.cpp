@@ -17,6 +17,7 @@ constexpr double kMarginLeft = 62, kMarginRight = 16, kMarginTop = 34, kMarginBo
 // Ticks 1, 2 or 5 times a power of ten apart, about five over the range.
 std::vector<double> ticks(double lo, double hi) {
   const double raw = (hi - lo) / 5;
+  if (!std::isfinite(raw) || !(raw > 0)) return {};  // an infinite step would never pass hi
   const double power = std::pow(10.0, std::floor(std::log10(raw)));
   double step = power;
   for (const double m : {1.0, 2.0, 5.0, 10.0})

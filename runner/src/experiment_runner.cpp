@@ -1,6 +1,10 @@
 #include "flowcalib/runner/runner.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -18,6 +22,7 @@
 #include "flowcalib/plot/plots.hpp"
 #include "flowcalib/runner/drive_eval.hpp"
 #include "flowcalib/runner/provenance.hpp"
+#include "flowcalib/runner/run_files.hpp"
 #include "flowcalib/runner/run_lock.hpp"
 #include "flowcalib/util/atomic_file.hpp"
 #include "flowcalib/util/error.hpp"
@@ -35,7 +40,10 @@ double seconds_since(Clock::time_point t0) { return std::chrono::duration<double
 // log.txt gets every line; stderr those the verbosity asks for (details only with -v).
 class Log {
  public:
-  Log(const fs::path& file, Verbosity verbosity) : out_(file, std::ios::app), verbosity_(verbosity) {}
+  Log(const fs::path& file, Verbosity verbosity) : fd_(open_own_file(file, O_WRONLY | O_CREAT | O_APPEND)), verbosity_(verbosity) {}
+  ~Log() { ::close(fd_); }
+  Log(const Log&) = delete;
+  Log& operator=(const Log&) = delete;
   void operator()(const std::string& line) { write(line, verbosity_ != Verbosity::Quiet); }
   void detail(const std::string& line) { write(line, verbosity_ == Verbosity::Verbose); }
   void record(const std::string& line) { write(line, false); }  // log.txt only: the caller prints it
@@ -44,11 +52,16 @@ class Log {
   void write(const std::string& line, bool echo) {
     std::lock_guard lock(mutex_);
     if (echo) std::cerr << line << "\n";
-    out_ << line << "\n";
-    out_.flush();
+    const auto text = line + "\n";
+    for (std::size_t done = 0; done < text.size();) {  // a line lost to a full disk does not stop the run
+      const auto n = ::write(fd_, text.data() + done, text.size() - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) break;
+      done += static_cast<std::size_t>(n);
+    }
   }
   std::mutex mutex_;
-  std::ofstream out_;
+  int fd_;
   Verbosity verbosity_;
 };
 
@@ -191,6 +204,7 @@ RunSummary run_variant(const Experiment& e, const std::vector<SampleRecord>& rec
   const auto drive = run_drive_stage(e, *detector, on_validation ? validation : train, on_validation ? "val" : "train", test, evals, dir, log);
   result.drive_tables = drive.markdown;
 
+  write_file_atomic(dir / "config.resolved.yaml", "---\n" + e.resolved.to_yaml());  // the variant's own, whatever the run folder's lists
   write_file_atomic(dir / "predictions.csv", csv);
   write_file_atomic(dir / "tables.md", "# " + e.name + " / " + e.variant + "\n\n" + tables_markdown(result.metrics) + drive.markdown);
   write_file_atomic(dir / "tables.csv", tables_csv(result.metrics));
@@ -378,7 +392,6 @@ std::vector<RunSummary> run_experiments(const std::vector<Experiment>& experimen
   }
   std::map<std::string, std::vector<SampleRecord>> computed;
   std::vector<RunSummary> results;
-  std::string tables;
   std::set<std::string> noted;
   for (std::size_t v = 0; v < experiments.size(); ++v) {
     const auto& e = experiments[v];
@@ -400,7 +413,6 @@ std::vector<RunSummary> run_experiments(const std::vector<Experiment>& experimen
     }
     if (shard) continue;
     results.push_back(run_variant(e, computed[key], staging / e.variant, origin, log));
-    tables += "## Variant " + e.variant + "\n\n" + tables_markdown(results.back().metrics) + results.back().drive_tables;
     if (std::count(keys.begin() + static_cast<long>(v) + 1, keys.end(), key) == 0) computed.erase(key);  // no later variant needs them
   }
   if (shard) {
@@ -413,19 +425,23 @@ std::vector<RunSummary> run_experiments(const std::vector<Experiment>& experimen
     fs::rename(staging / e.variant, out / e.variant);
   }
   fs::remove_all(staging);
-  std::string resolved;
-  for (const auto& e : experiments) resolved += "---\n" + e.resolved.to_yaml();
-  write_file_atomic(out / "config.resolved.yaml", resolved);
-  if (results.size() > 1) tables += "## Variants side by side\n\n" + to_markdown({comparison_table(results)});
-  write_file_atomic(out / "tables.md", "# " + experiments.front().name + "\n\n" + tables);
-  std::vector<std::pair<std::string, std::vector<LongRow>>> long_tables;
-  for (const auto& r : results) long_tables.emplace_back(r.label, r.long_rows);
-  write_file_atomic(out / "tables_long.csv", to_long_csv(long_tables));
+  const auto tables = write_run_files(out, experiments, request.variant.has_value());
   write_run_plots(experiments.front(), out, log);
   log("done in " + std::to_string(static_cast<int>(seconds_since(t0))) + " s (ended " + utc_timestamp() + "); tables in " +
       (out / "tables.md").string());
   if (request.print_tables) std::cout << tables << std::flush;
   return results;
+}
+
+// A link planted in the run folder under a name the run writes would take its writes
+// elsewhere (the log appended to another file, the cache kept in another folder).
+void refuse_planted_links(const fs::path& out, const std::vector<Experiment>& experiments) {
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(out, ec)) {
+    const auto name = entry.path().filename().string();
+    const bool ours = is_run_folder_name(name) || std::any_of(experiments.begin(), experiments.end(), [&](const Experiment& e) { return e.variant == name; });
+    if (ours && entry.is_symlink()) throw planted_link(entry.path());
+  }
 }
 
 }  // namespace
@@ -434,6 +450,7 @@ std::vector<RunSummary> run_experiment(const RunRequest& request) {
   const auto experiments = load_experiment(request);  // a file that does not check touches nothing
   const fs::path out = request.out_dir.empty() ? fs::path("runs") / experiments.front().name : request.out_dir;
   fs::create_directories(out);
+  refuse_planted_links(out, experiments);
   const auto& shard = request.shard;
   const RunLock lock(out, shard ? RunLock::Mode::Shared : RunLock::Mode::Alone);
   Log log(out / (shard ? "log.shard-" + std::to_string(shard->index) + "-of-" + std::to_string(shard->count) + ".txt" : "log.txt"),

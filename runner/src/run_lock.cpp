@@ -5,8 +5,6 @@
 #include <unistd.h>
 
 #include <array>
-#include <cerrno>
-#include <cstring>
 #include <string>
 
 #include "flowcalib/util/atomic_file.hpp"
@@ -16,8 +14,7 @@ namespace flowcalib {
 
 RunLock::RunLock(const std::filesystem::path& run_dir, Mode mode) {
   const auto file = run_dir / ".lock";
-  fd_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw Error(file.string() + ": cannot open the run folder's lock (" + std::strerror(errno) + ")");
+  fd_ = open_own_file(file, O_RDWR | O_CREAT);
   if (::flock(fd_, (mode == Mode::Alone ? LOCK_EX : LOCK_SH) | LOCK_NB) != 0) {
     std::array<char, 256> holder{};
     const auto n = ::pread(fd_, holder.data(), holder.size() - 1, 0);

@@ -15,7 +15,20 @@
 namespace flowcalib {
 namespace {
 
-ConfigNode from_yaml(const YAML::Node& node, const std::string& file) {
+// What a file may expand to once its aliases are copied out: experiment files hold a few
+// hundred values; nested aliases ("billion laughs") would hold billions.
+struct ExpansionBudget {
+  static constexpr std::size_t kValues = 1'000'000, kBytes = 64U << 20U;
+  std::size_t values = 0, bytes = 0;
+  void spend(const std::string& file, std::size_t scalar_bytes) {
+    if (++values > kValues || (bytes += scalar_bytes) > kBytes)
+      throw Error(file + ": more than " + std::to_string(kValues) + " values or " + std::to_string(kBytes >> 20U) +
+                  " MB once its aliases are expanded (nested aliases?); an experiment file holds a few hundred");
+  }
+};
+
+ConfigNode from_yaml(const YAML::Node& node, const std::string& file, ExpansionBudget& budget) {
+  budget.spend(file, node.IsScalar() ? node.Scalar().size() : 0);
   ConfigNode out;
   out.origin = {file, node.Mark().line + 1};
   switch (node.Type()) {
@@ -25,7 +38,7 @@ ConfigNode from_yaml(const YAML::Node& node, const std::string& file) {
       break;
     case YAML::NodeType::Sequence:
       out.kind = ConfigNode::Kind::List;
-      for (const auto& item : node) out.items.push_back(from_yaml(item, file));
+      for (const auto& item : node) out.items.push_back(from_yaml(item, file, budget));
       break;
     case YAML::NodeType::Map:
       out.kind = ConfigNode::Kind::Map;
@@ -33,7 +46,7 @@ ConfigNode from_yaml(const YAML::Node& node, const std::string& file) {
         const auto key = kv.first.Scalar();
         if (out.find(key) != nullptr)
           throw Error(file + ":" + std::to_string(kv.first.Mark().line + 1) + ": duplicate key '" + key + "'");
-        out.keys.emplace_back(key, from_yaml(kv.second, file));
+        out.keys.emplace_back(key, from_yaml(kv.second, file, budget));
       }
       break;
     default:
@@ -226,7 +239,8 @@ std::string ConfigNode::to_yaml() const {
 
 ConfigNode parse_yaml(const std::string& text, const std::string& file) {
   try {
-    return from_yaml(YAML::Load(text), file);
+    ExpansionBudget budget;
+    return from_yaml(YAML::Load(text), file, budget);
   } catch (const YAML::Exception& e) {
     throw Error(file + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
   }

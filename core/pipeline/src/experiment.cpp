@@ -225,9 +225,27 @@ void check_lower_bounds(const Experiment& e) {
       throw Error(std::string(b.name) + "." + b.key + ": " + std::to_string(v) + " is below " + std::to_string(b.least) + " (" + b.why + ")");
 }
 
+}  // namespace
+
+bool is_run_folder_name(const std::string& name) {
+  const auto starts = [&](const char* prefix) { return name.starts_with(prefix); };
+  return name == "cache" || name == "slurm" || name == "plots" || starts(".") || starts("log.") || starts("tables.") ||
+         starts("tables_long.") || starts("comparison.") || starts("config.resolved.");
+}
+
+namespace {
+
 void check_folder_name(const std::string& name, const std::string& what) {
   if (name.empty() || name == "." || name == ".." || name.find_first_of(std::string("/\0", 2)) != std::string::npos)
     throw Error(what + ": '" + name + "' is not a folder name (it names the run's folder: no '/', not empty, '.' or '..')");
+}
+
+// A variant's folder sits beside the run's own files and folders: none of their names.
+void check_variant_name(const std::string& name) {
+  check_folder_name(name, "variant name");
+  if (is_run_folder_name(name))
+    throw Error("variant name: '" + name + "' is the run folder's own (cache, slurm, plots, log.*, tables.*, config.resolved.*, "
+                "comparison.* and names starting with '.' are taken)");
 }
 
 struct Sweep {
@@ -294,7 +312,7 @@ Experiment resolve_experiment(const ConfigNode& root, const std::string& variant
   e.name = name && name->kind == ConfigNode::Kind::Scalar ? name->value : "experiment";
   // Both name folders of the run: runs/NAME/VARIANT.
   check_folder_name(e.name, name ? name->origin.str() + ": name" : "name");
-  check_folder_name(variant, "variant name");
+  check_variant_name(variant);
   e.run = Params(run_specs(), section(root, "run"), "run");
   e.dataset = resolve_dataset(section(root, "dataset"), registry, e.notes);
   e.sample = Params(sample_specs(), section(root, "sample"), "sample");

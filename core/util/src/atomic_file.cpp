@@ -1,12 +1,12 @@
 #include "flowcalib/util/atomic_file.hpp"
 
+#include <fcntl.h>
 #include <signal.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstdlib>
-
-#include <fstream>
+#include <cstring>
 #include <thread>
 
 #include "flowcalib/util/error.hpp"
@@ -24,15 +24,17 @@ void write_file_atomic(const std::filesystem::path& path, const std::string& con
   const std::filesystem::path tmp = path.string() + ".tmp." + host_name() + "." + std::to_string(getpid()) + "." +
                                     std::to_string(std::hash<std::thread::id>()(std::this_thread::get_id()));
   std::error_code ec;
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw Error(path.string() + ": cannot write (cannot create " + tmp.filename().string() + " beside it)");
-    out << content;
-    out.close();
-    if (!out) {
-      std::filesystem::remove(tmp, ec);
-      throw Error(path.string() + ": cannot write (" + std::to_string(content.size()) + " bytes; is the disk full or a file size limit set?)");
-    }
+  const int fd = open_own_file(tmp, O_WRONLY | O_CREAT | O_TRUNC);
+  std::size_t written = 0;
+  while (written < content.size()) {
+    const auto n = ::write(fd, content.data() + written, content.size() - written);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    written += static_cast<std::size_t>(n);
+  }
+  if (::close(fd) != 0 || written < content.size()) {
+    std::filesystem::remove(tmp, ec);
+    throw Error(path.string() + ": cannot write (" + std::to_string(content.size()) + " bytes; is the disk full or a file size limit set?)");
   }
   std::filesystem::rename(tmp, path, ec);
   if (ec) {
@@ -40,6 +42,17 @@ void write_file_atomic(const std::filesystem::path& path, const std::string& con
     std::filesystem::remove(tmp, ignored);
     throw Error(path.string() + ": cannot put the written file in place (" + ec.message() + ")");
   }
+}
+
+Error planted_link(const std::filesystem::path& path) {
+  return Error(path.string() + ": is a symbolic link; flowcalib writes its own files there, never through a link (remove it)");
+}
+
+int open_own_file(const std::filesystem::path& path, int flags) {
+  const int fd = ::open(path.c_str(), flags | O_NOFOLLOW | O_CLOEXEC, 0644);
+  if (fd >= 0) return fd;
+  if (errno == ELOOP) throw planted_link(path);
+  throw Error(path.string() + ": cannot open (" + std::strerror(errno) + ")");
 }
 
 int remove_stale_temporaries(const std::filesystem::path& dir) {

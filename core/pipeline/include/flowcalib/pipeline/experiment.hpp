@@ -48,6 +48,9 @@ std::vector<std::pair<std::string, ConfigNode>> expand_variants(const ConfigNode
 // sweeps share it. An Error names a sweep without '=' or with an empty value.
 std::vector<std::pair<std::string, ConfigNode>> sweep_grid(std::vector<std::pair<std::string, ConfigNode>> variants,
                                                            const std::vector<std::string>& sweeps);
+// The names of a run folder's own files and folders (cache, slurm, plots, log.*, tables.*,
+// config.resolved.*, comparison.*, names starting with '.'): no variant may take one.
+bool is_run_folder_name(const std::string& name);
 Experiment resolve_experiment(const ConfigNode& root, const std::string& variant, const PluginRegistry& registry);
 
 }  // namespace flowcalib
