@@ -40,6 +40,7 @@ add_executable(flowcalib_tests
   # Plugins' parts tested alone: motion_geometry's fits, the dataset readers' classes.
   ${PROJECT_SOURCE_DIR}/plugins/detectors/motion_geometry/calibration.cpp
   ${PROJECT_SOURCE_DIR}/plugins/detectors/motion_geometry/noise_model.cpp
+  ${PROJECT_SOURCE_DIR}/plugins/detectors/motion_geometry/fitted.cpp
   ${PROJECT_SOURCE_DIR}/plugins/datasets/nuscenes/table_rows.cpp
   ${PROJECT_SOURCE_DIR}/plugins/datasets/nuscenes/nuscenes_dataset.cpp
   ${PROJECT_SOURCE_DIR}/plugins/datasets/nuscenes/nuscenes_splits.cpp

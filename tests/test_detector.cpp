@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include "calibration.hpp"
+#include "fitted.hpp"
 #include "flowcalib/geometry/geometry.hpp"
 #include "flowcalib/geometry/motion_cues.hpp"
 #include "flowcalib/nn/nn.hpp"
@@ -210,4 +211,23 @@ TEST_CASE("the noise fit: gaussian gives weak evidence the variance its residual
   CHECK(gaussian.floor == Approx(0.1).epsilon(0.5));
   const auto capped = fit_noise_model(residuals, weights, NoiseFit::Capped);
   CHECK(capped.s <= gaussian.s);
+}
+
+// Issue 31: a model.fcm edited to a negative, zero or huge noise scale was taken as it stood.
+TEST_CASE("a motion_geometry model whose header holds a number no fit gives is refused, naming it") {
+  const auto shipped = test::read(std::filesystem::path(FLOWCALIB_SOURCE_DIR) / "models/synthetic-hdl32e/default/model.fcm");
+  const std::string fitted = "s: 0.001\n";  // translation pitch's: the same length each edit
+  REQUIRE(shipped.find(fitted) != std::string::npos);
+  for (const auto& [edit, expected] : std::vector<std::pair<std::string, std::string>>{
+           {"s: -1.00\n", "noise.translation.pitch.s '-1.00' is not within 0 (open) and 1000"},
+           {"s: 0.000\n", "noise.translation.pitch.s '0.000' is not within 0 (open)"},
+           {"s: 1e308\n", "noise.translation.pitch.s '1e308' is not within"},
+           {"s: nan  \n", "noise.translation.pitch.s"}}) {
+    auto bytes = shipped;
+    bytes.replace(bytes.find(fitted), fitted.size(), edit);
+    const auto file = test::temp_dir("model") / "model.fcm";
+    test::write(file, bytes);
+    INFO(edit);
+    CHECK_THROWS_WITH(motion_geometry::load_fitted(file), Catch::Contains(expected));
+  }
 }

@@ -125,6 +125,16 @@ TEST_CASE("icp refuses clouds that do not overlap instead of returning no motion
       CHECK(c.status == 1);
       CHECK_THAT(c.output, Catch::Contains("the clouds do not overlap"));
     }
+  // Issue 31: clouds on one line overlap everywhere, but no plane fits a point's neighbours.
+  PointCloud line;
+  line.points = Matrix3X::Zero(3, 500);
+  line.points.row(0) = Eigen::RowVectorXd::LinSpaced(500, 0, 50);
+  write_point_file(dir / "line.bin", line);
+  const auto degenerate = test::run_flowcalib("flow " + (dir / "line.bin").string() + " " + (dir / "line.bin").string() +
+                                              " --plugin icp --out " + (dir / "f.bin").string());
+  CHECK(degenerate.status == 1);
+  CHECK_THAT(degenerate.output, Catch::Contains("51 of 51 source points have a target point within") &&  // voxelised
+                                    Catch::Contains("the target's geometry is degenerate"));
 }
 
 TEST_CASE("a dataset regenerated or repaired in place is never served from a stale cache") {
@@ -348,4 +358,33 @@ TEST_CASE("plot refuses predictions it cannot draw, naming the line: a probabili
     CHECK(c.status == 1);
     CHECK_THAT(c.output, Catch::Contains(expected));
   }
+}
+
+// Issue 31: bounds and sweeps. A shard count of 2^31 made status eat gigabytes, a grid of
+// 100,000 variants made validate; a key swept twice, or one that makes no variant, gave
+// variants that were all the same run; a quoted comma split a value.
+TEST_CASE("shard counts and sweep grids are bounded, and a sweep that would make the same run twice is refused") {
+  const auto file = test::experiment_file(test::kTinyExperiment).string();
+  std::string hundred, thousand;
+  for (int i = 0; i < 100; ++i) hundred += (i ? "," : "") + std::to_string(i);
+  for (int i = 0; i < 1000; ++i) thousand += (i ? "," : "") + std::to_string(i);
+  for (const auto& [args, expected] : std::vector<std::pair<std::string, std::string>>{
+           {"run " + file + " --shard 0/2147483647", "--shard '0/2147483647': at most 10000 shards"},
+           {"validate " + file + " --sweep run.seed=" + hundred + " --sweep dataset.seed=" + thousand, "--sweep: more than 1000 variants"},
+           {"validate " + file + " --sweep run.seed=1,2 --sweep run.seed=3", "--sweep run.seed: swept twice"},
+           {"validate " + file + " --sweep run.seed=1,2,1", "--sweep run.seed: the value '1' is given twice"},
+           {"validate " + file + " --sweep name=a,b", "--sweep name: name cannot be swept"},
+           {"validate " + file + " --sweep 'variants.x={},{}'", "--sweep variants.x: variants cannot be swept"},
+           {"validate " + file + " --sweep plugin_paths=[a],[b]", "--sweep plugin_paths: plugin_paths cannot be swept"}}) {
+    INFO(args);
+    const auto c = test::run_flowcalib(args);
+    CHECK(c.status == 1);
+    CHECK_THAT(c.output, Catch::Contains(expected));
+  }
+  const auto too_many = test::run_flowcalib("slurm " + file + " --shards 20000");
+  CHECK(too_many.status == 2);
+  CHECK_THAT(too_many.output, Catch::Contains("--shards"));
+  const auto quoted = test::run_flowcalib("validate " + file + " --sweep 'description=\"a, b\",c'");
+  CHECK(quoted.status == 0);
+  CHECK_THAT(quoted.output, Catch::Contains("2 variant(s): description=a, b description=c"));
 }

@@ -35,6 +35,11 @@ TEST_CASE("KITTI without times.txt says it assumes 10 Hz, a times.txt shorter th
   const KittiOdometryDataset timed(f.options());
   CHECK(timed.assumptions().empty());
   CHECK(timed.scenes()[0].sweeps[1].timestamp == 0.1037);
+  // Issue 31: two columns were read token by token, times that did not increase were taken.
+  test::write(f.root / "sequences/07/times.txt", "0.0 0\n0.1 1\n0.2 2\n");
+  CHECK_THROWS_WITH(KittiOdometryDataset(f.options()), Catch::Contains("times.txt:1: expected one time in seconds"));
+  test::write(f.root / "sequences/07/times.txt", "0.0\n0.2\n0.1\n");
+  CHECK_THROWS_WITH(KittiOdometryDataset(f.options()), Catch::Contains("times.txt:3: time 0.1 does not increase on 0.2"));
 }
 
 TEST_CASE("a KITTI poses file shorter than its scans is an error naming it") {
@@ -46,6 +51,13 @@ TEST_CASE("a KITTI calibration without Tr is an error naming it") {
   const KittiFixture f(3, 3);
   test::write(f.root / "sequences/07/calib.txt", "P0: 1 0 0 0 0 1 0 0 0 0 1 0\n");
   CHECK_THROWS_WITH(KittiOdometryDataset(f.options()), Catch::Contains("calib.txt: no 'Tr:' line"));
+  test::write(f.root / "sequences/07/calib.txt", "Tr: 2 0 0 0 0 1 0 0 0 0 1 0\n");  // issue 31: was taken as it stood
+  CHECK_THROWS_WITH(KittiOdometryDataset(f.options()), Catch::Contains("calib.txt:1: the 3x3 part is not a rotation"));
+  auto every = f.options();
+  for (const int k : {0, -1}) {
+    every.keyframe_every = k;
+    CHECK_THROWS_WITH(every.validate(), Catch::Contains("keyframe_every: " + std::to_string(k) + " is below 1"));
+  }
   auto o = f.options();
   o.sequences = {"99"};
   CHECK_THROWS_WITH(KittiOdometryDataset(o), Catch::Contains("sequences/99/velodyne: no such folder"));

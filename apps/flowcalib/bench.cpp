@@ -189,7 +189,7 @@ void add_bench_command(CLI::App& app, Globals&) {
   auto* bench = app.add_subcommand("bench", "the speed figures of docs/BENCHMARKS.md, as JSON");
   bench->require_subcommand(1);
   const auto common = [&](CLI::App* cmd) {
-    cmd->add_option("--out", a->out, "also write the JSON to this file");
+    cmd->add_option("--out", a->out, "also write the JSON to this file")->check(not_empty());
     return cmd;
   };
   auto* synth = common(bench->add_subcommand("synth", "ray-cast sweeps per second of the synthetic world"));

@@ -52,11 +52,16 @@ void add_experiment_options(CLI::App& command, RunRequest& r, bool run_options) 
       ->type_name("KEY=A,B,...")
       ->allow_extra_args(false);
   if (!run_options) return;
-  command.add_option("--out", r.out_dir, "the run folder (default runs/NAME)");
+  command.add_option("--out", r.out_dir, "the run folder (default runs/NAME)")->check(not_empty());
   command.add_option_function<std::string>("--variant", [&r](const std::string& v) { r.variant = v; }, "run only this variant");
   command.add_option_function<std::string>("--shard", [&r](const std::string& text) { r.shard = Shard::parse(text); },
                                            "compute only shard K of N (0 <= K < N) into OUT/cache and stop")
       ->type_name("K/N");
+}
+
+const CLI::Validator& not_empty() {
+  static const CLI::Validator check([](std::string& value) { return value.empty() ? std::string("an empty value") : std::string(); }, "");
+  return check;
 }
 
 Eigen::Vector3d parse_angles(const std::string& flag, const std::string& text) {
@@ -116,7 +121,7 @@ void add_data_commands(CLI::App& app, Globals& g) {
   };
   auto a = std::make_shared<SynthArgs>();
   auto* synth = app.add_subcommand("synth", "write a synthetic dataset in the nuScenes layout (v1.0-synthetic)");
-  synth->add_option("--out", a->out, "the dataset folder")->required();
+  synth->add_option("--out", a->out, "the dataset folder")->required()->check(not_empty());
   synth->add_option("--scenes", a->scenes, "scenes (dataset.train_scenes, default 8)");
   synth->add_option("--seconds", a->seconds, "seconds per scene");
   synth->add_option("--seed", a->seed, "the world's seed");
@@ -149,7 +154,7 @@ void add_data_commands(CLI::App& app, Globals& g) {
   auto* compare = app.add_subcommand("compare", "runs or variants side by side (Markdown; with --out also CSV, long CSV and "
                                                 "LaTeX); warns when they come from different datasets or protocols");
   compare->add_option("RUN_DIR", c->runs, "run folders or variant folders")->required();
-  compare->add_option("--out", c->out, "also write comparison.{md,csv,tex} and comparison_long.csv here");
+  compare->add_option("--out", c->out, "also write comparison.{md,csv,tex} and comparison_long.csv here")->check(not_empty());
   compare->add_flag("--diff", c->diff, "also print the config keys in which the columns differ");
   compare->callback([c, &g] {
     const auto runs = collect_runs(c->runs);

@@ -35,6 +35,9 @@ void add_picture_command(CLI::App& app, Globals& g);   // picture.cpp
 void add_plot_command(CLI::App& app, Globals& g);      // plot_command.cpp
 void add_bench_command(CLI::App& app, Globals& g);     // bench.cpp
 
+// A check for options that name a path or a value: an empty one is a usage error.
+const CLI::Validator& not_empty();
+
 // "R,P,Y" degrees; an Error naming the flag otherwise.
 Eigen::Vector3d parse_angles(const std::string& flag, const std::string& text);
 

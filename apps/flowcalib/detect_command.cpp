@@ -180,7 +180,12 @@ ConfigNode detect_config(const DetectArgs& a) {
   const auto model = variant_dir / "model.fcm";
   if (!fs::exists(model)) throw Error("--model: " + model.string() + " is missing (the variant saved no fitted model)");
   config.child("detector").child("params").child("model") = ConfigNode::scalar(model.string());
-  for (const auto& o : a.overrides) apply_override(config, o);
+  for (const auto& o : a.overrides) {
+    if (const auto key = o.substr(0, o.find('=')); key == "dataset" || key.starts_with("dataset."))
+      throw Error("detect: --set " + key + ": the log is the one the flags name (--log, --points, --nuscenes, --kitti); "
+                  "detect takes no dataset.* override");
+    apply_override(config, o);
+  }
   return config;
 }
 
@@ -400,7 +405,7 @@ void add_detect_command(CLI::App& app, Globals& g) {
                          "the drive stage's floor, correlation and prior from this drive_model.yaml (one fitted on known-good "
                          "drives of the car: README, \"Your own logs\"), not the model's")
       ->check(CLI::ExistingFile);
-  detect_cmd->add_option("--out", a->out, "where timeline.csv and verdict.txt go")->required();
+  detect_cmd->add_option("--out", a->out, "where timeline.csv and verdict.txt go")->required()->check(not_empty());
   const auto* group = "Log (one of)";
   auto* log = detect_cmd->add_option("--log", a->log, "a log folder: points/, and poses.tum, times.txt, extrinsic.txt where it has them")->group(group);
   auto* points = detect_cmd->add_option("--points", a->points, "or a folder of point files in time order (.bin, .pcd.bin, .pcd)")->group(group);
@@ -413,7 +418,7 @@ void add_detect_command(CLI::App& app, Globals& g) {
                                            "R = Rz(yaw) Ry(pitch) Rx(roll), rotating about the vehicle's fixed axes x forward, y left, "
                                            "z up; or a file of the six; or identity. Required with --points, and with --log when the "
                                            "folder has no extrinsic.txt (it wins over the file)")
-                        ->type_name("x,y,z,r,p,y|FILE|identity")->group(group);
+                        ->type_name("x,y,z,r,p,y|FILE|identity")->check(not_empty())->group(group);
   auto* rate = detect_cmd->add_option("--rate", a->rate, "sweeps a second, where neither times nor TUM poses give them (default 10)")
                    ->group(group);
   auto* nuscenes = detect_cmd->add_option("--nuscenes", a->nuscenes, "or a nuScenes dataroot")->group(group);

@@ -64,7 +64,7 @@ void add_flow_command(CLI::App& app, Globals&) {
   cmd->add_option("DST", a->target, "the target cloud")->required();
   cmd->add_option("--plugin", a->plugin, "a flow plugin (flowcalib plugins lists them)")->required();
   cmd->add_option("--set", a->overrides, "a parameter of the plugin: key=value; repeatable")->type_name("KEY=VALUE")->allow_extra_args(false);
-  cmd->add_option("--out", a->out, "the flow file")->required();
+  cmd->add_option("--out", a->out, "the flow file")->required()->check(not_empty());
   cmd->callback([a] { flow(*a); });
 }
 

@@ -73,7 +73,7 @@ void picture(const PictureArgs& a) {
 void add_picture_command(CLI::App& app, Globals&) {
   auto a = std::make_shared<PictureArgs>();
   auto* cmd = app.add_subcommand("picture", "draw one synthetic sweep from above and from the side");
-  cmd->add_option("--out", a->out, "the PNG file")->required();
+  cmd->add_option("--out", a->out, "the PNG file")->required()->check(not_empty());
   cmd->add_option("--seed", a->seed, "the world's seed")->capture_default_str();
   cmd->add_option("--sweep", a->sweep, "the sweep's index in the first scene")->capture_default_str();
   cmd->callback([a] { picture(*a); });

@@ -19,7 +19,7 @@ void add_plot_command(CLI::App& app, Globals& g) {
   auto* cmd = app.add_subcommand("plot", "draw a run's figures: ROC curves with AUC, a reliability diagram with ECE, angle-error "
                                          "histograms, detection against the injected |angle|; variants overlaid");
   cmd->add_option("RUN_DIR", a->runs, "run folders or variant folders")->required();
-  cmd->add_option("--out", a->out, "where the figures go (default RUN_DIR/plots for one run folder)");
+  cmd->add_option("--out", a->out, "where the figures go (default RUN_DIR/plots for one run folder)")->check(not_empty());
   cmd->add_option("--format", a->formats, "png, svg, pdf")->delimiter(',')->capture_default_str();
   cmd->add_option("--bins", a->bins, "bins of the reliability diagram")->capture_default_str()->check(CLI::Range(1, 1 << 20));
   cmd->callback([a, &g] {

@@ -126,7 +126,7 @@ void add_slurm_command(CLI::App& app, Globals&) {
   auto* slurm = app.add_subcommand("slurm", "write OUT/slurm/: an array job of N shards and a merge job after them; "
                                             "--submit submits both (sbatch) and prints their ids");
   add_experiment_options(*slurm, *request, true);
-  slurm->add_option("--shards", o->shards, "array tasks")->capture_default_str()->check(CLI::Range(1, 1 << 20));
+  slurm->add_option("--shards", o->shards, "array tasks")->capture_default_str()->check(CLI::Range(1, Shard::kMaxShards));
   slurm->add_option("--cpus-per-task", o->cpus_per_task, "CPUs of each task")->capture_default_str()->check(CLI::Range(1, 1 << 20));
   slurm->add_option("--mem", o->mem, "memory of each task: a number, with K, M, G or T")
       ->capture_default_str()

@@ -323,6 +323,9 @@ std::vector<Experiment> load_experiment(const RunRequest& request) {
     }
   }
   if (!found) throw Error("--variant '" + *request.variant + "': no such variant; the file has: " + join(names));
+  if (constexpr std::size_t kMany = 100; names.size() > kMany)
+    out.front().notes.push_back(std::to_string(names.size()) + " variants: each is fitted and tabled on its own (more than " +
+                                std::to_string(kMaxVariants) + " are refused)");
   return out;
 }
 

@@ -1,6 +1,7 @@
 #include "flowcalib/data/log_folder.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -59,20 +60,6 @@ std::vector<std::pair<int, std::string>> data_lines(const fs::path& file) {
   return out;
 }
 
-std::vector<double> read_times(const fs::path& file) {
-  std::vector<double> times;
-  for (const auto& [n, line] : data_lines(file)) {
-    std::istringstream s(line);
-    double t = 0;
-    std::string rest;
-    if (!(s >> t) || !std::isfinite(t) || (s >> rest)) throw Error(file.string() + ":" + std::to_string(n) + ": expected one time in seconds");
-    if (!times.empty() && t <= times.back())
-      throw Error(file.string() + ":" + std::to_string(n) + ": time " + seconds_text(t) + " does not increase on " + seconds_text(times.back()));
-    times.push_back(t);
-  }
-  return times;
-}
-
 void check_count(const fs::path& file, std::size_t count, const char* what, std::size_t sweeps, const fs::path& points) {
   if (count != sweeps)
     throw Error(file.string() + ": " + std::to_string(count) + " " + what + " for the " + std::to_string(sweeps) + " point files of " +
@@ -90,6 +77,20 @@ void check_gaps(const std::vector<SweepInfo>& sweeps, const std::string& source,
 }
 
 }  // namespace
+
+std::vector<double> read_times(const fs::path& file) {
+  std::vector<double> times;
+  for (const auto& [n, line] : data_lines(file)) {
+    std::istringstream s(line);
+    double t = 0;
+    std::string rest;
+    if (!(s >> t) || !std::isfinite(t) || (s >> rest)) throw Error(file.string() + ":" + std::to_string(n) + ": expected one time in seconds");
+    if (!times.empty() && t <= times.back())
+      throw Error(file.string() + ":" + std::to_string(n) + ": time " + seconds_text(t) + " does not increase on " + seconds_text(times.back()));
+    times.push_back(t);
+  }
+  return times;
+}
 
 bool is_log_folder(const fs::path& dir) { return fs::is_directory(dir / "points"); }
 
@@ -126,6 +127,11 @@ std::vector<double> read_extrinsic_file(const fs::path& file) {
 Eigen::Isometry3d extrinsic_from_values(const std::vector<double>& v, const std::string& what) {
   if (v.size() != 6 || !std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); }))
     throw Error(what + ": expected 6 finite numbers x,y,z (m), roll,pitch,yaw (deg), got " + std::to_string(v.size()));
+  constexpr double kMaxMetres = 100, kMaxDegrees = 360;  // a LiDAR on the vehicle; one turn
+  constexpr std::array<const char*, 6> kNames = {"x", "y", "z", "roll", "pitch", "yaw"};
+  for (std::size_t i = 0; i < 6; ++i)
+    if (std::abs(v[i]) > (i < 3 ? kMaxMetres : kMaxDegrees))
+      throw Error(what + ": " + kNames[i] + " is past " + (i < 3 ? "100 m from the vehicle's origin" : "a turn (360 degrees)"));
   Eigen::Isometry3d E = Eigen::Isometry3d::Identity();
   E.linear() = rotation_from_rpy(Eigen::Vector3d(v[3], v[4], v[5]) * kDegToRad);
   E.translation() = Eigen::Vector3d(v[0], v[1], v[2]);

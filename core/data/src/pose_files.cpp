@@ -25,6 +25,9 @@ Eigen::Isometry3d read_3x4(std::istream& in, const std::string& what) {
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 4; ++c)
       if (!(in >> m(r, c)) || !std::isfinite(m(r, c))) throw Error(what + ": expected 12 finite numbers");
+  const Eigen::Matrix3d R = m.topLeftCorner<3, 3>();
+  if ((R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-3 || R.determinant() < 0)
+    throw Error(what + ": the 3x3 part is not a rotation");
   Eigen::Isometry3d T;
   T.matrix() = m;
   return T;
@@ -58,9 +61,6 @@ std::vector<Eigen::Isometry3d> read_kitti_poses(const fs::path& file) {
   for (int n = 1; std::getline(in, line); ++n) {
     std::istringstream s(line);
     poses.push_back(read_3x4(s, where(file, n)));
-    const Eigen::Matrix3d R = poses.back().linear();
-    if ((R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-3 || R.determinant() < 0)
-      throw Error(where(file, n) + ": the 3x3 part is not a rotation");
   }
   return poses;
 }

@@ -253,7 +253,8 @@ struct Sweep {
   std::vector<std::string> values;
 };
 
-// "key.path=a,b,[c, d]": the values split at the commas outside brackets and braces.
+// "key.path=a,b,[c, d],"e,f"": the values split at the commas outside brackets, braces and
+// quotes. The keys no sweep may take: those that make no variant of their own.
 Sweep parse_sweep(const std::string& text) {
   const auto eq = text.find('=');
   if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
@@ -262,16 +263,25 @@ Sweep parse_sweep(const std::string& text) {
   const std::size_t start = dot == std::string::npos ? 0 : dot + 1;
   Sweep s{text.substr(0, eq), text.substr(start, eq - start), {}};
   if (s.label.empty()) s.label = s.key;
+  const auto top = s.key.substr(0, s.key.find('.'));
+  for (const char* taken : {"variants", "name", "plugin_paths", "_base_"})
+    if (top == taken) throw Error("--sweep " + s.key + ": " + taken + " cannot be swept (every variant would be the same run)");
   int depth = 0;
+  char quote = 0;
   std::string value;
   for (const char c : text.substr(eq + 1)) {
-    depth += (c == '[' || c == '{') - (c == ']' || c == '}');
-    if (c == ',' && depth == 0) s.values.push_back(value), value.clear();
+    if (quote != 0) quote = c == quote ? 0 : quote;
+    else if (c == '"' || c == '\'') quote = c;
+    else depth += (c == '[' || c == '{') - (c == ']' || c == '}');
+    if (c == ',' && depth == 0 && quote == 0) s.values.push_back(value), value.clear();
     else value += c;
   }
   s.values.push_back(value);
-  for (const auto& v : s.values)
-    if (v.find_first_not_of(' ') == std::string::npos) throw Error("--sweep '" + text + "': an empty value");
+  for (std::size_t i = 0; i < s.values.size(); ++i) {
+    if (s.values[i].find_first_not_of(' ') == std::string::npos) throw Error("--sweep " + s.key + ": an empty value");
+    if (std::find(s.values.begin(), s.values.begin() + static_cast<long>(i), s.values[i]) != s.values.begin() + static_cast<long>(i))
+      throw Error("--sweep " + s.key + ": the value '" + s.values[i] + "' is given twice");
+  }
   return s;
 }
 
@@ -280,7 +290,16 @@ Sweep parse_sweep(const std::string& text) {
 std::vector<std::pair<std::string, ConfigNode>> sweep_grid(std::vector<std::pair<std::string, ConfigNode>> variants,
                                                            const std::vector<std::string>& sweeps) {
   std::vector<Sweep> grid;
-  for (const auto& text : sweeps) grid.push_back(parse_sweep(text));
+  std::size_t count = variants.size();
+  for (const auto& text : sweeps) {
+    grid.push_back(parse_sweep(text));
+    for (std::size_t i = 0; i + 1 < grid.size(); ++i)
+      if (grid[i].key == grid.back().key) throw Error("--sweep " + grid.back().key + ": swept twice (one --sweep a key, its values after '=')");
+    count *= grid.back().values.size();
+    if (count > kMaxVariants)
+      throw Error("--sweep: more than " + std::to_string(kMaxVariants) + " variants (" + std::to_string(variants.size()) +
+                  " variants times the sweeps' values so far); split the grid into runs");
+  }
   for (auto& s : grid)
     if (std::count_if(grid.begin(), grid.end(), [&](const Sweep& o) { return o.label == s.label; }) > 1) s.label = s.key;
   for (const auto& s : grid) {

@@ -250,6 +250,8 @@ Shard Shard::parse(const std::string& text) {
   const Shard s{number(text.substr(0, slash)), number(text.substr(slash + 1))};
   if (s.count < 1 || s.index < 0 || s.index >= s.count)
     throw Error("--shard '" + text + "': need 0 <= K < N (shard K of N)");
+  if (s.count > kMaxShards)
+    throw Error("--shard '" + text + "': at most " + std::to_string(kMaxShards) + " shards (N); a shard of a few samples is already small");
   return s;
 }
 

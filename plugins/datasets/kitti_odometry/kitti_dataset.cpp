@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "flowcalib/data/log_folder.hpp"
 #include "flowcalib/data/point_files.hpp"
 #include "flowcalib/data/pose_files.hpp"
 #include "flowcalib/util/error.hpp"
@@ -45,9 +46,12 @@ KittiOdometryDataset::KittiOdometryDataset(const KittiOptions& o) {
     if (poses.size() < scans.size())
       throw Error(poses_file.string() + ": " + std::to_string(poses.size()) + " poses for " + std::to_string(scans.size()) + " scans");
     const fs::path times_file = dir / "times.txt";
-    std::ifstream times_in(times_file);
+    const bool timed = fs::exists(times_file);
+    const auto times = timed ? read_times(times_file) : std::vector<double>{};
+    if (timed && times.size() < scans.size())
+      throw Error(times_file.string() + ": " + std::to_string(times.size()) + " times for " + std::to_string(scans.size()) + " scans");
     index_files_.insert(index_files_.end(), {poses_file, dir / "calib.txt", times_file});
-    if (!times_in) assumptions_.push_back(times_file.string() + " is missing: sweeps assumed 0.1 s apart (10 Hz)");
+    if (!timed) assumptions_.push_back(times_file.string() + " is missing: sweeps assumed 0.1 s apart (10 Hz)");
     SceneInfo scene;
     scene.name = "kitti-" + seq;
     const auto in = [&](const std::vector<std::string>& list) { return std::find(list.begin(), list.end(), seq) != list.end(); };
@@ -55,10 +59,7 @@ KittiOdometryDataset::KittiOdometryDataset(const KittiOptions& o) {
     for (std::size_t i = 0; i < scans.size(); ++i) {
       SweepInfo sweep;
       sweep.ego_pose = Tr.inverse() * poses[i] * Tr;  // velodyne (= vehicle) -> world of the first camera
-      double t = 0.1 * static_cast<double>(i);
-      if (times_in && !(times_in >> t))
-        throw Error(times_file.string() + ": " + std::to_string(i) + " times for " + std::to_string(scans.size()) + " scans");
-      sweep.timestamp = t;
+      sweep.timestamp = timed ? times[i] : 0.1 * static_cast<double>(i);
       sweep.keyframe = i % static_cast<std::size_t>(o.keyframe_every) == 0;
       scene.sweeps.push_back(sweep);
     }

@@ -54,6 +54,14 @@ Fitted load_fitted(const std::filesystem::path& file) {
     }
     throw Error(file.string() + ": " + path + " '" + value(path) + "' is not a number");
   };
+  // A number of the header within what a fitted model can hold (the fit's own grids lie well inside).
+  const auto within = [&](const std::string& path, double low, double high, bool low_open) {
+    const double v = number(path);
+    if (!(low_open ? v > low : v >= low) || !(v <= high))
+      throw Error(file.string() + ": " + path + " '" + value(path) + "' is not within " + param_text(low) + (low_open ? " (open)" : "") +
+                  " and " + param_text(high));
+    return v;
+  };
   const auto flag = [&](const std::string& path) {
     if (value(path) != "true" && value(path) != "false") throw Error(file.string() + ": " + path + " '" + value(path) + "' is not true or false");
     return value(path) == "true";
@@ -66,14 +74,15 @@ Fitted load_fitted(const std::filesystem::path& file) {
       const std::string axis = cue + kAxisNames[a] + ".";
       auto& n = f.noise[c][a];
       n.fitted = flag(axis + "fitted");
-      n.bias = number(axis + "bias"), n.s = number(axis + "s"), n.floor = number(axis + "floor");
+      n.bias = within(axis + "bias", -90, 90, false), n.s = within(axis + "s", 0, 1e3, true), n.floor = within(axis + "floor", 0, 90, false);
     }
   }
   for (std::size_t k = 0; k < 4; ++k) {
-    f.thresholds[k] = number(std::string("thresholds.") + kThresholdNames[k]);
-    f.platt[k] = {number(std::string("platt.") + kThresholdNames[k] + ".a"), number(std::string("platt.") + kThresholdNames[k] + ".b")};
+    f.thresholds[k] = within(std::string("thresholds.") + kThresholdNames[k], 0, 1, false);
+    const auto platt = std::string("platt.") + kThresholdNames[k];
+    f.platt[k] = {within(platt + ".a", -1e6, 1e6, false), within(platt + ".b", -1e6, 1e6, false)};
   }
-  for (std::size_t a = 0; a < 3; ++a) f.sigma_scale[a] = number(std::string("sigma_scale.") + kAxisNames[a]);
+  for (std::size_t a = 0; a < 3; ++a) f.sigma_scale[a] = within(std::string("sigma_scale.") + kAxisNames[a], 0, 1e3, true);
   return f;
 }
 

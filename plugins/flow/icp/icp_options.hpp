@@ -33,14 +33,20 @@ struct Alignment {
   int iterations = 0;
 };
 
-// An Error unless `min_points` of the source points found a target point within `radius`:
-// clouds that do not overlap (or coordinates too large to compare) have no motion to give.
-inline void require_overlap(long matched, Eigen::Index source_points, double radius, const Options& o) {
-  if (matched >= o.min_points) return;
+// An Error unless `min_points` of the source points found a target point within `radius`
+// (`near` of them) with a surface normal there (`usable`): clouds that do not overlap (or
+// coordinates too large to compare) have no motion to give, nor do targets whose points
+// have no plane through their neighbours (too sparse, on a line, all in one place).
+inline void require_overlap(long near, long usable, Eigen::Index source_points, double radius, const Options& o) {
+  if (usable >= o.min_points) return;
   char within[32];
   std::snprintf(within, sizeof within, "%g", radius);
-  throw Error("icp: " + std::to_string(matched) + " of " + std::to_string(source_points) + " source points have a target point within " +
-              within + " m (min_points " + std::to_string(o.min_points) + "): the clouds do not overlap");
+  const auto counts = " of " + std::to_string(source_points) + " source points have a target point within " + within + " m";
+  if (near >= o.min_points)
+    throw Error("icp: " + std::to_string(near) + counts + ", but only " + std::to_string(usable) + " of those a surface normal there (min_points " +
+                std::to_string(o.min_points) + "): the target's geometry is degenerate (too sparse, on a line or in one place for a plane "
+                "through its " + std::to_string(o.normal_neighbours) + " nearest neighbours)");
+  throw Error("icp: " + std::to_string(near) + counts + " (min_points " + std::to_string(o.min_points) + "): the clouds do not overlap");
 }
 
 // One stage of ICP from `guess` with correspondences up to `radius`.

@@ -24,7 +24,7 @@ Alignment align_pcl_point_to_point(const Matrix3X& source, const Matrix3X& targe
   icp.setTransformationEpsilon(1e-10);
   Cloud aligned;
   icp.align(aligned, guess.matrix());
-  if (!icp.hasConverged()) require_overlap(0, source.cols(), radius, o);  // PCL stops without enough correspondences
+  if (!icp.hasConverged()) require_overlap(0, 0, source.cols(), radius, o);  // PCL stops without enough correspondences
   Alignment a;
   a.iterations = o.max_iterations;
   a.transform = Eigen::Isometry3d(icp.getFinalTransformation());

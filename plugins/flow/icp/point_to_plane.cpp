@@ -28,18 +28,19 @@ Alignment align_point_to_plane(const Matrix3X& source, const Matrix3X& target, c
   const int blocks = pool.threads();
   std::vector<Matrix6> As(static_cast<std::size_t>(blocks));
   std::vector<Vector6> bs(static_cast<std::size_t>(blocks));
-  std::vector<long> matched(static_cast<std::size_t>(blocks));
+  std::vector<long> matched(static_cast<std::size_t>(blocks)), near(static_cast<std::size_t>(blocks));
   double c = std::max(radius, o.robust_kernel);
   for (a.iterations = 1; a.iterations <= o.max_iterations; ++a.iterations, c = std::max(o.robust_kernel, 0.7 * c)) {
     pool.run(blocks, [&](int block) {
       Matrix6 A = Matrix6::Zero();
       Vector6 b = Vector6::Zero();
-      long found = 0;
+      long found = 0, close = 0;
       const auto [begin, end] = block_range(source.cols(), blocks, block);
       for (Eigen::Index i = begin; i < end; ++i) {
         const Eigen::Vector3d p = a.transform * Eigen::Vector3d(source.col(i));
         const auto [j, d2] = tree.nearest(p, r2);
         if (j < 0) continue;
+        ++close;
         const Eigen::Vector3d n = normals(j);
         if (n.squaredNorm() < 0.5) continue;
         const double e = n.dot(p - target.col(j));
@@ -53,9 +54,10 @@ Alignment align_point_to_plane(const Matrix3X& source, const Matrix3X& target, c
       }
       As[static_cast<std::size_t>(block)] = A;
       bs[static_cast<std::size_t>(block)] = b;
-      matched[static_cast<std::size_t>(block)] = found;
+      matched[static_cast<std::size_t>(block)] = found, near[static_cast<std::size_t>(block)] = close;
     });
-    if (a.iterations == 1) require_overlap(std::accumulate(matched.begin(), matched.end(), 0L), source.cols(), radius, o);
+    if (a.iterations == 1)
+      require_overlap(std::accumulate(near.begin(), near.end(), 0L), std::accumulate(matched.begin(), matched.end(), 0L), source.cols(), radius, o);
     Matrix6 A = Matrix6::Zero();
     Vector6 b = Vector6::Zero();
     for (int k = 0; k < blocks; ++k) A += As[static_cast<std::size_t>(k)], b += bs[static_cast<std::size_t>(k)];

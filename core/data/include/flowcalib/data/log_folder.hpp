@@ -53,6 +53,10 @@ struct Log {
 // than `max_gap_s`, an extrinsic that is not 6 finite numbers: an Error naming the file.
 Log read_log(const LogSources& sources, double max_gap_s = 1.0);
 
+// A times file: one time in seconds a line, increasing ('#' lines are comments); an Error
+// names file:line.
+std::vector<double> read_times(const std::filesystem::path& file);
+
 // The x,y,z,roll,pitch,yaw of an extrinsic file (commas or spaces, '#' comments) as the
 // sensor -> vehicle transform; `values` the same six numbers given directly.
 std::vector<double> read_extrinsic_file(const std::filesystem::path& file);

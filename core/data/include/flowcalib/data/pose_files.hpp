@@ -19,10 +19,11 @@ struct StampedPose {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
 };
 
-// 12 finite numbers of a 3x4 row-major matrix from `in`; `what` names the file and line.
+// 12 finite numbers of a 3x4 row-major [R|t] from `in`, R within 1e-3 of a rotation;
+// `what` names the file and line.
 Eigen::Isometry3d read_3x4(std::istream& in, const std::string& what);
 std::vector<StampedPose> read_tum_poses(const std::filesystem::path& file);
-// Every line's pose; a rotation part further than 1e-3 from a rotation is an error.
+// Every line's pose (read_3x4).
 std::vector<Eigen::Isometry3d> read_kitti_poses(const std::filesystem::path& file);
 // Either format's poses; KITTI's are taken 1 / rate_hz apart from 0.
 std::vector<StampedPose> read_poses(const std::filesystem::path& file, PoseFormat format, double rate_hz);

@@ -43,9 +43,12 @@ std::vector<std::filesystem::path> experiment_plugin_paths(const ConfigNode& roo
 // the file (each entry a nested map or "dotted.key: value"), or ("default", root) alone.
 std::vector<std::pair<std::string, ConfigNode>> expand_variants(const ConfigNode& root);
 // Each variant once per combination of the sweeps' values ("key.path=a,b,c", YAML values;
-// commas inside brackets do not split), named after them: "voxel=0.1_frames=3", or
-// "NAME_voxel=0.1" for a variant NAME of the file; the key's last segment, unless two
-// sweeps share it. An Error names a sweep without '=' or with an empty value.
+// commas inside brackets, braces or quotes do not split), named after them:
+// "voxel=0.1_frames=3", or "NAME_voxel=0.1" for a variant NAME of the file; the key's last
+// segment, unless two sweeps share it. An Error names a sweep without '=', with an empty or
+// repeated value, a key swept twice or one that makes no variant (variants, name,
+// plugin_paths, _base_), and a grid of more than kMaxVariants.
+constexpr std::size_t kMaxVariants = 1000;
 std::vector<std::pair<std::string, ConfigNode>> sweep_grid(std::vector<std::pair<std::string, ConfigNode>> variants,
                                                            const std::vector<std::string>& sweeps);
 // The names of a run folder's own files and folders (cache, slurm, plots, log.*, tables.*,

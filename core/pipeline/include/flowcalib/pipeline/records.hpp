@@ -20,8 +20,9 @@ namespace flowcalib {
 // features): sample i of an upstream configuration belongs to shard i % count, the same for
 // every variant, and a round-robin that mixes costly scenes with cheap ones.
 struct Shard {
+  static constexpr int kMaxShards = 10000;
   int index = 0, count = 1;
-  static Shard parse(const std::string& text);  // "K/N" with 0 <= K < N; an Error naming the text
+  static Shard parse(const std::string& text);  // "K/N" with 0 <= K < N <= kMaxShards; an Error naming the text
   [[nodiscard]] bool owns(std::size_t unit) const { return static_cast<int>(unit % static_cast<std::size_t>(count)) == index; }
   [[nodiscard]] std::string label() const;  // "K/N"
 };
