@@ -4,13 +4,16 @@
 
 #include <fcntl.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
+#include <fstream>
 #include <sstream>
 
 #include "flowcalib/data/point_files.hpp"
+#include "flowcalib/runner/drive_eval.hpp"
 #include "flowcalib/util/atomic_file.hpp"
 #include "test_helpers.hpp"
 
@@ -202,7 +205,7 @@ TEST_CASE("unclear inputs get errors that name the file, key or value") {
       {(dir / "binary.yaml").string(), "binary.yaml: not a text file (byte 7 is NUL)"},
       {dir.string(), ": a folder, not an experiment file"},
       {"/dev/zero", "/dev/zero: not a regular file"},
-      {(dir / "device_base.yaml").string(), "/dev/zero: not a regular file"},
+      {(dir / "device_base.yaml").string(), "_base_ file '/dev/zero' is not a regular file"},
       {file.string() + " --set injection.min_deg=6", "injection.min_deg: aligned_max_deg 0.4, min_deg 6, max_deg 5: needs"},
       {file.string() + " --set flow.plugin=/usr/lib/x86_64-linux-gnu/libm.so.6", "libm.so.6: not a FlowCalib plugin"},
       {file.string() + " --set detector.params.model=/nowhere/model.fcm", "detector.params.model: '/nowhere/model.fcm' is not a file"},
@@ -387,4 +390,43 @@ TEST_CASE("shard counts and sweep grids are bounded, and a sweep that would make
   const auto quoted = test::run_flowcalib("validate " + file + " --sweep 'description=\"a, b\",c'");
   CHECK(quoted.status == 0);
   CHECK_THAT(quoted.output, Catch::Contains("2 variant(s): description=a, b description=c"));
+}
+
+// Issue 31, unclear inputs: each now one line naming what is wrong, never a line of a file
+// that is not the user's experiment file, never a hang on a pipe.
+TEST_CASE("overrides, bases, point files and drive models that are not what they should be get one-line errors naming them") {
+  const auto file = test::experiment_file(test::kTinyExperiment);
+  const auto dir = file.parent_path();
+  test::write(dir / "shadow", "root:$y$j9T$secret:19000:0:99999:7:::\n");
+  test::write(dir / "base_shadow.yaml", "_base_: shadow\n" + test::kTinyExperiment);
+  ::mkfifo((dir / "pipe.yaml").c_str(), 0600);
+  test::write(dir / "base_pipe.yaml", "_base_: pipe.yaml\n" + test::kTinyExperiment);
+  for (const auto& [args, expected] : std::vector<std::pair<std::string, std::string>>{
+           {file.string() + " --set 'a.b={x: 1}'", "--set a.b: unknown key 'a'"},
+           {file.string() + " --set preprocessing..voxel=1", "--set preprocessing..voxel: '' is not a key"},
+           {file.string() + " --set ../etc.x=1", "--set ../etc.x: '' is not a key"},
+           {(dir / "base_shadow.yaml").string(), "_base_ file '" + (dir / "shadow").string() + "' is not a .yaml or .yml file"},
+           {(dir / "base_pipe.yaml").string(), "_base_ file '" + (dir / "pipe.yaml").string() + "' is not a regular file"}}) {
+    INFO(args);
+    const auto c = test::run_flowcalib("validate " + args);
+    CHECK(c.status == 1);
+    CHECK_THAT(c.output, Catch::Contains(expected) && !Catch::Contains("secret"));
+    CHECK(std::count(c.output.begin(), c.output.end(), '\n') == 1);
+  }
+  fs::create_directories(dir / "folder.bin");
+  fs::create_symlink(dir / "loop_b.bin", dir / "loop_a.bin");
+  fs::create_symlink(dir / "loop_a.bin", dir / "loop_b.bin");
+  {
+    std::ofstream sparse(dir / "sparse.bin");
+  }
+  fs::resize_file(dir / "sparse.bin", (std::uintmax_t{1} << 24) * 16 + 16);  // sparse: no disk used
+  for (const auto& [path, expected] : std::vector<std::pair<fs::path, std::string>>{
+           {dir / "folder.bin", "folder.bin: a folder, not a point file"},
+           {"/dev/zero", "/dev/zero: not a regular file"},
+           {dir / "loop_a.bin", "loop_a.bin: Too many levels of symbolic links"},
+           {dir / "sparse.bin", "sparse.bin: 16777217 points (268435472 bytes), more than the 16777216 a sweep may hold"}}) {
+    CHECK_THROWS_WITH(read_point_file(path, PointFormat::Kitti), Catch::Contains(expected));
+  }
+  test::write(dir / "drive_model.yaml", "");
+  CHECK_THROWS_WITH(load_drive_calibration((dir / "drive_model.yaml").string()), Catch::Contains("drive_model.yaml: empty, not a drive_model.yaml"));
 }

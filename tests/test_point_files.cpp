@@ -118,8 +118,8 @@ TEST_CASE("a PCD header is checked before anything is allocated, and ascii rows 
   const auto dir = test::temp_dir("pcdbad");
   const std::string head = "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n";
   const std::vector<std::pair<std::string, std::string>> cases = {
-      {head + "POINTS 4000000000\nDATA binary\n", "POINTS 4000000000 is outside 0..2147483647"},
-      {head + "POINTS 2000000000\nDATA binary\n" + std::string(24, '\0'), "need at least 24000000000 bytes, the file has 24"},
+      {head + "POINTS 4000000000\nDATA binary\n", "POINTS 4000000000 is outside 0..16777216"},
+      {head + "POINTS 2000000\nDATA binary\n" + std::string(24, '\0'), "need at least 24000000 bytes, the file has 24"},
       {head + "POINTS -5\nDATA ascii\n", "POINTS -5 is outside 0.."},
       {head + "POINTS many\nDATA ascii\n", "POINTS 'many' is not an integer"},
       {"FIELDS x y z\nSIZE 4 4 x\nTYPE F F F\nCOUNT 1 1 1\nPOINTS 1\nDATA ascii\n1 2 3\n", "SIZE 'x' is not an integer"},

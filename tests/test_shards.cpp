@@ -187,6 +187,7 @@ TEST_CASE("flowcalib slurm writes an array job and a merge job, and says so when
   const auto merge = test::read(out / "slurm" / "merge.sbatch");
   CHECK_THAT(merge, Catch::Contains(" run " + shell_word(experiment_file().string()) + " --out " + shell_word(out.string())));
   CHECK_THAT(merge, !Catch::Contains("--shard"));
+  CHECK_THAT(merge, Catch::Contains("\ncd " + shell_word(fs::current_path().string()) + "\nexec "));  // relative paths mean what they mean here
   CHECK_THAT(test::read(out / "slurm" / "submit.sh"), Catch::Contains("--dependency=afterok:"));
   // Usage errors (exit 2) name the flag; --shard belongs to the array job (exit 1).
   for (const auto& [bad, status] : std::vector<std::pair<std::string, int>>{

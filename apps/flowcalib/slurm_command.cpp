@@ -90,10 +90,13 @@ void write_slurm_jobs(const SlurmOptions& o, const RunRequest& request) {
   const fs::path dir = out / "slurm";
   fs::create_directories(dir);
   const std::string name = "flowcalib-" + experiments.front().name;
+  // The jobs start where sbatch ran (the slurm folder): they go where this command runs, so
+  // that a relative path of --set (or of the file's _base_) means what it means here.
+  const std::string here = "cd " + shell_word(fs::current_path().string()) + "\n";
   const std::string shards = header(o, name + "-shards", dir / "shard-%a.out") + "#SBATCH --array=0-" +
-                             std::to_string(o.shards - 1) + "\nexec " + run_command(request, out) +
+                             std::to_string(o.shards - 1) + "\n" + here + "exec " + run_command(request, out) +
                              " --shard \"${SLURM_ARRAY_TASK_ID}/" + std::to_string(o.shards) + "\"\n";
-  const std::string merge = header(o, name + "-merge", dir / "merge.out") + "exec " + run_command(request, out) + "\n";
+  const std::string merge = header(o, name + "-merge", dir / "merge.out") + here + "exec " + run_command(request, out) + "\n";
   const std::string submit =
       "#!/bin/bash\n# Submits the shards, then the merge once they all end well. To run some shards again (those\n"
       "# `flowcalib status` reports missing): " + dir.string() + "/submit.sh K[,K...]\n"

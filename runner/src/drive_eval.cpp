@@ -99,7 +99,7 @@ std::string drive_calibration_yaml(const DriveCalibration& c, const std::string&
 }
 
 DriveCalibration load_drive_calibration(const std::string& file) {
-  const Params p(calibration_specs(), load_config_file(file), file);
+  const Params p(calibration_specs(), load_yaml_file(file, "drive_model.yaml"), file);
   DriveCalibration c;
   const auto floor = p.get_doubles("floor_deg"), prior = p.get_doubles("prior"), correlation = p.get_doubles("correlation");
   if (floor.size() != 3 || prior.size() != 3 || correlation.size() != 3)
@@ -107,7 +107,7 @@ DriveCalibration load_drive_calibration(const std::string& file) {
   for (std::size_t a = 0; a < 3; ++a) {
     if (!(correlation[a] >= 0 && correlation[a] < 1)) throw Error(file + ": correlation: " + param_text(correlation[a]) + " is not in [0, 1)");
     c.correlation[a] = correlation[a];
-    if (!(floor[a] >= 0)) throw Error(file + ": floor_deg: " + param_text(floor[a]) + " is below 0");
+    if (!(floor[a] >= 0 && floor[a] <= 90)) throw Error(file + ": floor_deg: " + param_text(floor[a]) + " is not within 0 and 90 degrees");
     if (!(prior[a] > 0 && prior[a] < 1)) throw Error(file + ": prior: " + param_text(prior[a]) + " is not in (0, 1)");
     c.floor_deg[a] = floor[a], c.prior[a] = prior[a];
   }

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "flowcalib/util/error.hpp"
+#include "flowcalib/util/text.hpp"
 
 namespace flowcalib {
 namespace {
@@ -130,8 +131,12 @@ ConfigNode load_with_bases(const std::filesystem::path& path, std::set<std::file
       if (b->kind != ConfigNode::Kind::Scalar) throw Error(b->origin.str() + ": _base_ entries are file paths");
       const auto base_path = path.parent_path() / b->value;
       const auto where = b->origin.str() + ": _base_ file '" + base_path.string() + "'";
-      if (type_of(base_path, where) == std::filesystem::file_type::not_found)
-        throw Error(where + " does not exist");
+      const auto type = type_of(base_path, where);
+      if (type == std::filesystem::file_type::not_found) throw Error(where + " does not exist");
+      // Only experiment files: a pipe would block, and an error would quote the lines of any
+      // other file (a key of /etc/shadow is a line of it).
+      if (type != std::filesystem::file_type::regular) throw Error(where + " is not a regular file");
+      if (const auto ext = base_path.extension(); ext != ".yaml" && ext != ".yml") throw Error(where + " is not a .yaml or .yml file");
       merged.merge(load_with_bases(base_path, stack));
     }
     own.erase("_base_");
@@ -208,7 +213,10 @@ void ConfigNode::merge_at(std::string_view path, const ConfigNode& over) {
   ConfigNode* node = this;
   while (true) {
     const auto dot = path.find('.');
-    node = &node->child(path.substr(0, dot));
+    const auto key = path.substr(0, dot);
+    const bool made = node->find(key) == nullptr;
+    node = &node->child(key);
+    if (made) node->origin = over.origin;  // a key the override adds is the override's, not the file's
     if (dot == std::string_view::npos) break;
     path = path.substr(dot + 1);
   }
@@ -251,11 +259,27 @@ ConfigNode load_config_file(const std::filesystem::path& path) {
   return load_with_bases(path, stack);
 }
 
+ConfigNode load_yaml_file(const std::filesystem::path& path, const std::string& what) {
+  if (type_of(path, path.string()) != std::filesystem::file_type::regular) throw Error(path.string() + ": not a regular file, not a " + what);
+  const ConfigNode node = parse_yaml(read_text(path), path.string());
+  if (node.kind == ConfigNode::Kind::Null) throw Error(path.string() + ": empty, not a " + what);
+  if (!node.is_map()) throw Error(path.string() + ": not a map of keys, not a " + what);
+  return node;
+}
+
 void apply_override(ConfigNode& root, const std::string& assignment) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
     throw Error("--set '" + assignment + "': expected key.path=value");
   const std::string path = assignment.substr(0, eq);
+  for (std::size_t start = 0;;) {
+    const auto dot = path.find('.', start);
+    const auto key = path.substr(start, dot - start);
+    if (key.empty() || key.find_first_of(" \t\r\n/") != std::string::npos)
+      throw Error("--set " + clipped(path) + ": '" + clipped(key) + "' is not a key (the path is keys joined by '.')");
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
   ConfigNode value = parse_yaml(assignment.substr(eq + 1), "--set " + path);
   set_origin(value, {"--set " + path, 0});  // its text has no lines of a file
   root.merge_at(path, value);

@@ -124,7 +124,7 @@ Params::Params(const std::vector<ParamSpec>& specs, const ConfigNode& node, std:
       continue;
     }
     const auto near = closest_match(key, names);
-    throw Error(value.origin.str() + ": unknown key '" + where + key + "'" +
+    throw Error(value.origin.str() + ": unknown key '" + where + clipped(key) + "'" +
                 (near.empty() ? " (this section takes no keys)" : "; did you mean '" + where + near + "'?"));
   }
   for (const auto& spec : specs_) {

@@ -50,8 +50,9 @@ bool valid_size(char type, int size) { return type == 'F' ? size == 4 || size ==
 }  // namespace
 
 PointCloud read_pcd(const fs::path& file) {
+  (void)point_file_size(file);
   std::ifstream in(file, std::ios::binary);
-  if (!in) throw Error(file.string() + ": no such point file");
+  if (!in) throw Error(file.string() + ": cannot open");
   const std::function<Error(std::string)> fail = [&](const std::string& why) { return Error(file.string() + ": " + why); };
   std::vector<Field> fields;
   long points = -1;
@@ -74,7 +75,7 @@ PointCloud read_pcd(const fs::path& file) {
     } else if (key == "POINTS") {
       std::string v;
       words >> v;
-      points = header_integer("POINTS", v, 0, std::numeric_limits<int>::max(), fail);
+      points = header_integer("POINTS", v, 0, static_cast<long>(kMaxPointsPerFile), fail);
     } else if (key == "DATA") {
       words >> data;
     }

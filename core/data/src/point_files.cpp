@@ -27,16 +27,29 @@ const char* format_name(PointFormat f) {
 
 }  // namespace
 
+std::uintmax_t point_file_size(const fs::path& file) {
+  std::error_code ec;
+  const auto status = fs::status(file, ec);
+  if (status.type() == fs::file_type::not_found) throw Error(file.string() + ": no such point file");
+  if (ec) throw Error(file.string() + ": " + ec.message());
+  if (status.type() == fs::file_type::directory) throw Error(file.string() + ": a folder, not a point file");
+  if (status.type() != fs::file_type::regular) throw Error(file.string() + ": not a regular file (a device or a pipe?)");
+  const auto bytes = fs::file_size(file, ec);
+  if (ec) throw Error(file.string() + ": " + ec.message());
+  return bytes;
+}
+
 PointCloud read_point_file(const fs::path& file, PointFormat format) {
   format = resolve(file, format);
   if (format == PointFormat::Pcd) return read_pcd(file);
-  std::error_code ec;
-  const auto bytes = fs::file_size(file, ec);
-  if (ec) throw Error(file.string() + ": no such point file");
+  const auto bytes = point_file_size(file);
   const std::size_t stride = floats_per_point(format) * sizeof(float);
   if (bytes % stride != 0)
     throw Error(file.string() + ": size " + std::to_string(bytes) + " bytes is not a multiple of " +
                 std::to_string(stride) + " (" + format_name(format) + "); the file is truncated or not of this format");
+  if (bytes / stride > kMaxPointsPerFile)
+    throw Error(file.string() + ": " + std::to_string(bytes / stride) + " points (" + std::to_string(bytes) + " bytes), more than the " +
+                std::to_string(kMaxPointsPerFile) + " a sweep may hold");
   std::vector<float> raw(bytes / sizeof(float));
   std::ifstream in(file, std::ios::binary);
   if (!in.read(reinterpret_cast<char*>(raw.data()), static_cast<std::streamsize>(bytes)))

@@ -91,7 +91,7 @@ ModuleConfig resolve_module(const ConfigNode& node, const std::string& where, Pl
   if (!node.is_map()) throw Error(node.origin.str() + ": " + where + ": expected {plugin: NAME, params: {...}}");
   for (const auto& [key, value] : node.keys)
     if (std::find(keys.begin(), keys.end(), key) == keys.end())
-      throw Error(value.origin.str() + ": unknown key '" + where + "." + key + "'; did you mean '" + where + "." +
+      throw Error(value.origin.str() + ": unknown key '" + where + "." + clipped(key) + "'; did you mean '" + where + "." +
                   closest_match(key, keys) + "'?");
   const auto* plugin = node.find("plugin");
   if (plugin == nullptr || plugin->kind != ConfigNode::Kind::Scalar)
@@ -324,7 +324,7 @@ Experiment resolve_experiment(const ConfigNode& root, const std::string& variant
   const auto& sections = experiment_sections();
   for (const auto& [key, value] : root.keys)
     if (std::find(sections.begin(), sections.end(), key) == sections.end())
-      throw Error(value.origin.str() + ": unknown key '" + key + "'; did you mean '" + closest_match(key, sections) + "'?");
+      throw Error(value.origin.str() + ": unknown key '" + clipped(key) + "'; did you mean '" + closest_match(key, sections) + "'?");
   Experiment e;
   e.variant = variant;
   const auto* name = root.find("name");

@@ -33,4 +33,11 @@ std::string closest_match(std::string_view word, const std::vector<std::string>&
   return best;
 }
 
+std::string clipped(std::string_view text, std::size_t most) {
+  std::string out(text.substr(0, most));
+  for (auto& c : out)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+  return text.size() > most ? out + "..." : out;
+}
+
 }  // namespace flowcalib

@@ -51,6 +51,9 @@ ConfigNode parse_yaml(const std::string& text, const std::string& file);
 // Reads a file ("-": standard input) and resolves its `_base_` includes (a path or a list of paths, relative to
 // the including file; later bases and then the file itself override earlier ones).
 ConfigNode load_config_file(const std::filesystem::path& path);
+// A YAML data file a run wrote (drive_model.yaml, say): a map, no `_base_`; an Error says
+// when it is empty, not a regular file, or not a map, naming it as `what`.
+ConfigNode load_yaml_file(const std::filesystem::path& path, const std::string& what);
 // Applies "a.b.c=value" (value parsed as YAML) onto `root`.
 void apply_override(ConfigNode& root, const std::string& assignment);
 
