@@ -16,6 +16,7 @@
 #include "flowcalib/pipeline/injection.hpp"
 #include "flowcalib/plugin/registry.hpp"
 #include "flowcalib/runner/drive_eval.hpp"
+#include "flowcalib/runner/provenance.hpp"
 #include "flowcalib/util/atomic_file.hpp"
 #include "flowcalib/util/error.hpp"
 #include "flowcalib/util/scratch_dir.hpp"
@@ -189,6 +190,21 @@ ConfigNode detect_config(const DetectArgs& a) {
   return config;
 }
 
+// A module whose code is not the one the model was fitted with (a Python class edited, or
+// another module of its name imported) would judge with a model fitted on other features.
+void check_module_sources(const fs::path& model, const Experiment& e) {
+  std::ifstream in(model / "metrics.json");
+  const auto json = in ? nlohmann::json::parse(in, nullptr, false) : nlohmann::json();
+  if (json.is_discarded() || !json.contains("provenance") || !json["provenance"].contains("sources")) return;  // runs from before
+  const auto& fitted = json["provenance"]["sources"];
+  for (const auto& [key, now] : module_sources(e)) {
+    const auto then = fitted.contains(key) && fitted[key].is_string() ? fitted[key].get<std::string>() : std::string("none recorded");
+    if (then != now)
+      throw Error("detect: the " + key + " module is not the one " + (model / "model.fcm").string() + " was fitted with (" + now +
+                  ", fitted with " + then + "): put that module back where the model's config imports it from");
+  }
+}
+
 // The model's sweep rate, as its run recorded it (metrics.json's provenance), or 0.
 double model_sweep_rate(const fs::path& model) {
   std::ifstream in(model / "metrics.json");
@@ -350,6 +366,7 @@ void detect(DetectArgs a, const Globals& g) {
               << ", its PROVENANCE.md says what it was fitted on)\n";
   const auto& e = run.e;
   const auto& data = run.data;
+  check_module_sources(a.model, e);
   for (const auto& line : data->assumptions()) g.note("note: " + line);
   note_log_rates(*data, e.sample.get_int("frames"), model_sweep_rate(a.model), g);
   auto detector = make_detector(*e.detector.descriptor, e.detector.params);

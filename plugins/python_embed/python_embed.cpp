@@ -3,7 +3,6 @@
 #include <dlfcn.h>
 #include <pybind11/embed.h>
 
-#include <filesystem>
 #include <mutex>
 
 #include "flowcalib/config/scalars.hpp"
@@ -13,19 +12,12 @@
 namespace flowcalib::python {
 namespace {
 
-// The module's folder for sys.path: that of the file whose `module:` key named it.
-std::string folder_of(const Params& params) {
-  const auto* node = params.node().find("module");
-  const std::filesystem::path file = node != nullptr ? node->origin.file : "";
-  return std::filesystem::is_regular_file(file) ? std::filesystem::absolute(file).parent_path().string() : "";
-}
-
-// The class, imported with its module's folder first on sys.path; an Error naming them.
+// The class, imported with `folder` first on sys.path; an Error naming module and class.
 py::object python_class(const Params& params) {
   const auto module = params.get_string("module"), name = params.get_string("class");
   if (module.empty() || name.empty()) throw Error(params.context() + ": name the Python module and class (module:, class:)");
   try {
-    const auto folder = folder_of(params);
+    const auto folder = params.get_string("folder");
     py::list path = py::module_::import("sys").attr("path");
     if (!folder.empty() && !path.contains(folder)) path.insert(0, folder);
     return py::module_::import(module.c_str()).attr(name.c_str());
@@ -37,15 +29,38 @@ py::object python_class(const Params& params) {
 }  // namespace
 
 // Python's library is made global first, so that C extensions (numpy) find its symbols.
+// numpy and pybind11's table of its C API are loaded here, on one thread: loaded first by
+// two workers at once, one would hold the GIL waiting on the table's C++ static guard while
+// the other, inside the guard, waits for the GIL (a user's `import numpy` inside a call
+// started exactly that).
 void ensure_interpreter() {
   static std::once_flag once;
   std::call_once(once, [] {
     Dl_info python{};
     if (dladdr(reinterpret_cast<void*>(&Py_IsInitialized), &python) != 0 && python.dli_fname != nullptr)
       dlopen(python.dli_fname, RTLD_NOW | RTLD_NOLOAD | RTLD_GLOBAL);
-    if (Py_IsInitialized()) return;
-    py::initialize_interpreter(false);  // no signal handlers: Ctrl-C stays the program's
-    PyEval_SaveThread();
+    const bool ours = !Py_IsInitialized();  // else flowcalib runs inside the user's Python
+    if (ours) {
+      // No signal handlers: Ctrl-C stays the program's. No program folder on sys.path: it
+      // would be the working folder, whose files would stand in for the user's modules.
+      py::initialize_interpreter(false, 0, nullptr, false);
+      PyEval_SaveThread();
+    }
+    py::gil_scoped_acquire gil;
+    if (ours)  // a plugin's os._exit would end the run with nothing said: it raises instead
+      py::exec(R"(
+import os
+def _exit(status):
+    raise RuntimeError(f"os._exit({status}) called: a plugin may not end flowcalib's process")
+os._exit = _exit
+del _exit
+)");
+    try {
+      (void)py::module_::import("numpy");
+      (void)py::array_t<double>(0);
+    } catch (py::error_already_set& e) {
+      throw Error("python plugins: numpy, through which they get and give arrays, does not import: " + last_line(e));
+    }
   });
 }
 
@@ -92,7 +107,7 @@ UserObject::UserObject(const Params& params) : name_("python " + params.get_stri
   const py::object cls = python_class(params);
   py::dict args;
   for (const auto& [key, value] : params.node().keys)
-    if (key != "module" && key != "class") args[py::str(key)] = python_of(value);
+    if (key != "module" && key != "class" && key != "folder") args[py::str(key)] = python_of(value);
   try {
     instance_ = cls(args);
   } catch (py::error_already_set& e) {
@@ -112,6 +127,9 @@ PluginDescriptor python_descriptor(PluginKind kind, std::string description, con
   p.description = std::move(description);
   p.params = {{"module", ParamType::String, "\"\"", "the Python module: MODULE.py beside the experiment file, or one on sys.path", {}},
               {"class", ParamType::String, "\"\"", "its class: built with a dict of the other keys, " + called, {}},
+              {"folder", ParamType::String, folder_of_key_default("module"),
+               "the folder the module is imported from first: by default that of the experiment file, which the resolved "
+               "config keeps (so detect imports the module the model was fitted with)", {}},
               {kOtherKeys, ParamType::String, "", "any other key: passed to the class", {}}};
   return p;
 }

@@ -62,6 +62,13 @@ class Raising:
     def estimate(self, source, target, hint):
         raise ValueError("no flow for these clouds")
 
+class Exiting:
+    def __init__(self, params):
+        pass
+    def estimate(self, source, target, hint):
+        import os
+        os._exit(7)
+
 class WrongShape:
     def __init__(self, params):
         pass
@@ -73,6 +80,7 @@ class WrongShape:
 @pytest.mark.parametrize("cls, message", [
     ("Raising", "python broken.Raising: ValueError: no flow for these clouds"),
     ("WrongShape", "python broken.WrongShape: estimate returned shape (2, 3), expected a flow of shape ("),
+    ("Exiting", "python broken.Exiting: RuntimeError: os._exit(7) called: a plugin may not end flowcalib's process"),  # issue 31
 ])
 def test_an_estimator_that_fails_skips_its_samples_with_the_last_line_of_its_traceback(tmp_path, cls, message):
     (tmp_path / "broken.py").write_text(BROKEN)
@@ -94,3 +102,46 @@ def test_a_missing_module_or_class_is_a_one_line_error(tmp_path):
     r = cli("validate", str(experiment))
     assert r.returncode != 0 and r.stderr.count("\n") == 1
     assert "python nn_flow.NoSuchFlow: AttributeError" in r.stderr
+
+
+LAZY = '''
+class LazyFlow:
+    def __init__(self, params):
+        pass
+    def estimate(self, source, target, hint):
+        import numpy as np  # imported first here, on a worker thread
+        return np.zeros((len(source), 3))
+'''
+
+
+def test_an_estimator_importing_numpy_on_its_first_call_runs_on_two_threads(tmp_path):
+    # Issue 31: two workers loading numpy at once deadlocked the run.
+    (tmp_path / "lazy.py").write_text(LAZY)
+    experiment = tmp_path / "lazy.yaml"
+    with_module(experiment, "module: lazy, class: LazyFlow")
+    r = subprocess.run([os.environ["FLOWCALIB_BIN"], "-q", "run", str(experiment), "--variant", "python_nn", "--set", "run.threads=2",
+                        "--set", "run.cache=false", "--out", str(tmp_path / "run")], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+
+
+def test_detect_imports_the_module_the_model_was_fitted_with_and_refuses_an_edited_one(tmp_path):
+    # Issue 31: detect imported a module of the same name from the working folder first.
+    (tmp_path / "exp").mkdir()
+    (tmp_path / "exp" / "nn_flow.py").write_text((EXAMPLE.parent / "nn_flow.py").read_text())
+    with_module(tmp_path / "exp" / "python_flow.yaml", "module: nn_flow, class: NearestNeighbourFlow, iterations: 5")
+    assert cli("-q", "run", str(tmp_path / "exp" / "python_flow.yaml"), "--variant", "python_nn", "--out", str(tmp_path / "run")).returncode == 0
+    (tmp_path / "elsewhere").mkdir()
+    (tmp_path / "elsewhere" / "nn_flow.py").write_text("raise RuntimeError('the working folder was imported')\n")
+    log = pathlib.Path(os.environ["FLOWCALIB_TEST_DATA"]) / "real" / "kitti-raw-straight"
+
+    def detect(out):
+        return subprocess.run([os.environ["FLOWCALIB_BIN"], "detect", "--model", str(tmp_path / "run" / "python_nn"), "--log", str(log),
+                               "--out", str(tmp_path / out)], capture_output=True, text=True, cwd=tmp_path / "elsewhere")
+
+    r = detect("verdict")
+    assert r.returncode == 0, r.stderr
+    with open(tmp_path / "exp" / "nn_flow.py", "a") as f:
+        f.write("# edited after the fit\n")
+    r = detect("again")
+    assert r.returncode == 1 and r.stderr.count("\n") == 1, r.stderr
+    assert "the flow module is not the one" in r.stderr and "was fitted with" in r.stderr

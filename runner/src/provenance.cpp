@@ -67,6 +67,15 @@ std::map<std::string, std::string> flatten_config(const ConfigNode& config) {
   return out;
 }
 
+std::map<std::string, std::string> module_sources(const Experiment& e) {
+  std::vector<std::pair<std::string, const ModuleConfig*>> modules = {{"flow", &e.flow}, {"detector", &e.detector}};
+  for (const auto& f : e.features) modules.emplace_back("features." + f.name, &f);
+  std::map<std::string, std::string> out;
+  for (const auto& [key, m] : modules)
+    if (m->descriptor->identity) out[key] = m->descriptor->identity(m->params);
+  return out;
+}
+
 nlohmann::ordered_json provenance_json(const RunOrigin& origin, const Experiment& e, int threads, const CacheUse& cache) {
   const auto& build = build_info();
   auto splits = nlohmann::ordered_json::object();
@@ -85,7 +94,8 @@ nlohmann::ordered_json provenance_json(const RunOrigin& origin, const Experiment
           {"cache", {{"samples", cache.samples},
                      {"resumed", cache.resumed},
                      {"hit_rate", cache.samples > 0 ? static_cast<double>(cache.resumed) / static_cast<double>(cache.samples) : NAN}}},
-          {"config", flatten_config(e.resolved)}};
+          {"config", flatten_config(e.resolved)},
+          {"sources", module_sources(e)}};
 }
 
 std::string provenance_line(const RunOrigin& origin, int threads) {

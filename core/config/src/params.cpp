@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 
 #include "flowcalib/config/scalars.hpp"
 #include "flowcalib/util/error.hpp"
@@ -107,6 +108,29 @@ const char* to_string(ParamType type) {
   return "?";
 }
 
+namespace {
+
+std::string folder_of_file(const std::string& file) {
+  std::error_code ec;
+  if (file.empty() || !std::filesystem::is_regular_file(file, ec)) return "";
+  return std::filesystem::absolute(file, ec).parent_path().lexically_normal().string();
+}
+
+constexpr std::string_view kFolderOf = "<the folder of the file giving ";
+
+// The default of `spec` for `section`: its folder_of_key_default's folder, or its text as YAML.
+ConfigNode default_of(const ParamSpec& spec, const ConfigNode& section, const std::string& where) {
+  const std::string_view text = spec.default_value;
+  if (spec.type != ParamType::String || !text.starts_with(kFolderOf) || !text.ends_with(">"))
+    return parse_yaml(spec.default_value, "default of " + where + spec.name);
+  const auto* key = section.find(text.substr(kFolderOf.size(), text.size() - kFolderOf.size() - 1));
+  return ConfigNode::scalar(key != nullptr ? folder_of_file(key->origin.file) : "");
+}
+
+}  // namespace
+
+std::string folder_of_key_default(const std::string& key) { return std::string(kFolderOf) + key + ">"; }
+
 Params::Params(const std::vector<ParamSpec>& specs, const ConfigNode& node, std::string context)
     : specs_(specs), values_(ConfigNode::map(node.origin)), context_(std::move(context)) {
   const std::string where = context_.empty() ? "" : context_ + ".";
@@ -130,7 +154,7 @@ Params::Params(const std::vector<ParamSpec>& specs, const ConfigNode& node, std:
   for (const auto& spec : specs_) {
     if (spec.name == kOtherKeys) continue;
     const auto* given = node.find(spec.name);
-    ConfigNode value = given ? *given : parse_yaml(spec.default_value, "default of " + where + spec.name);
+    ConfigNode value = given ? *given : default_of(spec, node, where);
     if (!given) value.origin = {"default of " + where + spec.name, 0};
     check_value(spec, value, where);
     values_.keys.emplace_back(spec.name, std::move(value));

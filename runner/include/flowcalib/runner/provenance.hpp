@@ -1,7 +1,8 @@
 #pragma once
 // What a run records of what produced it (metrics.json's "provenance" block, the first and
 // last lines of log.txt): FlowCalib's version and commit, the command line, the host, the
-// times, the threads, the dataset's splits, the resolved config and the cache's share.
+// times, the threads, the dataset's splits, the resolved config, the modules' sources and the
+// cache's share.
 #include <map>
 #include <string>
 #include <vector>
@@ -28,6 +29,11 @@ std::string shell_command(const std::vector<std::string>& argv);
 // A config as "dotted.key" -> value text (lists of scalars as "[a, b]", lists of maps by
 // index: "features.0.plugin"), the form in which runs' configs are compared.
 std::map<std::string, std::string> flatten_config(const ConfigNode& config);
+
+// What each module's plugin says its code is, where it says (a Python plugin: its class's
+// source): "flow", "detector", "features.NAME" -> identity. Recorded in metrics.json's
+// provenance ("sources"); detect refuses a model whose modules are not those it was fitted with.
+std::map<std::string, std::string> module_sources(const Experiment& e);
 
 struct CacheUse {
   long samples = 0, resumed = 0;  // resumed: read back from the cache

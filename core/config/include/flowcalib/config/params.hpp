@@ -27,6 +27,11 @@ struct ParamSpec {
   std::vector<std::string> choices;  // allowed values of a String, empty = any
 };
 
+// A String spec's default that takes the absolute folder of the file giving the section's
+// key `key` ("" where that is no file: --set, standard input), so that a resolved config
+// keeps where the experiment was, for what a plugin reads beside it (a Python module, say).
+std::string folder_of_key_default(const std::string& key);  // "<the folder of the file giving KEY>"
+
 // A spec of this name lets a section take keys it does not declare: they pass through
 // unchecked, in node() (a plugin that hands its parameters on, as `python` does).
 inline constexpr const char* kOtherKeys = "*";
