@@ -19,12 +19,23 @@ __all__ = ["Error", "Run", "describe", "flow", "plugins", "read_points", "run"]
 
 
 def _override_list(overrides):
-    """{"key.path": value} (values as JSON, which YAML reads) or ["key.path=value", ...]."""
+    """{"key.path": value} (values as JSON, which YAML reads), ["key.path=value", ...] or
+    one "key.path=value"."""
     if overrides is None:
         return []
     if isinstance(overrides, dict):
         return [f"{key}={json.dumps(value)}" for key, value in overrides.items()]
+    if isinstance(overrides, str):
+        return [overrides]
     return [str(o) for o in overrides]
+
+
+def _json(file):
+    """A JSON file a run wrote; an Error naming it when it is not JSON."""
+    try:
+        return json.loads(file.read_text())
+    except (OSError, ValueError) as e:
+        raise Error(f"{file}: not readable JSON ({e})") from None
 
 
 def run(path, overrides=None, out=None, variant=None):
@@ -73,7 +84,7 @@ class Run:
         if not found:
             raise Error(f"{self.folder}: not a run folder (no variant folder with a metrics.json)")
         self.variants = list(found)
-        self.metrics = {v: json.loads((d / "metrics.json").read_text()) for v, d in found.items()}
+        self.metrics = {v: _json(d / "metrics.json") for v, d in found.items()}
         self.predictions = {v: _columns(d / "predictions.csv") for v, d in found.items()}
 
     def __repr__(self):

@@ -88,8 +88,18 @@ Matrix3X copy_points(const py::array_t<T>& a) {
   return out;
 }
 
-Matrix3X points_of(const py::array& a, const std::string& what) {
+// Points as rows: x, y, z and at most this many columns in all (per-point channels after them).
+constexpr py::ssize_t kMaxColumns = 8;
+
+Matrix3X points_of(const py::object& given, const std::string& what) {
+  const bool array_like = py::isinstance<py::array>(given) || py::isinstance<py::list>(given) || py::isinstance<py::tuple>(given);
+  const auto a = array_like ? py::array::ensure(given) : py::array();
+  if (!array_like || !a)
+    throw Error(what + ": expected a numpy array of shape (N, 3), got a " + py::str(py::type::of(given).attr("__name__")).cast<std::string>());
   if (a.ndim() != 2 || a.shape(1) < 3) throw Error(what + ": expected an array of shape (N, 3) or (N, 3+), got " + shape_text(a));
+  if (a.shape(1) > kMaxColumns)
+    throw Error(what + ": " + shape_text(a) + " has more columns than a point (x, y, z and at most " + std::to_string(kMaxColumns - 3) +
+                " channels): points are rows; for an array of points as columns, pass its transpose");
   if (a.shape(0) == 0) throw Error(what + ": no points");
   if (!(a.flags() & py::array::c_style)) throw Error(what + ": not C-contiguous; pass numpy.ascontiguousarray(" + what + ")");
   Matrix3X points;
@@ -121,7 +131,7 @@ ConfigNode params_of(const py::kwargs& kwargs) {
   return node;
 }
 
-py::tuple flow(const py::array& source, const py::array& target, const std::string& plugin, const py::kwargs& kwargs) {
+py::tuple flow(const py::object& source, const py::object& target, const std::string& plugin, const py::kwargs& kwargs) {
   const auto& d = registry().find(PluginKind::Flow, plugin);
   auto estimator = make_flow(d, Params(d.params, params_of(kwargs), "flow.params"));
   const Matrix3X from = points_of(source, "source"), to = points_of(target, "target");

@@ -72,6 +72,10 @@ def test_float32_input_and_extra_columns_give_the_same_flow(pair):
     (np.full((10, 3), np.nan), "source: 10 points with non-finite coordinates"),
     (np.zeros((10, 6))[:, ::2], "source: not C-contiguous"),
     (np.zeros((10, 3), dtype=np.int32), "source: dtype int32; give float32 or float64"),
+    # Issue 31: a pybind11 TypeError of many lines, and points as columns read as three points.
+    (None, "source: expected a numpy array of shape (N, 3), got a NoneType"),
+    ("points.bin", "source: expected a numpy array of shape (N, 3), got a str"),
+    (np.zeros((3, 100)), "source: (3, 100) has more columns than a point"),
 ])
 def test_bad_arrays_raise_one_line_errors(array, message):
     with pytest.raises(flowcalib.Error) as error:
@@ -147,6 +151,16 @@ def test_run_errors_are_the_cli_messages(tmp_path):
         flowcalib.run(DATA / "two_variants.yaml", overrides=["preprocesing.voxel=0.2"], out=tmp_path / "r")
     with pytest.raises(flowcalib.Error, match="not a run folder"):
         flowcalib.Run(tmp_path)
+    # Issue 31: a string of overrides was taken character by character; raw errors without the file.
+    with pytest.raises(flowcalib.Error, match="unknown key 'preprocesing'"):
+        flowcalib.run(DATA / "two_variants.yaml", overrides="preprocesing.voxel=0.2", out=tmp_path / "r")
+    (tmp_path / "a_file").write_text("")
+    with pytest.raises(flowcalib.Error, match="a_file: a file, not a run folder"):
+        flowcalib.run(DATA / "two_variants.yaml", out=tmp_path / "a_file")
+    (tmp_path / "broken" / "v").mkdir(parents=True)
+    (tmp_path / "broken" / "v" / "metrics.json").write_text("{not json")
+    with pytest.raises(flowcalib.Error, match="metrics.json: not readable JSON"):
+        flowcalib.Run(tmp_path / "broken")
 
 
 LONG_CALLS = {

@@ -452,6 +452,7 @@ void refuse_planted_links(const fs::path& out, const std::vector<Experiment>& ex
 std::vector<RunSummary> run_experiment(const RunRequest& request) {
   const auto experiments = load_experiment(request);  // a file that does not check touches nothing
   const fs::path out = request.out_dir.empty() ? fs::path("runs") / experiments.front().name : request.out_dir;
+  if (std::error_code ec; fs::exists(out, ec) && !fs::is_directory(out, ec)) throw Error(out.string() + ": a file, not a run folder (--out)");
   fs::create_directories(out);
   refuse_planted_links(out, experiments);
   const auto& shard = request.shard;
