@@ -12,7 +12,7 @@ for var in FUZZ_SECONDS:"$seconds" FUZZ_JOBS:"$jobs"; do
   [[ ${var#*:} =~ ^[1-9][0-9]{0,5}$ ]] || { echo "fuzz: ${var%%:*} must be a whole number from 1, not '${var#*:}'" >&2; exit 2; }
 done
 targets=("$@")
-((${#targets[@]})) || targets=(kitti_bin nuscenes_bin pcd nuscenes_table table_rows experiment_yaml model_file cache_record)
+((${#targets[@]})) || targets=(kitti_bin nuscenes_bin pcd nuscenes_table table_rows experiment_yaml model_file cache_record log_files drive_model)
 for t in "${targets[@]}"; do
   [ -d "tests/fuzz/corpus/$t" ] || { echo "fuzz: no target '$t' (tests/fuzz/corpus has: $(ls tests/fuzz/corpus | tr '\n' ' '))" >&2; exit 2; }
 done
