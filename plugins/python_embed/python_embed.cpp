@@ -7,6 +7,7 @@
 
 #include "flowcalib/config/scalars.hpp"
 #include "flowcalib/util/error.hpp"
+#include "flowcalib/util/interrupt.hpp"
 #include "flowcalib/util/rng.hpp"
 
 namespace flowcalib::python {
@@ -66,6 +67,11 @@ del _exit
 
 std::string last_line(const py::error_already_set& e) {
   return py::str(e.type().attr("__name__")).cast<std::string>() + ": " + py::str(e.value()).cast<std::string>();
+}
+
+void throw_python_error(const py::error_already_set& e, const std::string& who) {
+  if (e.matches(PyExc_KeyboardInterrupt)) throw Interrupted();
+  throw Error(who + ": " + last_line(e));
 }
 
 std::string shape_of(const py::object& o) {

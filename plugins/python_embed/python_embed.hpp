@@ -21,6 +21,10 @@ void ensure_interpreter();
 
 // What a Python exception says on its traceback's last line: "ValueError: what".
 std::string last_line(const py::error_already_set& e);
+// A Python exception out of the user's code as FlowCalib's: an Error "WHO: ValueError: what",
+// or, for a KeyboardInterrupt (Ctrl-C raised into the call: flowcalib.run), Interrupted, which
+// no sample records as a failure.
+[[noreturn]] void throw_python_error(const py::error_already_set& e, const std::string& who);
 
 // "shape (2, 3)" for an array, "a NoneType" for anything else.
 std::string shape_of(const py::object& o);

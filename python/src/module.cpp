@@ -1,7 +1,8 @@
 // flowcalib._flowcalib, the native part of the Python module (docs/PYTHON.md): point files
 // and flow plugins on numpy arrays, experiment runs, the plugins and their parameters. FlowCalib's errors come
 // out as flowcalib.Error with the CLI's one-line messages; C++ works with the GIL released,
-// on a thread of its own, so that Ctrl-C interrupts it (KeyboardInterrupt).
+// on a thread of its own, so that Ctrl-C interrupts it (KeyboardInterrupt), Python plugins
+// in it included.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -27,6 +28,20 @@ namespace {
 const PluginRegistry& registry() {
   static const PluginRegistry instance(PluginRegistry::default_search_path());
   return instance;
+}
+
+// Ctrl-C into the Python code the work's threads are running (a `python` plugin busy in a
+// loop), as Python raises it in its main thread: each call raises KeyboardInterrupt at its
+// next bytecode, which the plugin turns into Interrupted. The threads the user's program
+// started itself are left alone. A plugin blocked inside one C call (a long sleep) stops
+// when that call returns. Call with the GIL held.
+void interrupt_plugin_threads() {
+  const auto threading = py::module_::import("threading");
+  py::set theirs;
+  for (const auto& [ident, thread] : py::dict(threading.attr("_active")))
+    if (!py::isinstance(thread, threading.attr("_DummyThread"))) theirs.add(ident);
+  for (const auto& [ident, frame] : py::dict(py::module_::import("sys").attr("_current_frames")()))
+    if (!theirs.contains(ident)) PyThreadState_SetAsyncExc(ident.cast<unsigned long>(), PyExc_KeyboardInterrupt);
 }
 
 // `work()` on a thread of its own, the GIL released, while this one looks for Python's
@@ -58,7 +73,11 @@ auto interruptible(Work work) -> decltype(work()) {
       lock.unlock();
       {
         py::gil_scoped_acquire gil;
-        if (PyErr_CheckSignals() != 0) interrupted = true;  // the exception stays set until we raise it
+        if (PyErr_CheckSignals() != 0) {  // the exception stays set until we raise it
+          interrupted = true;
+          const py::error_scope pending;  // kept aside while the plugins' threads are told
+          interrupt_plugin_threads();
+        }
       }
       if (interrupted) request_interrupt();
       lock.lock();

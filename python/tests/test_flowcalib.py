@@ -171,6 +171,14 @@ call = lambda: flowcalib.flow(source, source + 0.5, plugin="nsfp", max_iteration
     "run": f"""
 call = lambda: flowcalib.run({str(DATA / "two_variants.yaml")!r}, out=sys.argv[1], overrides={{
     "flow.plugin": "nsfp", "flow.params": {{"max_iterations": 1000000, "patience": 1000000}}, "run.cache": False}})""",
+    # Issue 31: a Python plugin that never returns kept the run deaf to Ctrl-C.
+    "run_of_a_python_plugin_that_never_returns": f"""
+import pathlib
+here = pathlib.Path(sys.argv[1]).parent
+(here / "busy.py").write_text("class Busy:\\n    def __init__(self, params):\\n        pass\\n"
+                              "    def estimate(self, source, target, hint):\\n        while True:\\n            pass\\n")
+(here / "busy.yaml").write_text("_base_: {DATA / "two_variants.yaml"}\\nflow: {{plugin: python, params: {{module: busy, class: Busy}}}}\\n")
+call = lambda: flowcalib.run(here / "busy.yaml", out=sys.argv[1], overrides={{"run.cache": False}})""",
 }
 
 

@@ -86,7 +86,7 @@ class PythonDetector final : public Detector {
     try {
       user_.get().attr("fit")(labelled(context.train), labelled(context.validation), c);
     } catch (py::error_already_set& e) {
-      throw Error(user_.name() + ": fit: " + last_line(e));
+      throw_python_error(e, user_.name() + ": fit");
     }
   }
 
@@ -95,7 +95,7 @@ class PythonDetector final : public Detector {
     try {
       return prediction_of(user_.get().attr("predict")(sample_of(sample, reads_flow_)), sample.id);
     } catch (py::error_already_set& e) {
-      throw Error(user_.name() + ": predict(" + sample.id + "): " + last_line(e));
+      throw_python_error(e, user_.name() + ": predict(" + sample.id + ")");
     }
   }
 

@@ -25,7 +25,7 @@ class PythonFlow final : public FlowEstimator {
       const py::object motion = hint.initial_motion ? py::object(array_of(hint.initial_motion->matrix())) : py::none();
       return pair_of(user_.get().attr("estimate")(rows_of(source), rows_of(target), motion), source.cols());
     } catch (py::error_already_set& e) {
-      throw Error(user_.name() + ": " + last_line(e));
+      throw_python_error(e, user_.name());
     }
   }
 
