@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "flowcalib/util/error.hpp"
+#include "flowcalib/util/text.hpp"
 #include "pcd_file.hpp"
 
 namespace flowcalib {
@@ -39,7 +40,7 @@ long header_integer(const std::string& key, const std::string& word, long low, l
   char* end = nullptr;
   errno = 0;
   const long v = std::strtol(word.c_str(), &end, 10);
-  if (word.empty() || *end != '\0' || errno == ERANGE) throw fail(key + " '" + word + "' is not an integer");
+  if (word.empty() || *end != '\0' || errno == ERANGE) throw fail(key + " '" + clipped(word) + "' is not an integer");
   if (v < low || v > high) throw fail(key + " " + word + " is outside " + std::to_string(low) + ".." + std::to_string(high));
   return v;
 }
@@ -126,7 +127,7 @@ PointCloud read_pcd(const fs::path& file) {
     for (std::string w; words >> w;) {
       char* end = nullptr;
       values.push_back(std::strtod(w.c_str(), &end));  // strtod reads nan and inf, dropped later as invalid points
-      if (*end != '\0') throw fail("point " + std::to_string(i) + ": '" + w + "' is not a number");
+      if (*end != '\0') throw fail("point " + std::to_string(i) + ": '" + clipped(w) + "' is not a number");
     }
     if (values.size() != columns)
       throw fail("point " + std::to_string(i) + " has " + std::to_string(values.size()) + " values, the fields " + std::to_string(columns));

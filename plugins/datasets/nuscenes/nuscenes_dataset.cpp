@@ -92,7 +92,7 @@ bool fields(od::object& row, const std::array<std::string_view, N>& keys, std::s
 template <class Map, class What>
 const auto& lookup(const Map& map, Token token, std::string_view text, const What& what) {
   const auto* found = map.find(token);
-  if (found == nullptr) throw Error(what() + " '" + std::string(text) + "' points nowhere");
+  if (found == nullptr) throw Error(what() + " '" + clipped(text) + "' points nowhere");
   return *found;
 }
 
