@@ -28,5 +28,5 @@ for name in "${names[@]}"; do
     echo "- on $(uname -n), $(nproc) CPUs, finished $(date -u +%Y-%m-%dT%H:%M:%SZ)"
     echo "- what it was fitted on: models/$name.yaml (its dataset section and splits are in $(basename "$variant")/metrics.json's provenance)"
   } > "models/$name/PROVENANCE.md"
-  echo "fit_models: models/$name/$(basename "$variant")"
+  echo "fit_models: models/$name/$(basename "$variant"), its drive stage the synthetic world's: scripts/fit_real_floor.py --model $name fits the one that ships on real logs"
 done

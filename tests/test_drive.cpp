@@ -7,6 +7,7 @@
 #include <set>
 #include <sstream>
 
+#include "flowcalib/data/log_folder.hpp"
 #include "flowcalib/data/point_files.hpp"
 #include "flowcalib/data/synthetic_world.hpp"
 #include "flowcalib/geometry/geometry.hpp"
@@ -66,6 +67,28 @@ TEST_CASE("a held 0.6 degree roll is called misaligned, a 0.2 pitch aligned, an 
   CHECK(std::isnan(s.axes[2].estimate_deg));
   CHECK(s.overall() == AxisDecision::Misaligned);
   CHECK(monitor.changes().empty());
+}
+
+TEST_CASE("with a floor the test calls misaligned only past the bound decidable_range gives, and aligned never") {
+  DriveCalibration floored;
+  floored.floor_deg = {0.3, 0.3, 0.01};
+  const auto wide = decidable_range({}, 0.3), narrow = decidable_range({}, 0.01), none = decidable_range({}, 0);
+  CHECK(wide.misaligned_above_deg == Approx(0.4 + 0.3 * std::sqrt(2 * std::log(99.0))));
+  CHECK(wide.aligned_below_deg < 0);
+  CHECK(none.misaligned_above_deg == Approx(0.45));
+  CHECK(none.aligned_below_deg == Approx(0.45));
+  CHECK(narrow.misaligned_above_deg == Approx(0.45 + 1e-4 * std::log(99.0) / 0.1));  // within the indifference zone
+  const auto decision = [&](double roll, double yaw) {
+    DriveMonitor monitor({}, floored, true);
+    Rng rng(4);
+    for (int k = 1; k <= 200; ++k) monitor.add(0.5 * k, estimate({roll, 0.0, yaw}, 0.05, rng));
+    return monitor.state().axes;
+  };
+  CHECK(decision(wide.misaligned_above_deg + 0.08, 0)[0].decision == AxisDecision::Misaligned);
+  CHECK(decision(wide.misaligned_above_deg - 0.08, 0)[0].decision == AxisDecision::Undecided);
+  const auto axes = decision(0, narrow.aligned_below_deg - 0.03);
+  CHECK(axes[0].decision == AxisDecision::Undecided);  // an aligned roll, but its floor leaves it so for good
+  CHECK(axes[2].decision == AxisDecision::Aligned);
 }
 
 TEST_CASE("a knock in mid-drive is a change point near its time, and the estimate follows it") {
@@ -288,6 +311,13 @@ TEST_CASE("flowcalib detect: a poses file shorter than the point files, a log sh
                           (dir / "poses.txt").string() + " --extrinsic identity --out " + (dir / "out").string());
   CHECK(c.status == 1);
   CHECK(c.output.find("config.resolved.yaml is missing") != std::string::npos);
+  c = test::run_flowcalib("detect --model " + model.parent_path().string() + " --points " + (dir / "points").string() +
+                          " --extrinsic identity --out " + (dir / "out").string());  // a run's folder: its variants are named
+  CHECK(c.status == 1);
+  CHECK_THAT(c.output, Catch::Contains("is a run's folder, not a variant's: give one of ") && Catch::Contains(model.string()));
+  c = test::run_flowcalib(points + " --fail-on always");
+  CHECK(c.status == 2);
+  CHECK_THAT(c.output, Catch::Contains("--fail-on"));
   const auto bare = "detect --model " + model.string() + " --points " + (dir / "points").string() + " --out " + (dir / "out").string();
   c = test::run_flowcalib(bare);  // no extrinsic is guessed
   CHECK(c.status == 2);
@@ -354,6 +384,35 @@ TEST_CASE("flowcalib detect on a folder of point files with TUM poses and an ext
   CHECK(c.output.find("verdict: misaligned (yaw)") != std::string::npos);
   const auto last = csv_rows(dir / "out" / "timeline.csv").back();
   CHECK(std::stod(last[14]) == Approx(1.5).margin(0.15));
+
+  // verdict.json says the same, with the corrected calibration; extrinsic.corrected.txt is it
+  // in the extrinsic file's convention, and judged with it the log is no longer misaligned.
+  const auto verdict = nlohmann::ordered_json::parse(test::read(dir / "out" / "verdict.json"));
+  CHECK(verdict["verdict"] == "misaligned");
+  CHECK(verdict["model"]["folder"] == model.string());
+  CHECK(verdict["flowcalib"]["version"].is_string());
+  REQUIRE(verdict["drives"].size() == 1);
+  const auto& drive = verdict["drives"][0];
+  CHECK(drive["misaligned_axes"] == nlohmann::ordered_json::array({"yaw"}));
+  CHECK(drive["axes"]["yaw"]["decision"] == "misaligned");
+  CHECK(drive["axes"]["yaw"]["estimate_deg"].get<double>() == Approx(std::stod(last[14])).margin(1e-3));  // the CSV rounds
+  CHECK(drive["axes"]["roll"]["unobservable_because"].is_null());
+  const Eigen::Vector3d truth = rpy_from_rotation(extrinsic.linear()) * (180 / M_PI);
+  CHECK(drive["corrected_calibration"]["yaw_deg"].get<double>() == Approx(truth.z()).margin(0.15));
+  CHECK(drive["published_calibration"]["yaw_deg"].get<double>() == Approx(truth.z() + 1.5).margin(1e-6));
+  const auto corrected = dir / "out" / "extrinsic.corrected.txt";
+  CHECK(read_extrinsic_file(corrected)[5] == Approx(drive["corrected_calibration"]["yaw_deg"].get<double>()).margin(1e-5));
+  const auto again = test::run_flowcalib("detect --model " + model.string() + " --points " + (dir / "scans").string() + " --poses " +
+                                         (dir / "poses.txt").string() + " --extrinsic " + corrected.string() +
+                                         " --threads 2 --fail-on misaligned --out " + (dir / "again").string());
+  INFO(again.output);
+  CHECK(again.status == 0);
+  CHECK(std::abs(std::stod(csv_rows(dir / "again" / "timeline.csv").back()[14])) < 0.15);
+  // --fail-on: the exit status says it (3: misaligned).
+  const auto gate = test::run_flowcalib("detect --model " + model.string() + " --points " + (dir / "scans").string() + " --poses " +
+                                        (dir / "poses.txt").string() + extrinsic_flag(given) + " --fail-on undecided --out " +
+                                        (dir / "gate").string());
+  CHECK(gate.status == 3);
 }
 
 TEST_CASE("flowcalib detect on a log knocked in mid-drive: a change point near the knock and the angle after it") {

@@ -1,6 +1,7 @@
 // Log folders (log_folder.hpp), the logs dataset, and flowcalib detect on them: the real
 // development logs' first sweeps (tests/data/real/) and hand-made broken ones.
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include <array>
 #include <set>
@@ -242,6 +243,21 @@ TEST_CASE("flowcalib detect --log judges each real log as its dataset calibrated
   CHECK(cues[0][11] == "ground_offset_m");
   CHECK(std::stod(cues[2][10]) == 2);  // both frames of the sample had a ground plane
   CHECK(std::abs(std::stod(cues[2][11])) < 0.3);  // nuScenes' vehicle origin is on the ground
+  // Three keyframes are too few to decide: undecided, which --fail-on undecided makes exit 4;
+  // to the HDL-32E's model the stopping drive's yaw is unobservable, and verdict.json says why.
+  const auto gate = test::run_flowcalib("detect --log " + (kReal / "kitti-raw-stopping").string() +
+                                        " --sensor hdl32e --fail-on undecided --out " + (out / "gate").string());
+  INFO(gate.output);
+  CHECK_THAT(gate.output, Catch::Contains("an axis is called misaligned only above ") &&
+                              Catch::Contains("and aligned only below - / - / - deg"));
+  CHECK(gate.status == 4);
+  const auto verdict = nlohmann::ordered_json::parse(test::read(out / "gate" / "verdict.json"));
+  CHECK(verdict["verdict"] == "undecided");
+  const auto& yaw = verdict["drives"][0]["axes"]["yaw"];
+  CHECK(yaw["decision"] == "unobservable");
+  CHECK_THAT(yaw["unobservable_because"].get<std::string>(), Catch::Equals("none of its 3 keyframes had evidence enough from the direction of travel (too weak in the 3 that had some)"));
+  CHECK(verdict["model"]["shipped"] == true);
+  CHECK(fs::exists(out / "gate" / "extrinsic.corrected.txt"));
 }
 
 TEST_CASE("a 1 degree rotation of a real log's extrinsic about each vehicle axis moves that axis's estimate by 1 degree") {
@@ -376,7 +392,10 @@ TEST_CASE("experiments/real_floor.yaml fits the drive stage on the other real lo
   CHECK_THAT(c.output, !Catch::Contains("give no sample"));  // the 2 Hz nuScenes keyframes give samples of 2 frames
   const auto fitted = load_drive_calibration((out / "kitti_stopping" / "drive_model.yaml").string());
   CHECK(fitted.floor_deg[0] > 0.3);  // the nuScenes log's roll (+1.05 on its first second), not the synthetic floor of 0
-  CHECK(load_drive_calibration((model / "drive_model.yaml").string()).floor_deg[0] == 0);
+  CHECK(load_drive_calibration((model / "drive_model.synthetic.yaml").string()).floor_deg[0] == 0);
+  const auto shipped_stage = load_drive_calibration((model / "drive_model.yaml").string());  // fitted on the whole real logs
+  CHECK(shipped_stage.floor_deg[0] > 0.3);
+  CHECK_THAT(shipped_stage.fitted_on, Catch::StartsWith("real logs nuscenes-scene-0523, kitti-raw-straight, kitti-raw-stopping"));
   CHECK(test::read(out / "kitti_stopping" / "drive_model.yaml").find("fitted_on: \"val\"") != std::string::npos);
 
   // detect with that drive stage: the same estimate, its interval widened by the floor.
@@ -388,7 +407,7 @@ TEST_CASE("experiments/real_floor.yaml fits the drive stage on the other real lo
     const auto rows = test::csv_rows(dir / "timeline.csv");
     return std::array<double, 3>{std::stod(rows.back()[2]), std::stod(rows.back()[3]), std::stod(rows.back()[4])};
   };
-  const auto shipped = interval("", "shipped");
+  const auto shipped = interval(" --drive-model " + (model / "drive_model.synthetic.yaml").string(), "shipped");
   const auto floored = interval(" --drive-model " + (out / "kitti_stopping" / "drive_model.yaml").string(), "floored");
   CHECK(floored[0] == Approx(shipped[0]));
   CHECK(floored[2] - floored[1] > shipped[2] - shipped[1] + 1.0);

@@ -7,15 +7,18 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "detect_verdict.hpp"
 #include "flowcalib/pipeline/injection.hpp"
 #include "flowcalib/plugin/registry.hpp"
 #include "flowcalib/runner/drive_eval.hpp"
+#include "flowcalib/runner/build_info.hpp"
 #include "flowcalib/runner/provenance.hpp"
 #include "flowcalib/util/atomic_file.hpp"
 #include "flowcalib/util/error.hpp"
@@ -37,7 +40,35 @@ struct DetectArgs {
   double rate = 0;
   int threads = 0;
   std::vector<std::string> overrides;
+  std::string fail_on;  // "", misaligned or undecided
+  bool shipped = false;  // the model is one that ships (no --model)
 };
+
+// The exit status a verdict gives (README, "Reading a verdict"): with --fail-on misaligned,
+// 3 when a drive is misaligned; with --fail-on undecided, also 4 when one is not aligned.
+constexpr int kExitMisaligned = 3, kExitNotAligned = 4;
+int exit_code_of(AxisDecision worst, const std::string& fail_on) {
+  if (fail_on.empty()) return 0;
+  if (worst == AxisDecision::Misaligned) return kExitMisaligned;
+  return fail_on == "undecided" && worst != AxisDecision::Aligned ? kExitNotAligned : 0;
+}
+
+// Of several drives: misaligned when one is, aligned when all are, else undecided.
+AxisDecision worst_of(const std::vector<AxisDecision>& drives) {
+  if (std::find(drives.begin(), drives.end(), AxisDecision::Misaligned) != drives.end()) return AxisDecision::Misaligned;
+  const bool aligned = std::all_of(drives.begin(), drives.end(), [](AxisDecision d) { return d == AxisDecision::Aligned; });
+  return aligned ? AxisDecision::Aligned : AxisDecision::Undecided;
+}
+
+bool is_log_source(const DetectArgs& a) { return !a.log.empty() || !a.points.empty(); }
+
+// extrinsic.corrected.txt: the log folder's extrinsic.txt convention, which --extrinsic FILE reads back.
+std::string corrected_extrinsic_file(const DriveVerdict& v) {
+  const bool changed = v.correction_deg != std::array<double, 3>{0, 0, 0};
+  return "# sensor -> vehicle: x,y,z (m), roll,pitch,yaw (deg), R = Rz(yaw) Ry(pitch) Rx(roll); by flowcalib detect from " +
+         v.outcome->drive->name + (changed ? ", the axes decided misaligned undone" : ", unchanged: no axis was decided misaligned") +
+         "\n" + extrinsic_text(v.corrected);
+}
 
 ConfigNode list_of(const std::vector<std::string>& items) {
   ConfigNode n;
@@ -159,9 +190,21 @@ fs::path shipped_model(const std::string& sensor) {
 
 std::string variant_name(const fs::path& model) { return (model.filename().empty() ? model.parent_path() : model).filename().string(); }
 
+// --model names a variant's folder; a run's own folder is answered with its variants.
+void check_model_folder(const fs::path& model) {
+  if (fs::exists(model / "model.fcm") || !fs::is_directory(model)) return;
+  std::vector<std::string> variants;
+  for (const auto& entry : fs::directory_iterator(model))
+    if (entry.is_directory() && fs::exists(entry.path() / "model.fcm")) variants.push_back((model / entry.path().filename()).string());
+  std::sort(variants.begin(), variants.end());
+  if (!variants.empty())
+    throw Error("--model: " + model.string() + " is a run's folder, not a variant's: give one of " + join(variants, ", "));
+}
+
 // The variant's config on the log: nothing injected, nothing cached, every keyframe kept,
 // the detector's fitted model loaded.
 ConfigNode detect_config(const DetectArgs& a) {
+  check_model_folder(a.model);
   const auto variant_dir = a.model.filename().empty() ? a.model.parent_path() : a.model;
   ConfigNode config = resolved_variant(variant_dir.parent_path(), variant_name(a.model));
   ConfigNode dataset = log_dataset(a);
@@ -232,60 +275,6 @@ void note_log_rates(const Dataset& data, int model_frames, double model_rate, co
   }
 }
 
-std::string signed_deg(double v) {
-  if (!std::isfinite(v)) return "   n/a";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%+6.2f", v);
-  return buf;
-}
-
-// The verdict of one drive, and the corrected extrinsic: the estimated rotation of the axes
-// decided misaligned undone (injection.hpp's model: perceived = T true, so true = T^-1 used).
-std::string verdict(const DriveOutcome& o, const Eigen::Isometry3d& extrinsic, AxisFrame frame, double threshold) {
-  std::ostringstream out;
-  const auto& end = o.timeline.back();
-  const auto keyframes = [](std::size_t n) { return std::to_string(n) + (n == 1 ? " keyframe" : " keyframes"); };
-  out << o.drive->name << ": " << keyframes(o.drive->keyframes.size()) << " over " << format_number(o.drive->duration) << " s\n";
-  SampleTruth correction;
-  correction.frame = frame;
-  std::vector<std::string> off;
-  for (std::size_t a = 0; a < 3; ++a) {
-    const auto& s = end.axes[a];
-    char line[256];
-    std::snprintf(line, sizeof line, "  %-5s %s deg [%s, %s]  P(|angle| > %.2f) %s  %-12s (since %.1f s, %s)\n",
-                  kAxisNames[a], signed_deg(s.estimate_deg).c_str(), signed_deg(s.low_deg).c_str(), signed_deg(s.high_deg).c_str(),
-                  threshold, std::isfinite(s.p_misaligned) ? std::to_string(s.p_misaligned).substr(0, 5).c_str() : "n/a",
-                  to_string(s.decision), s.decided_at, keyframes(static_cast<std::size_t>(s.keyframes)).c_str());
-    out << line;
-    if (s.decision == AxisDecision::Misaligned && std::isfinite(s.estimate_deg))
-      correction.angles_deg[static_cast<Eigen::Index>(a)] = s.estimate_deg, off.push_back(kAxisNames[a]);
-    else if (s.decision == AxisDecision::Misaligned)
-      off.push_back(kAxisNames[a]);
-  }
-  for (const auto& c : o.changes) {  // the estimate before: the axis's state at the keyframe before the alarm
-    const auto axis = static_cast<std::size_t>(c.axis);
-    double before = AxisState::kNone;
-    for (const auto& s : o.timeline)
-      if (s.time < c.detected_at) before = s.axes[axis].estimate_deg;
-    out << "  change point: " << kAxisNames[axis] << " changed at " << c.changed_at << " s (found at " << c.detected_at
-        << " s): " << signed_deg(before) << " deg before, " << signed_deg(end.axes[axis].estimate_deg) << " deg at the end\n";
-  }
-  out << "verdict: " << to_string(end.overall());
-  if (!off.empty()) out << " (" << join(off) << "), first at " << o.detected_at << " s";
-  out << "\n";
-  if (correction.angles_deg.cwiseAbs().maxCoeff() > 0) {
-    const Eigen::Isometry3d corrected = injection_transform(correction, injection_frame(frame, extrinsic)).inverse() * extrinsic;
-    const Eigen::Quaterniond q(corrected.linear());
-    char line[256];
-    std::snprintf(line, sizeof line,
-                  "correction: undo roll %+.3f, pitch %+.3f, yaw %+.3f deg about the %s axes; corrected sensor->vehicle "
-                  "rotation (w, x, y, z) = (%.6f, %.6f, %.6f, %.6f)\n",
-                  correction.angles_deg[0], correction.angles_deg[1], correction.angles_deg[2], to_string(frame), q.w(), q.x(), q.y(), q.z());
-    out << line;
-  }
-  return out.str();
-}
-
 // What each keyframe's cues read before the model's references are subtracted (the
 // motion_cues block, motion_cues.hpp), and the ground plane's height below the vehicle's
 // origin: where a log's zero goes, cue by cue (docs/RESULTS.md, "Real logs"). Empty without
@@ -308,6 +297,53 @@ std::string cues_csv(const std::vector<SampleRecord>& records) {
   if (csv.empty()) return csv;
   return "drive,time,translation_pitch_deg,translation_yaw_deg,translation_weight_m2,rotation_axis_roll_deg,rotation_axis_pitch_deg,"
          "rotation_axis_weight_rad2,ground_roll_deg,ground_pitch_deg,ground_frames,ground_offset_m\n" + csv;
+}
+
+// Per drive, how many of its keyframes each cue had evidence in (for why an axis stayed
+// unobservable); none for a detector without the motion_cues block.
+std::map<std::string, CueCounts> cue_counts(const std::vector<SampleRecord>& records) {
+  std::map<std::string, CueCounts> counts;
+  for (const auto& r : records) {
+    const auto block = r.input.features.find("motion_cues");
+    if (!r.skip_reason.empty() || block == r.input.features.end()) continue;
+    const auto cues = cues_from_block(block->second);
+    auto& c = counts[r.scene];
+    c.known = true, ++c.keyframes;
+    for (std::size_t k = 0; k < 3; ++k) c.with_evidence[k] += cues[k].weight > 0 ? 1 : 0;
+  }
+  return counts;
+}
+
+// verdict.json but for its drives: what judged the log, with what, and how.
+nlohmann::ordered_json verdict_document(const DetectArgs& a, const Experiment& e, const DriveCalibration& c, const std::string& file,
+                                        const DriveOptions& o, const Globals& g) {
+  const auto& build = build_info();
+  auto input = nlohmann::ordered_json::object();
+  for (const auto& [key, value] : flatten_config(e.resolved))
+    if (key.starts_with("dataset.")) input[key.substr(8)] = value;
+  std::ifstream metrics(a.model / "metrics.json");
+  auto fitted = metrics ? nlohmann::ordered_json::parse(metrics, nullptr, false) : nlohmann::ordered_json();
+  auto provenance = nlohmann::ordered_json::object();
+  if (!fitted.is_discarded() && fitted.contains("provenance"))
+    for (const char* key : {"flowcalib_version", "commit", "modified", "host", "written", "dataset"})
+      if (fitted["provenance"].contains(key)) provenance[key] = fitted["provenance"][key];
+  auto stage = nlohmann::ordered_json::object();
+  stage["file"] = file, stage["fitted_on"] = c.fitted_on;
+  for (std::size_t k = 0; k < 3; ++k) {
+    const auto r = decidable_range(o, c.floor_deg[k]);
+    stage["floor_deg"][kAxisNames[k]] = c.floor_deg[k];
+    stage["misaligned_above_deg"][kAxisNames[k]] = r.misaligned_above_deg;
+    stage["aligned_below_deg"][kAxisNames[k]] = r.aligned_below_deg > 0 ? nlohmann::ordered_json(r.aligned_below_deg) : nlohmann::ordered_json(nullptr);
+  }
+  return {{"flowcalib", {{"version", build.version}, {"commit", build.commit}, {"modified", build.dirty}}},
+          {"command_line", shell_command(g.argv)},
+          {"written", utc_timestamp()},
+          {"input", input},
+          {"model", {{"folder", a.model.string()}, {"shipped", a.shipped}, {"provenance", provenance}}},
+          {"drive_stage", stage},
+          {"axes", injection_options(e.injection).frame == AxisFrame::Vehicle
+                       ? "vehicle: roll about x forward, pitch about y left, yaw about z up"
+                       : "lidar: roll, pitch and yaw about the sensor's own x, y and z"}};
 }
 
 // The log read for a model: the variant's experiment on it, and its scenes.
@@ -343,6 +379,24 @@ std::string sensor_of_log(const Dataset& data, const Globals& g) {
   return name;
 }
 
+// The drive stage's floor, and what it lets the test decide however long the log (an axis
+// whose floor is wider than the indifference zone can never be called aligned).
+void note_drive_floor(const DriveCalibration& c, const DriveOptions& o, const std::string& file, const Globals& g) {
+  std::vector<std::string> floors, above, below;
+  for (std::size_t a = 0; a < 3; ++a) {
+    const auto r = decidable_range(o, c.floor_deg[a]);
+    floors.push_back(std::string(kAxisNames[a]) + " " + format_number(c.floor_deg[a], 2));
+    above.push_back(format_number(r.misaligned_above_deg, 2));
+    below.push_back(r.aligned_below_deg > 0 ? format_number(r.aligned_below_deg, 2) : "-");
+  }
+  const auto slash = [](const std::vector<std::string>& v) { return v[0] + " / " + v[1] + " / " + v[2]; };
+  const bool never = std::find(below.begin(), below.end(), "-") != below.end();
+  g.note("drive stage: " + file + (c.fitted_on.empty() ? "" : " (fitted on " + c.fitted_on + ")") + ": floor " + join(floors) +
+         " deg; however long the log, an axis is called misaligned only above " + slash(above) + " deg and aligned only below " +
+         slash(below) + " deg (docs/DRIVE.md section 2" + (never ? "; -: never, the floor is wider than the 0.4-0.5 deg zone allows" : "") +
+         ")");
+}
+
 // A run's own folder or a variant's (its model, its resolved config) is no place for a
 // verdict: its files would be replaced or mixed with detect's.
 void refuse_run_folder(const fs::path& out) {
@@ -351,10 +405,11 @@ void refuse_run_folder(const fs::path& out) {
       throw Error("detect: --out " + out.string() + " holds a run's " + file + ": give a folder of its own for the verdict");
 }
 
-void detect(DetectArgs a, const Globals& g) {
+void detect(DetectArgs a, Globals& g) {
   refuse_run_folder(a.out);
   const PluginRegistry registry(PluginRegistry::default_search_path());
-  const bool shipped = a.model.empty();
+  a.shipped = a.model.empty();
+  const bool shipped = a.shipped;
   if (shipped) a.model = shipped_model(a.sensor.empty() ? kDefaultSensor : a.sensor);
   auto run = read_log_for(a, registry);
   if (shipped && a.sensor.empty()) {
@@ -386,22 +441,39 @@ void detect(DetectArgs a, const Globals& g) {
     throw Error("detect: no keyframe to judge in the log (" + std::to_string(records.size()) +
                 " keyframes with a full interval before them, all skipped or none: is the log shorter than one keyframe interval?)");
   const auto options = drive_options(e.drive);
-  const auto calibration = load_drive_calibration(options.calibration.empty() ? (a.model / "drive_model.yaml").string() : options.calibration);
+  const auto calibration_file = options.calibration.empty() ? (a.model / "drive_model.yaml").string() : options.calibration;
+  const auto calibration = load_drive_calibration(calibration_file);
+  note_drive_floor(calibration, options, calibration_file, g);
   const auto drives = group_drives(samples);
-  std::vector<DriveOutcome> outcomes;
-  std::string verdicts;
   const double threshold = 0.5 * (options.aligned_max_deg + options.misaligned_min_deg);
   const auto frame = injection_options(e.injection).frame;
+  const auto cues = cue_counts(records);
+  std::vector<DriveOutcome> outcomes;
+  outcomes.reserve(drives.size());
+  std::string text;
+  auto drive_verdicts = nlohmann::ordered_json::array();
+  std::vector<AxisDecision> overall;
   for (const auto& d : drives) {
     outcomes.push_back(monitor_drive(d, options, calibration, detector->estimates_angles()));
     const auto& scenes = data->scenes();
     const auto scene = std::find_if(scenes.begin(), scenes.end(), [&](const SceneInfo& s) { return s.name == d.name; });
-    verdicts += verdict(outcomes.back(), scene->extrinsic, frame, threshold);
+    const auto found = cues.find(d.name);
+    const auto v = judge_drive(outcomes.back(), scene->extrinsic, frame, found == cues.end() ? CueCounts{} : found->second);
+    text += verdict_text(v, threshold);
+    drive_verdicts.push_back(verdict_json(v, threshold));
+    overall.push_back(outcomes.back().timeline.back().overall());
+    if (is_log_source(a) && drives.size() == 1) write_file_atomic(a.out / "extrinsic.corrected.txt", corrected_extrinsic_file(v));
   }
+  const auto worst = worst_of(overall);
+  auto json = verdict_document(a, e, calibration, calibration_file, options, g);
+  json["verdict"] = to_string(worst);
+  json["drives"] = drive_verdicts;
   write_file_atomic(a.out / "timeline.csv", timeline_csv(outcomes));
-  write_file_atomic(a.out / "verdict.txt", verdicts);
-  if (const auto cues = cues_csv(records); !cues.empty()) write_file_atomic(a.out / "cues.csv", cues);
-  std::cout << verdicts << "timeline: " << (a.out / "timeline.csv").string() << "\n";
+  write_file_atomic(a.out / "verdict.txt", text);
+  write_file_atomic(a.out / "verdict.json", json.dump(2) + "\n");
+  if (const auto cue_table = cues_csv(records); !cue_table.empty()) write_file_atomic(a.out / "cues.csv", cue_table);
+  std::cout << text << "verdict: " << (a.out / "verdict.json").string() << ", timeline: " << (a.out / "timeline.csv").string() << "\n";
+  g.exit_code = exit_code_of(worst, a.fail_on);
 }
 
 }  // namespace
@@ -422,7 +494,13 @@ void add_detect_command(CLI::App& app, Globals& g) {
                          "the drive stage's floor, correlation and prior from this drive_model.yaml (one fitted on known-good "
                          "drives of the car: README, \"Your own logs\"), not the model's")
       ->check(CLI::ExistingFile);
-  detect_cmd->add_option("--out", a->out, "where timeline.csv and verdict.txt go")->required()->check(not_empty());
+  detect_cmd->add_option("--out", a->out, "where verdict.json, verdict.txt, timeline.csv and cues.csv go, and for a log folder "
+                                          "extrinsic.corrected.txt")
+      ->required()->check(not_empty());
+  detect_cmd->add_option("--fail-on", a->fail_on,
+                         "make the exit status say the verdict: misaligned (exit 3 when a drive is misaligned) or undecided "
+                         "(also exit 4 when one is not aligned); without it detect exits 0 whatever it finds")
+      ->check(CLI::IsMember({"misaligned", "undecided"}));
   const auto* group = "Log (one of)";
   auto* log = detect_cmd->add_option("--log", a->log, "a log folder: points/, and poses.tum, times.txt, extrinsic.txt where it has them")->group(group);
   auto* points = detect_cmd->add_option("--points", a->points, "or a folder of point files in time order (.bin, .pcd.bin, .pcd)")->group(group);

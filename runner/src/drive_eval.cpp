@@ -111,6 +111,7 @@ DriveCalibration load_drive_calibration(const std::string& file) {
     if (!(prior[a] > 0 && prior[a] < 1)) throw Error(file + ": prior: " + param_text(prior[a]) + " is not in (0, 1)");
     c.floor_deg[a] = floor[a], c.prior[a] = prior[a];
   }
+  c.fitted_on = p.get_string("fitted_on");
   return c;
 }
 

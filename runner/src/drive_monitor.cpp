@@ -73,6 +73,17 @@ double correlated_mean_inflation(std::size_t n, double phi) {
   return sum;
 }
 
+DecidableRange decidable_range(const DriveOptions& o, double floor_deg) {
+  // The statistic of section 2 with s = the floor, set equal to each decision's level and
+  // solved for |mean|: past the indifference zone its square term, within it the linear one.
+  const double lo = o.aligned_max_deg, hi = o.misaligned_min_deg, mid = 0.5 * (lo + hi), f2 = floor_deg * floor_deg;
+  const double up = std::log((1 - o.miss) / o.false_alarm), down = std::log((1 - o.false_alarm) / o.miss);
+  DecidableRange r;
+  r.misaligned_above_deg = lo + std::sqrt(2 * f2 * up) >= hi ? lo + std::sqrt(2 * f2 * up) : mid + f2 * up / (hi - lo);
+  r.aligned_below_deg = hi - std::sqrt(2 * f2 * down) <= lo ? hi - std::sqrt(2 * f2 * down) : mid - f2 * down / (hi - lo);
+  return r;
+}
+
 DriveMonitor::DriveMonitor(DriveOptions options, DriveCalibration calibration, bool estimates)
     : o_(options), c_(calibration), estimates_(estimates) {
   validate_in("drive", o_);

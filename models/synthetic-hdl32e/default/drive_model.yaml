@@ -1,5 +1,5 @@
 # The drive stage's calibration (docs/DRIVE.md section 5), per axis roll, pitch, yaw.
-correlation: [0.890751884534157, 0.7574700711271429, 0.3282059715865728]
-floor_deg: [0, 0, 0]
-prior: [0.3125, 0.3625, 0.3375]
-fitted_on: "val"
+correlation: [0.411805, 0.132695, 0.167197]
+floor_deg: [0.900951, 0.583816, 0.415953]
+prior: [0.400583, 0.377277, 0.379719]
+fitted_on: "real logs nuscenes-scene-0523, kitti-raw-straight, kitti-raw-stopping (scripts/fit_real_floor.py)"

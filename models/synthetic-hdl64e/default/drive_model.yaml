@@ -1,5 +1,5 @@
 # The drive stage's calibration (docs/DRIVE.md section 5), per axis roll, pitch, yaw.
-correlation: [0.8977846371652831, 0.7722718159858225, 0.5128234645033259]
-floor_deg: [0, 0, 0]
-prior: [0.3125, 0.3625, 0.3375]
-fitted_on: "val"
+correlation: [0.379996, 0.102322, 0.183498]
+floor_deg: [0.882403, 0.589326, 0.419681]
+prior: [0.400583, 0.377277, 0.379719]
+fitted_on: "real logs nuscenes-scene-0523, kitti-raw-straight, kitti-raw-stopping (scripts/fit_real_floor.py)"

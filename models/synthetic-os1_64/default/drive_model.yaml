@@ -1,5 +1,5 @@
 # The drive stage's calibration (docs/DRIVE.md section 5), per axis roll, pitch, yaw.
-correlation: [0.8415520126272219, 0.7943502852296174, 0.5136977750316615]
-floor_deg: [0, 0, 0]
-prior: [0.3125, 0.3625, 0.3375]
-fitted_on: "val"
+correlation: [0.406152, 0.171138, 0.182566]
+floor_deg: [0.861804, 0.579968, 0.383401]
+prior: [0.400583, 0.377277, 0.379719]
+fitted_on: "real logs nuscenes-scene-0523, kitti-raw-straight, kitti-raw-stopping (scripts/fit_real_floor.py)"

@@ -30,7 +30,17 @@ struct DriveCalibration {
   std::array<double, 3> correlation = {0, 0, 0};
   std::array<double, 3> floor_deg = {0, 0, 0};
   std::array<double, 3> prior = {0.5, 0.5, 0.5};
+  std::string fitted_on;  // what drive_model.yaml says it was fitted on
 };
+
+// What the sequential test can ever decide on one axis whose floor is `floor_deg`, however
+// many keyframes come (docs/DRIVE.md section 2: the interval never narrows below the floor):
+// misaligned for an estimate above `misaligned_above_deg`, aligned for one below
+// `aligned_below_deg` (negative: never).
+struct DecidableRange {
+  double misaligned_above_deg = 0, aligned_below_deg = 0;
+};
+DecidableRange decidable_range(const DriveOptions& options, double floor_deg);
 // Var(mean of n AR(1) errors with lag-1 correlation phi) / Var(mean of n independent ones).
 double correlated_mean_inflation(std::size_t n, double phi);
 
