@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
@@ -286,6 +287,17 @@ TEST_CASE("flowcalib detect finds a known error in a synthetic drive written as 
   CHECK(std::stod(last[14]) == Approx(-2.0).margin(0.15));  // yaw
   CHECK(last[18] == "misaligned");
   CHECK(last[20] == "misaligned");
+  // calibrated_sensor.corrected.json: the scene's LIDAR_TOP row, its tokens kept, its rotation the corrected one.
+  const auto row = nlohmann::ordered_json::parse(test::read(out / "calibrated_sensor.corrected.json"));
+  const auto table = nlohmann::ordered_json::parse(test::read(log / "v1.0-synthetic" / "calibrated_sensor.json"));
+  const auto published = std::find_if(table.begin(), table.end(), [&](const auto& r) { return r["token"] == row["token"]; });
+  REQUIRE(published != table.end());
+  CHECK((*published)["sensor_token"] == row["sensor_token"]);
+  for (std::size_t i = 0; i < 3; ++i)  // the cues read rotation: the translation stays
+    CHECK(row["translation"][i].get<double>() == Approx((*published)["translation"][i].get<double>()).margin(1e-9));
+  const auto corrected = nlohmann::ordered_json::parse(test::read(out / "verdict.json"))["drives"][0]["corrected_calibration"];
+  for (std::size_t i = 0; i < 4; ++i) CHECK(row["rotation"][i].get<double>() == Approx(corrected["quaternion_wxyz"][i].get<double>()));
+  CHECK(row["rotation"] != (*published)["rotation"]);
 }
 
 TEST_CASE("flowcalib detect: a poses file shorter than the point files, a log shorter than a keyframe interval, a missing model") {
@@ -400,6 +412,9 @@ TEST_CASE("flowcalib detect on a folder of point files with TUM poses and an ext
   const Eigen::Vector3d truth = rpy_from_rotation(extrinsic.linear()) * (180 / M_PI);
   CHECK(drive["corrected_calibration"]["yaw_deg"].get<double>() == Approx(truth.z()).margin(0.15));
   CHECK(drive["published_calibration"]["yaw_deg"].get<double>() == Approx(truth.z() + 1.5).margin(1e-6));
+  for (const char* key : {"x_m", "y_m", "z_m"})  // a knock turns the sensor on its mount: the translation stays
+    CHECK(drive["corrected_calibration"][key].get<double>() == Approx(drive["published_calibration"][key].get<double>()).margin(1e-9));
+  CHECK(drive["corrected_calibration_file"] == "extrinsic.corrected.txt");
   const auto corrected = dir / "out" / "extrinsic.corrected.txt";
   CHECK(read_extrinsic_file(corrected)[5] == Approx(drive["corrected_calibration"]["yaw_deg"].get<double>()).margin(1e-5));
   const auto again = test::run_flowcalib("detect --model " + model.string() + " --points " + (dir / "scans").string() + " --poses " +
@@ -443,6 +458,21 @@ TEST_CASE("flowcalib detect on a KITTI odometry sequence whose velodyne is 1.2 d
   CHECK(c.output.find("verdict: misaligned (pitch)") != std::string::npos);
   const auto last = csv_rows(out / "timeline.csv").back();
   CHECK(std::stod(last[8]) == Approx(1.2).margin(0.15));
+  // calib.corrected.txt: calib.txt with Tr for the velodyne as it sits, the error undone.
+  std::ifstream corrected(out / "calib.corrected.txt");
+  std::string line, tr;
+  while (std::getline(corrected, line))
+    if (line.starts_with("Tr:")) tr = line.substr(3);
+  REQUIRE(!tr.empty());
+  std::istringstream values(tr);
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  for (int r = 0; r < 3; ++r)
+    for (int k = 0; k < 4; ++k) values >> T(r, k);
+  const Eigen::Matrix3d undone = f.Tr.linear().transpose() * T.topLeftCorner<3, 3>();
+  const Eigen::Vector3d rpy = rpy_from_rotation(undone) * (180 / M_PI);
+  CHECK(rpy.y() == Approx(-1.2).margin(0.15));
+  CHECK(rpy.y() == Approx(-std::stod(last[8])).margin(1e-3));
+  CHECK(nlohmann::ordered_json::parse(test::read(out / "verdict.json"))["drives"][0]["corrected_calibration_file"] == "calib.corrected.txt");
 }
 
 TEST_CASE("drive CSVs quote a drive's name that holds a comma or a quote") {

@@ -60,14 +60,16 @@ AxisDecision worst_of(const std::vector<AxisDecision>& drives) {
   return aligned ? AxisDecision::Aligned : AxisDecision::Undecided;
 }
 
-bool is_log_source(const DetectArgs& a) { return !a.log.empty() || !a.points.empty(); }
-
-// extrinsic.corrected.txt: the log folder's extrinsic.txt convention, which --extrinsic FILE reads back.
-std::string corrected_extrinsic_file(const DriveVerdict& v) {
-  const bool changed = v.correction_deg != std::array<double, 3>{0, 0, 0};
-  return "# sensor -> vehicle: x,y,z (m), roll,pitch,yaw (deg), R = Rz(yaw) Ry(pitch) Rx(roll); by flowcalib detect from " +
-         v.outcome->drive->name + (changed ? ", the axes decided misaligned undone" : ", unchanged: no axis was decided misaligned") +
-         "\n" + extrinsic_text(v.corrected);
+// The corrected calibration of a drive in the input's own convention (Dataset::calibration_file),
+// named as the dataset names it, numbered "K." when the log holds several drives; the name is
+// recorded in the drive's entry of verdict.json.
+void write_corrected_calibration(const Dataset& data, std::size_t scene, const DriveVerdict& v, std::size_t drive, std::size_t drives,
+                                 const fs::path& out, nlohmann::ordered_json& entry) {
+  const auto file = data.calibration_file(scene, v.corrected);
+  if (!file) return;
+  const auto name = (drives > 1 ? std::to_string(drive + 1) + "." : std::string()) + file->name;
+  write_file_atomic(out / name, file->text);
+  entry["corrected_calibration_file"] = name;
 }
 
 ConfigNode list_of(const std::vector<std::string>& items) {
@@ -461,8 +463,9 @@ void detect(DetectArgs a, Globals& g) {
     const auto v = judge_drive(outcomes.back(), scene->extrinsic, frame, found == cues.end() ? CueCounts{} : found->second);
     text += verdict_text(v, threshold);
     drive_verdicts.push_back(verdict_json(v, threshold));
+    write_corrected_calibration(*data, static_cast<std::size_t>(scene - scenes.begin()), v, outcomes.size() - 1, drives.size(), a.out,
+                                drive_verdicts.back());
     overall.push_back(outcomes.back().timeline.back().overall());
-    if (is_log_source(a) && drives.size() == 1) write_file_atomic(a.out / "extrinsic.corrected.txt", corrected_extrinsic_file(v));
   }
   const auto worst = worst_of(overall);
   auto json = verdict_document(a, e, calibration, calibration_file, options, g);
@@ -494,8 +497,9 @@ void add_detect_command(CLI::App& app, Globals& g) {
                          "the drive stage's floor, correlation and prior from this drive_model.yaml (one fitted on known-good "
                          "drives of the car: README, \"Your own logs\"), not the model's")
       ->check(CLI::ExistingFile);
-  detect_cmd->add_option("--out", a->out, "where verdict.json, verdict.txt, timeline.csv and cues.csv go, and for a log folder "
-                                          "extrinsic.corrected.txt")
+  detect_cmd->add_option("--out", a->out, "where verdict.json, verdict.txt, timeline.csv and cues.csv go, and the corrected "
+                                          "calibration in the input's convention: extrinsic.corrected.txt (a log folder, --points), "
+                                          "calibrated_sensor.corrected.json (nuScenes), calib.corrected.txt (KITTI)")
       ->required()->check(not_empty());
   detect_cmd->add_option("--fail-on", a->fail_on,
                          "make the exit status say the verdict: misaligned (exit 3 when a drive is misaligned) or undecided "

@@ -63,8 +63,12 @@ DriveVerdict judge_drive(const DriveOutcome& o, const Eigen::Isometry3d& extrins
       v.correction_deg[a] = correction.angles_deg[static_cast<Eigen::Index>(a)] = s.estimate_deg;
     if (s.decision == AxisDecision::Unobservable) v.unobservable_because[a] = unobservable_because(a, cues);
   }
-  // injection.hpp's model: perceived = T true, so true = T^-1 used.
-  v.corrected = injection_transform(correction, injection_frame(frame, extrinsic)).inverse() * extrinsic;
+  // injection.hpp's model: perceived = T true, so true = T^-1 used. The cues read rotation
+  // only, and a knock turns a sensor on its mount: T turns about the sensor's origin, so the
+  // corrected calibration keeps the published translation.
+  auto about = injection_frame(frame, extrinsic);
+  about.pivot = extrinsic.translation();
+  v.corrected = injection_transform(correction, about).inverse() * extrinsic;
   return v;
 }
 
@@ -142,13 +146,6 @@ nlohmann::ordered_json verdict_json(const DriveVerdict& v, double threshold) {
                           {"undo_deg", {{"roll", v.correction_deg[0]}, {"pitch", v.correction_deg[1]}, {"yaw", v.correction_deg[2]}}}}},
           {"published_calibration", calibration_json(v.published)},
           {"corrected_calibration", calibration_json(v.corrected)}};
-}
-
-std::string extrinsic_text(const Eigen::Isometry3d& e) {
-  const Eigen::Vector3d t = e.translation(), rpy = rpy_from_rotation(e.linear()) * (180.0 / M_PI);
-  char line[256];
-  std::snprintf(line, sizeof line, "%.6f,%.6f,%.6f,%.6f,%.6f,%.6f\n", t.x(), t.y(), t.z(), rpy.x(), rpy.y(), rpy.z());
-  return line;
 }
 
 nlohmann::ordered_json calibration_json(const Eigen::Isometry3d& e) {

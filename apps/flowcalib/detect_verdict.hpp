@@ -37,9 +37,8 @@ DriveVerdict judge_drive(const DriveOutcome& outcome, const Eigen::Isometry3d& e
 std::string verdict_text(const DriveVerdict& v, double threshold);
 nlohmann::ordered_json verdict_json(const DriveVerdict& v, double threshold);
 
-// A calibration as x,y,z (m), roll,pitch,yaw (deg) with R = Rz(yaw) Ry(pitch) Rx(roll):
-// extrinsic.txt's convention (log_folder.hpp), and as JSON with its quaternion too.
-std::string extrinsic_text(const Eigen::Isometry3d& extrinsic);
+// A calibration as x,y,z (m), roll,pitch,yaw (deg) with R = Rz(yaw) Ry(pitch) Rx(roll), as
+// extrinsic.txt has it (log_folder.hpp), and its quaternion w, x, y, z.
 nlohmann::ordered_json calibration_json(const Eigen::Isometry3d& extrinsic);
 
 }  // namespace flowcalib::cli

@@ -124,6 +124,16 @@ std::vector<double> read_extrinsic_file(const fs::path& file) {
   return values;
 }
 
+std::string extrinsic_file_text(const Eigen::Isometry3d& e, const std::string& comment) {
+  const Eigen::Vector3d t = e.translation(), rpy = rpy_from_rotation(e.linear()) * (180.0 / M_PI);
+  std::string text;
+  std::istringstream lines(comment);
+  for (std::string line; std::getline(lines, line);) text += "# " + line + "\n";
+  char values[256];
+  std::snprintf(values, sizeof values, "%.6f,%.6f,%.6f,%.6f,%.6f,%.6f\n", t.x(), t.y(), t.z(), rpy.x(), rpy.y(), rpy.z());
+  return text + values;
+}
+
 Eigen::Isometry3d extrinsic_from_values(const std::vector<double>& v, const std::string& what) {
   if (v.size() != 6 || !std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); }))
     throw Error(what + ": expected 6 finite numbers x,y,z (m), roll,pitch,yaw (deg), got " + std::to_string(v.size()));

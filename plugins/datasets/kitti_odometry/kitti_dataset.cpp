@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -65,7 +66,32 @@ KittiOdometryDataset::KittiOdometryDataset(const KittiOptions& o) {
     }
     scenes_.push_back(std::move(scene));
     files_.push_back(std::move(scans));
+    calibrations_.push_back(dir / "calib.txt");
   }
+}
+
+std::optional<Dataset::CalibrationFile> KittiOdometryDataset::calibration_file(std::size_t scene, const Eigen::Isometry3d& extrinsic) const {
+  const auto& file = calibrations_.at(scene);
+  std::ifstream in(file);
+  if (!in) throw Error(file.string() + ": cannot open the calibration");
+  std::string text, line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    if (!line.starts_with("Tr:")) {
+      text += line + "\n";
+      continue;
+    }
+    std::istringstream s(line.substr(3));
+    const Eigen::Matrix4d Tr = (read_3x4(s, file.string() + ":" + std::to_string(n)) * extrinsic).matrix();
+    text += "Tr:";
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 4; ++c) {
+        char value[32];
+        std::snprintf(value, sizeof value, " %.12e", Tr(r, c));
+        text += value;
+      }
+    text += "\n";
+  }
+  return CalibrationFile{"calib.corrected.txt", text};
 }
 
 PointCloud KittiOdometryDataset::load_sweep(std::size_t scene, std::size_t sweep) const {

@@ -31,9 +31,13 @@ class KittiOdometryDataset final : public Dataset {
     return {files_.at(scene).at(sweep)};
   }
   [[nodiscard]] std::vector<std::filesystem::path> index_files() const override { return index_files_; }  // poses, calib, times
+  // calib.txt with its Tr line (velodyne -> camera 0) for the velodyne at `extrinsic` in the
+  // frame of the one Tr was measured for (KITTI's vehicle frame is its velodyne's).
+  [[nodiscard]] std::optional<CalibrationFile> calibration_file(std::size_t scene, const Eigen::Isometry3d& extrinsic) const override;
 
  private:
   std::vector<SceneInfo> scenes_;
+  std::vector<std::filesystem::path> calibrations_;
   std::vector<std::string> assumptions_;
   std::vector<std::filesystem::path> index_files_;
   std::vector<std::vector<std::filesystem::path>> files_;

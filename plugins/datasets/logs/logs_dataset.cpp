@@ -123,6 +123,12 @@ std::vector<fs::path> LogsDataset::sweep_files(std::size_t scene, std::size_t sw
   return {logs_[part.log].files.at(part.first_sweep + sweep)};
 }
 
+std::optional<Dataset::CalibrationFile> LogsDataset::calibration_file(std::size_t scene, const Eigen::Isometry3d& extrinsic) const {
+  return CalibrationFile{"extrinsic.corrected.txt",
+                         extrinsic_file_text(extrinsic, "sensor -> vehicle of " + logs_[parts_.at(scene).log].name +
+                                                            ": x,y,z (m), roll,pitch,yaw (deg), R = Rz(yaw) Ry(pitch) Rx(roll)")};
+}
+
 namespace {
 
 const ParamTable<LogsOptions>& table() {

@@ -37,6 +37,7 @@ class LogsDataset final : public Dataset {
   [[nodiscard]] std::vector<std::string> assumptions() const override { return notes_; }
   [[nodiscard]] std::vector<std::filesystem::path> sweep_files(std::size_t scene, std::size_t sweep) const override;
   [[nodiscard]] std::vector<std::filesystem::path> index_files() const override { return index_files_; }
+  [[nodiscard]] std::optional<CalibrationFile> calibration_file(std::size_t scene, const Eigen::Isometry3d& extrinsic) const override;
 
  private:
   struct Part {

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <nlohmann/json.hpp>
+
 #include "flowcalib/config/config.hpp"
 #include "flowcalib/data/point_files.hpp"
 #include "flowcalib/geometry/geometry.hpp"
@@ -106,6 +108,7 @@ struct SweepRow {  // a sample_data row of the channel
   double timestamp = 0, sample_time = 0;
   bool keyframe = false;
   const Eigen::Isometry3d* extrinsic = nullptr;
+  Token calibration;  // its calibrated_sensor row
   std::string filename;
 };
 
@@ -214,7 +217,7 @@ std::vector<SweepRow> read_sweeps(const fs::path& dir, const SmallTables& t, Thr
                                                               "filename", "timestamp", "is_key_frame"};
     const bool of_channel = fields(r, kKeys, kKeys.size(), [&](std::size_t i, od::value v) {
       switch (i) {
-        case 0: return (row.extrinsic = t.extrinsic.find(token(v))) != nullptr;  // else another channel (or a dangling token: then no channel has it)
+        case 0: return (row.extrinsic = t.extrinsic.find(row.calibration = token(v))) != nullptr;  // else another channel (or a dangling token: then no channel has it)
         case 1: return token_text = text_of(v), true;
         case 2: return sample_text = text_of(v), true;
         case 3: return ego_pose_text = text_of(v), true;
@@ -326,6 +329,7 @@ std::string split_of(const NuScenesOptions& o, const std::string& name) {
 struct NuScenesDataset::Index {
   fs::path root, tables;  // dataroot, and dataroot/version
   std::vector<SceneInfo> scenes;
+  std::vector<Token> calibration;                            // per scene: the calibrated_sensor row of its extrinsic
   std::vector<std::vector<std::string>> files;               // per scene, per sweep: as the table names it
   std::vector<std::vector<Token>> prev_sample, next_sample;  // keyframe samples around each sweep
   std::vector<std::vector<double>> prev_time, next_time;
@@ -334,7 +338,7 @@ struct NuScenesDataset::Index {
   std::vector<std::string> categories, instances;
 
   void resize(std::size_t n) {
-    scenes.resize(n), files.resize(n), prev_sample.resize(n), next_sample.resize(n), prev_time.resize(n), next_time.resize(n);
+    scenes.resize(n), calibration.resize(n), files.resize(n), prev_sample.resize(n), next_sample.resize(n), prev_time.resize(n), next_time.resize(n);
   }
   // Scene k from its sweeps (`list`, in time order; their filenames are moved out).
   void add_scene(std::size_t k, const std::string& name, std::string split, const std::vector<std::uint32_t>& list,
@@ -342,7 +346,8 @@ struct NuScenesDataset::Index {
     auto& info = scenes[k];
     info.name = name, info.split = std::move(split);
     const auto keyframe = std::find_if(list.begin(), list.end(), [&](std::uint32_t i) { return sweeps[i].keyframe; });
-    info.extrinsic = *sweeps[keyframe != list.end() ? *keyframe : list.front()].extrinsic;
+    const auto& calibrated = sweeps[keyframe != list.end() ? *keyframe : list.front()];
+    info.extrinsic = *calibrated.extrinsic, calibration[k] = calibrated.calibration;
     Token last_key;
     double last_key_t = 0;
     for (const auto i : list) {
@@ -427,6 +432,20 @@ std::vector<fs::path> NuScenesDataset::index_files() const {
     if (entry.path().extension() == ".json") tables.push_back(entry.path());
   std::sort(tables.begin(), tables.end());
   return tables;
+}
+
+std::optional<Dataset::CalibrationFile> NuScenesDataset::calibration_file(std::size_t scene, const Eigen::Isometry3d& extrinsic) const {
+  ThreadPool pool(1);
+  const auto table = index_->tables / "calibrated_sensor.json";
+  const auto wanted = index_->calibration.at(scene);
+  const Eigen::Vector3d t = extrinsic.translation();
+  const Eigen::Quaterniond q(extrinsic.linear());
+  nlohmann::ordered_json row = {{"token", field_text(table, pool, wanted, "token")},
+                                {"sensor_token", field_text(table, pool, wanted, "sensor_token")},
+                                {"translation", {t.x(), t.y(), t.z()}},
+                                {"rotation", {q.w(), q.x(), q.y(), q.z()}},
+                                {"camera_intrinsic", nlohmann::ordered_json::array()}};
+  return CalibrationFile{"calibrated_sensor.corrected.json", row.dump(4) + "\n"};  // the row of calibrated_sensor.json to replace
 }
 
 fs::path NuScenesDataset::sweep_file(std::size_t scene, std::size_t sweep) const {

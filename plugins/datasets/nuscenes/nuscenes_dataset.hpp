@@ -43,6 +43,8 @@ class NuScenesDataset final : public Dataset {
     return {sweep_file(scene, sweep)};
   }
   [[nodiscard]] std::vector<std::filesystem::path> index_files() const override;  // the version folder's tables
+  // The scene's LIDAR row of calibrated_sensor.json (its tokens kept) with `extrinsic`.
+  [[nodiscard]] std::optional<CalibrationFile> calibration_file(std::size_t scene, const Eigen::Isometry3d& extrinsic) const override;
 
  private:
   struct Index;

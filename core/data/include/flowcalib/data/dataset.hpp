@@ -4,6 +4,7 @@
 // plugins/datasets/); `dataset.source` names the plugin.
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <map>
 #include <memory>
 #include <string>
@@ -42,6 +43,15 @@ class Dataset {
   // times are those it was computed from (data_fingerprint). None for generated data.
   [[nodiscard]] virtual std::vector<std::filesystem::path> sweep_files(std::size_t /*scene*/, std::size_t /*sweep*/) const { return {}; }
   [[nodiscard]] virtual std::vector<std::filesystem::path> index_files() const { return {}; }
+  // The scene's calibration with `extrinsic` (sensor -> vehicle) in place of its own, as a
+  // file in the dataset's own convention for a user to put back (flowcalib detect's corrected
+  // calibration); none where the dataset keeps no calibration of its own.
+  struct CalibrationFile {
+    std::string name, text;
+  };
+  [[nodiscard]] virtual std::optional<CalibrationFile> calibration_file(std::size_t /*scene*/, const Eigen::Isometry3d& /*extrinsic*/) const {
+    return std::nullopt;
+  }
 };
 
 // A hash of the size and modification time of every file in `files` (a missing one counts

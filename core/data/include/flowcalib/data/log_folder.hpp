@@ -61,6 +61,8 @@ std::vector<double> read_times(const std::filesystem::path& file);
 // sensor -> vehicle transform; `values` the same six numbers given directly.
 std::vector<double> read_extrinsic_file(const std::filesystem::path& file);
 Eigen::Isometry3d extrinsic_from_values(const std::vector<double>& values, const std::string& what);
+// An extrinsic file's text for `extrinsic`: `comment` as '#' lines, then x,y,z,roll,pitch,yaw.
+std::string extrinsic_file_text(const Eigen::Isometry3d& extrinsic, const std::string& comment);
 
 // Marks as keyframes the sweeps nearest to every `interval` seconds from the first (one
 // within a quarter interval of its time), so any sweep rate gives 2 Hz keyframes at 0.5 s.
