@@ -203,6 +203,27 @@ TEST_CASE("FLOWCALIB_PLUGIN_PATH adds a user's plugin folder") {
   CHECK_THAT(missing.output, Catch::Contains("plugin folder '/no/such/dir' does not exist"));
 }
 
+TEST_CASE("papercuts: flowcalib help, an unknown option before the command, synth --scenes, detect --nuscenes-version") {
+  const auto help = test::run_flowcalib("help");
+  CHECK(help.status == 0);
+  CHECK(help.output == test::run_flowcalib("--help").output);
+  const auto detect_help = test::run_flowcalib("help detect");
+  CHECK(detect_help.status == 0);
+  CHECK(detect_help.output == test::run_flowcalib("detect --help").output);
+  CHECK_THAT(detect_help.output, Catch::Contains("--nuscenes-version") && Catch::Contains("--fail-on"));
+  CHECK(test::run_flowcalib("help frob").status == 2);
+  const auto option = test::run_flowcalib("--frobnicate");
+  CHECK(option.status == 2);
+  CHECK_THAT(option.output, Catch::Contains("unknown option '--frobnicate'"));
+  const auto dir = test::temp_dir("papercuts");
+  for (const char* scenes : {"0", "abc", "1.5"}) {
+    const auto synth = test::run_flowcalib("synth --out " + (dir / "s").string() + " --scenes " + scenes);
+    CHECK(synth.status == 2);
+    CHECK_THAT(synth.output, Catch::Contains("--scenes"));
+    CHECK(!fs::exists(dir / "s"));
+  }
+}
+
 TEST_CASE("flowcalib picture draws a sweep, and bad flags are named") {
   const auto dir = test::temp_dir("picture");
   const auto ok = test::run_flowcalib("picture --out " + (dir / "s.png").string() + " --sweep 40");
@@ -255,7 +276,7 @@ TEST_CASE("flowcalib flow writes float32 x3 per source point, and bad input is n
   write_point_file(dir / "a.bin", src);
   write_point_file(dir / "b.pcd", dst);
   const auto r = test::run_flowcalib("flow " + (dir / "a.bin").string() + " " + (dir / "b.pcd").string() +
-                                     " --plugin icp --out " + (dir / "f.bin").string());
+                                     " --out " + (dir / "f.bin").string());  // icp unless --plugin names another, as in Python
   INFO(r.output);
   REQUIRE(r.status == 0);
   CHECK_THAT(r.output, Catch::Contains("4000 source points, 4000 target points, icp"));

@@ -273,7 +273,7 @@ TEST_CASE("flowcalib detect finds a known error in a synthetic drive written as 
   REQUIRE(synth.status == 0);
   const auto out = test::temp_dir("detect-out");
   const auto c = test::run_flowcalib("detect --model " + model.string() + " --nuscenes " + log.string() +
-                                     " --version v1.0-synthetic --scene synthetic-0 --threads 2 --out " + out.string());
+                                     " --nuscenes-version v1.0-synthetic --scene synthetic-0 --threads 2 --out " + out.string());
   INFO(c.output);
   REQUIRE(c.status == 0);
   CHECK(c.output.find("verdict: misaligned (pitch, yaw)") != std::string::npos);

@@ -122,8 +122,8 @@ void add_data_commands(CLI::App& app, Globals& g) {
   auto a = std::make_shared<SynthArgs>();
   auto* synth = app.add_subcommand("synth", "write a synthetic dataset in the nuScenes layout (v1.0-synthetic)");
   synth->add_option("--out", a->out, "the dataset folder")->required()->check(not_empty());
-  synth->add_option("--scenes", a->scenes, "scenes (dataset.train_scenes, default 8)");
-  synth->add_option("--seconds", a->seconds, "seconds per scene");
+  synth->add_option("--scenes", a->scenes, "scenes (dataset.train_scenes, default 8)")->check(CLI::Range(1, 100000));
+  synth->add_option("--seconds", a->seconds, "seconds per scene")->check(CLI::PositiveNumber);
   synth->add_option("--seed", a->seed, "the world's seed");
   synth->add_option("--misalign", a->misalign, "write calibrated_sensor off by these degrees (vehicle axes)")->type_name("R,P,Y");
   synth->add_option("--set", a->overrides, "a synthetic dataset key: key=value; repeatable")->type_name("KEY=VALUE")->allow_extra_args(false);

@@ -484,7 +484,7 @@ void detect(DetectArgs a, Globals& g) {
 void add_detect_command(CLI::App& app, Globals& g) {
   auto a = std::make_shared<DetectArgs>();
   auto* detect_cmd = app.add_subcommand("detect", "judge a log with a fitted variant: each scene one drive through the drive "
-                                                  "stage; writes OUT/timeline.csv and prints the verdict with the correction");
+                                                  "stage; writes OUT/verdict.json, timeline.csv and the corrected calibration, and prints the verdict");
   detect_cmd->add_option("--model", a->model,
                          std::string("a variant folder of a run (RUN_DIR/VARIANT); default: the model that ships for the log's sensor "
                                      "(--sensor), as ") + shipped_name(kDefaultSensor));
@@ -521,7 +521,7 @@ void add_detect_command(CLI::App& app, Globals& g) {
   auto* rate = detect_cmd->add_option("--rate", a->rate, "sweeps a second, where neither times nor TUM poses give them (default 10)")
                    ->group(group);
   auto* nuscenes = detect_cmd->add_option("--nuscenes", a->nuscenes, "or a nuScenes dataroot")->group(group);
-  detect_cmd->add_option("--version", a->version, "its version (default v1.0-mini)")->needs(nuscenes)->group(group);
+  detect_cmd->add_option("--nuscenes-version", a->version, "its version folder (default v1.0-mini)")->needs(nuscenes)->group(group);
   detect_cmd->add_option("--scene", a->scene, "only this scene")->needs(nuscenes)->group(group);
   auto* kitti = detect_cmd->add_option("--kitti", a->kitti, "or a KITTI odometry root")->group(group);
   detect_cmd->add_option("--sequence", a->sequence, "its sequence, NN")->needs(kitti)->group(group);

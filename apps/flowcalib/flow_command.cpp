@@ -25,7 +25,7 @@ Matrix3X finite_points(const std::filesystem::path& file) {
 }
 
 struct FlowArgs {
-  std::string source, target, plugin, out;
+  std::string source, target, plugin = "icp", out;
   std::vector<std::string> overrides;
 };
 
@@ -62,7 +62,7 @@ void add_flow_command(CLI::App& app, Globals&) {
                                          "source point");
   cmd->add_option("SRC", a->source, "the source cloud")->required();
   cmd->add_option("DST", a->target, "the target cloud")->required();
-  cmd->add_option("--plugin", a->plugin, "a flow plugin (flowcalib plugins lists them)")->required();
+  cmd->add_option("--plugin", a->plugin, "a flow plugin (flowcalib plugins lists them), as flowcalib.flow in Python")->capture_default_str();
   cmd->add_option("--set", a->overrides, "a parameter of the plugin: key=value; repeatable")->type_name("KEY=VALUE")->allow_extra_args(false);
   cmd->add_option("--out", a->out, "the flow file")->required()->check(not_empty());
   cmd->callback([a] { flow(*a); });

@@ -46,14 +46,33 @@ std::string printable(const std::string& text) {
   return out;
 }
 
-// CLI11's message, except for a misspelt command, which it reports as a missing one.
+// CLI11's message, except for a misspelt command, which it reports as a missing one, and an
+// unknown option before any command, which it reports as no command.
 std::string usage_problem(const CLI::App& app, const std::vector<std::string>& argv, const CLI::ParseError& e) {
   const auto word = std::find_if(argv.begin() + 1, argv.end(), [](const std::string& a) { return !a.starts_with("-"); });
+  for (auto a = argv.begin() + 1; a != word; ++a)
+    if (const auto name = a->substr(0, a->find('=')); !app.get_option_no_throw(name) && name != "-h" && name != "--help")
+      return "unknown option '" + printable(name) + "' (before a command: -q, -v, --version, --help)";
   std::vector<std::string> commands;
   for (const auto* c : app.get_subcommands([](const CLI::App*) { return true; })) commands.push_back(c->get_name());
   if (word == argv.end() || std::find(commands.begin(), commands.end(), *word) != commands.end()) return e.what();
   return "unknown command '" + *word + "'; did you mean '" + flowcalib::closest_match(*word, commands) + "'? (" +
          flowcalib::join(commands) + ")";
+}
+
+// `flowcalib help [COMMAND]`: `flowcalib [COMMAND] --help`.
+int help_command(const CLI::App& app, const std::vector<std::string>& argv) {
+  if (argv.size() < 3) {
+    std::cout << app.help();
+    return 0;
+  }
+  for (const auto* c : app.get_subcommands([](const CLI::App*) { return true; }))
+    if (c->get_name() == argv[2]) {
+      std::cout << c->help(app.get_name());
+      return 0;
+    }
+  std::cerr << "flowcalib: usage error: no command '" << printable(argv[2]) << "' (flowcalib --help lists them)\n";
+  return 2;
 }
 
 }  // namespace
@@ -85,6 +104,7 @@ int main(int argc, char** argv) {
   flowcalib::cli::add_bench_command(app, g);
   flowcalib::cli::add_info_commands(app, g);
   try {
+    if (argc >= 2 && std::string(argv[1]) == "help") return help_command(app, g.argv);
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);

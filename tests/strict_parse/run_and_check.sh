@@ -18,7 +18,7 @@ YAML
 "$flowcalib" -q plot "$work/run" --out "$work/plots" --format png,svg,pdf > /dev/null
 "$flowcalib" bench synth --sweeps 4 --threads 2 --out "$work/bench/synth.json" > /dev/null
 "$flowcalib" -q synth --out "$work/log" --scenes 1 --seconds 4.5 --misalign 0,0,1.5 > /dev/null
-"$flowcalib" -q detect --model "$work/run/plain_mode=drive" --nuscenes "$work/log" --version v1.0-synthetic \
+"$flowcalib" -q detect --model "$work/run/plain_mode=drive" --nuscenes "$work/log" --nuscenes-version v1.0-synthetic \
   --out "$work/detect" > /dev/null
 rm -rf "$work/log"  # the synthetic dataset is input, not output
 python3 "$here/check_files.py" "$work/run" "$work/compare" "$work/plots" "$work/bench" "$work/detect"
