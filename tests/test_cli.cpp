@@ -92,7 +92,8 @@ TEST_CASE("a sample whose cloud preprocessing empties is skipped and counted") {
   const auto out = file.parent_path() / "run";
   const auto c = test::run_flowcalib("run " + file.string() + " --out " + out.string());
   CHECK(c.status != 0);  // nothing left to fit on
-  CHECK_THAT(c.output, Catch::Contains("no training samples") || Catch::Contains("no test sample left"));
+  CHECK_THAT(c.output, Catch::Contains("no test sample left (12 skipped; the commonest reason, 12 of them: fewer than 200 points after "
+                                       "preprocessing)"));  // on stderr, not only in log.txt
   const auto s = test::run_flowcalib("run " + file.string() + " --out " + out.string() +
                                      " --set preprocessing.min_points=0 --set preprocessing.min_range=2 --set preprocessing.max_range=60");
   CHECK(s.status == 0);

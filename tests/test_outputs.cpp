@@ -143,6 +143,10 @@ TEST_CASE("compare warns when its columns come from different datasets or protoc
   REQUIRE(test::run_flowcalib("-q run " + file.string() + " --set dataset.seed=5 --out " + (dir / "b").string()).status == 0);
   const auto same = test::run_flowcalib("compare " + (dir / "a").string() + " " + (dir / "a").string());
   CHECK_THAT(same.output, !Catch::Contains("warning"));
+  // Which figures a run draws is no part of its protocol.
+  REQUIRE(test::run_flowcalib("-q run " + file.string() + " --set 'evaluation.plots=[pdf]' --out " + (dir / "pdf").string()).status == 0);
+  const auto figures = test::run_flowcalib("compare " + (dir / "a").string() + " " + (dir / "pdf").string());
+  CHECK_THAT(figures.output, !Catch::Contains("warning"));
   const auto c = test::run_flowcalib("compare " + (dir / "a").string() + " " + (dir / "b").string() + " --diff --out " + (dir / "cmp").string());
   INFO(c.output);
   CHECK(c.status == 0);

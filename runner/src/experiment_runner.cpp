@@ -161,7 +161,13 @@ RunSummary run_variant(const Experiment& e, const std::vector<SampleRecord>& rec
   result.train_samples = static_cast<long>(context.train.samples.size());
   result.test_samples = static_cast<long>(test.size());
   for (const auto& [reason, n] : skips) result.skipped += n;
-  if (test.empty()) throw Error("variant '" + e.variant + "': no test sample left (" + std::to_string(result.skipped) + " skipped)");
+  if (test.empty()) {
+    const auto commonest = std::max_element(skips.begin(), skips.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
+    throw Error("variant '" + e.variant + "': no test sample left (" + std::to_string(result.skipped) + " skipped" +
+                (commonest == skips.end() ? std::string()
+                                          : "; the commonest reason, " + std::to_string(commonest->second) + " of them: " + commonest->first) +
+                ")");
+  }
 
   auto detector = make_detector(*e.detector.descriptor, e.detector.params);
   const auto t_fit = Clock::now();

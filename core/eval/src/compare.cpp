@@ -184,7 +184,9 @@ std::vector<std::string> comparison_warnings(const std::vector<RunSummary>& runs
       if (std::any_of(prefixes.begin(), prefixes.end(), [&](const char* p) { return k.starts_with(p); })) found.push_back(k);
     return found;
   };
-  const auto dataset = under({"dataset.", "splits."}), protocol = under({"sample.", "injection.", "evaluation."});
+  const auto dataset = under({"dataset.", "splits."});
+  auto protocol = under({"sample.", "injection.", "evaluation."});
+  std::erase_if(protocol, [](const std::string& k) { return k.starts_with("evaluation.plots"); });  // which figures, not how judged
   if (!dataset.empty()) out.push_back("the columns come from different datasets (they differ in " + join(dataset) + ")");
   if (!protocol.empty()) out.push_back("the columns follow different protocols (they differ in " + join(protocol) + ")");
   return out;
