@@ -66,6 +66,26 @@ TEST_CASE("a command-line override sets a path and its value is type-checked") {
                     Catch::Contains("--set max_iterations") && Catch::Contains("'lots' is not an integer"));
 }
 
+TEST_CASE("an override KEY=null takes a key out: an inherited variant, a setting back to its default") {
+  const auto dir = test::temp_dir("config-null");
+  test::write(dir / "base.yaml", std::string(test::kTinyExperiment) + "variants: {a: {}, b: {detector.params.observable_sigma_deg: 0.8}}\n");
+  test::write(dir / "exp.yaml", "_base_: base.yaml\nname: derived\n");
+  ConfigNode root = load_config_file(dir / "exp.yaml");
+  apply_override(root, "variants.b=null");
+  apply_override(root, "run.threads=~");
+  CHECK(root.find_path("variants.b") == nullptr);
+  CHECK(root.find_path("variants.a") != nullptr);
+  CHECK(root.find_path("run.threads") == nullptr);
+  CHECK_THROWS_WITH(check_override_target(root, "variants.c=null"), Catch::Contains("--set variants.c=null: there is no such key to take out"));
+  const auto typo = test::run_flowcalib("validate " + (dir / "exp.yaml").string() + " --set variants.c=null");
+  CHECK(typo.status == 1);
+  CHECK_THAT(typo.output, Catch::Contains("--set variants.c=null: there is no such key to take out"));
+  const auto v = test::run_flowcalib("validate " + (dir / "exp.yaml").string() + " --set variants.b=null");
+  INFO(v.output);
+  CHECK(v.status == 0);
+  CHECK_THAT(v.output, Catch::Contains("1 variant(s): a"));
+}
+
 TEST_CASE("malformed YAML is reported with its file and line") {
   const auto dir = test::temp_dir("config");
   test::write(dir / "bad.yaml", "a: 1\nb: [1, 2\nc: 3\n");

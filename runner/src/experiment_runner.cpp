@@ -282,7 +282,9 @@ std::vector<Experiment> load_experiment(const RunRequest& request) {
     return config;
   };
   // Before the variants are expanded too, so that `--set variants.NAME.key=value` reaches them.
-  const ConfigNode root = overridden(load_config_file(request.file));
+  const ConfigNode file = load_config_file(request.file);
+  for (const auto& o : request.overrides) check_override_target(file, o);
+  const ConfigNode root = overridden(file);
   auto dirs = PluginRegistry::default_search_path();
   for (auto& d : experiment_plugin_paths(root)) dirs.push_back(d);
   const PluginRegistry registry(dirs);

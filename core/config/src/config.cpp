@@ -205,6 +205,10 @@ const ConfigNode* ConfigNode::find_path(std::string_view path) const {
   return node;
 }
 
+ConfigNode* ConfigNode::find_path(std::string_view path) {
+  return const_cast<ConfigNode*>(std::as_const(*this).find_path(path));
+}
+
 void ConfigNode::erase(std::string_view key) {
   std::erase_if(keys, [&](const auto& kv) { return kv.first == key; });
 }
@@ -267,6 +271,14 @@ ConfigNode load_yaml_file(const std::filesystem::path& path, const std::string& 
   return node;
 }
 
+void check_override_target(const ConfigNode& root, const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0) return;  // apply_override names it
+  const auto path = assignment.substr(0, eq);
+  if (parse_yaml(assignment.substr(eq + 1), "--set " + path).kind == ConfigNode::Kind::Null && root.find_path(path) == nullptr)
+    throw Error("--set " + clipped(path) + "=null: there is no such key to take out");
+}
+
 void apply_override(ConfigNode& root, const std::string& assignment) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
@@ -281,6 +293,12 @@ void apply_override(ConfigNode& root, const std::string& assignment) {
     start = dot + 1;
   }
   ConfigNode value = parse_yaml(assignment.substr(eq + 1), "--set " + path);
+  if (value.kind == ConfigNode::Kind::Null) {  // KEY=null: the key taken out (an inherited variant, a setting back to its default)
+    const auto dot = path.rfind('.');
+    auto* parent = dot == std::string::npos ? &root : root.find_path(path.substr(0, dot));
+    if (parent != nullptr && parent->is_map()) parent->erase(path.substr(dot == std::string::npos ? 0 : dot + 1));
+    return;
+  }
   set_origin(value, {"--set " + path, 0});  // its text has no lines of a file
   root.merge_at(path, value);
 }

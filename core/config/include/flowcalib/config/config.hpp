@@ -36,6 +36,7 @@ class ConfigNode {
   ConfigNode& child(std::string_view key);
   // The node at a dotted path ("flow.params.max_iterations"), or nullptr.
   [[nodiscard]] const ConfigNode* find_path(std::string_view path) const;
+  ConfigNode* find_path(std::string_view path);
   void erase(std::string_view key);
   // Merges `value` at a dotted path, creating the maps on the way ("a.b.c").
   void merge_at(std::string_view path, const ConfigNode& value);
@@ -54,7 +55,10 @@ ConfigNode load_config_file(const std::filesystem::path& path);
 // A YAML data file a run wrote (drive_model.yaml, say): a map, no `_base_`; an Error says
 // when it is empty, not a regular file, or not a map, naming it as `what`.
 ConfigNode load_yaml_file(const std::filesystem::path& path, const std::string& what);
-// Applies "a.b.c=value" (value parsed as YAML) onto `root`.
+// Applies "a.b.c=value" (value parsed as YAML) onto `root`; "a.b.c=null" (or ~) takes a.b.c out
+// where it is.
 void apply_override(ConfigNode& root, const std::string& assignment);
+// An Error when `assignment` takes out a key `root` does not have (a misspelt variant, say).
+void check_override_target(const ConfigNode& root, const std::string& assignment);
 
 }  // namespace flowcalib
