@@ -3,6 +3,8 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+
 #include "flow_helpers.hpp"
 #include "flowcalib/data/point_files.hpp"
 #include "flowcalib/geometry/geometry.hpp"
@@ -59,8 +61,8 @@ TEST_CASE("flowcalib synth writes a dataset that runs through the nuScenes reade
   CHECK_THAT(r.output, Catch::Contains("dataset.train_scenes belongs to source synthetic; ignored"));
   CHECK_THAT(r.output, Catch::Contains("variant default: 8 train, 4 test samples"));
   const auto bad = test::run_flowcalib("synth --out " + (dir / "x").string() + " --scenes many");
-  CHECK(bad.status != 0);
-  CHECK_THAT(bad.output, Catch::Contains("'many' is not an integer"));
+  CHECK(bad.status == 2);
+  CHECK_THAT(bad.output, Catch::Contains("--scenes: 'many' is not a whole number of 1 or more"));
 }
 
 TEST_CASE("a run reads its dataset once for all variants with the same dataset section") {
@@ -191,6 +193,31 @@ TEST_CASE("flowcalib plugins lists the shipped plugins and describes their param
              Catch::Contains("scalars (string, default paper) one of: paper all"));
   CHECK_THAT(test::run_flowcalib("plugins describe flowcalib_net").output,
              Catch::Contains("pos_weight (string, default none) one of: none auto") && Catch::Contains("fit_thresholds (bool, default false)"));
+}
+
+TEST_CASE("flowcalib sections --json and plugins describe NAME --json give the same tables to machines, defaults typed") {
+  const auto param = [](const nlohmann::ordered_json& params, const std::string& name) {
+    const auto p = std::find_if(params.begin(), params.end(), [&](const auto& q) { return q["name"] == name; });
+    REQUIRE(p != params.end());
+    return *p;
+  };
+  const auto sections = test::run_flowcalib("-q sections --json");
+  REQUIRE(sections.status == 0);
+  const auto s = nlohmann::ordered_json::parse(sections.output);
+  const auto frame = param(s["injection"], "frame");
+  CHECK(frame["type"] == "string");
+  CHECK(frame["default"] == "vehicle");
+  CHECK(frame["choices"] == nlohmann::ordered_json::array({"vehicle", "lidar"}));
+  CHECK(param(s["drive"], "change_threshold")["default"] == 20.0);
+  CHECK(param(s["drive"], "change_min_keyframes")["default"] == 4);
+  CHECK(param(s["injection"], "mix")["default"].size() == 8);
+  const auto described = test::run_flowcalib("-q plugins describe motion_geometry --json");
+  REQUIRE(described.status == 0);
+  const auto d = nlohmann::ordered_json::parse(described.output);
+  REQUIRE(d.size() == 1);
+  CHECK(d[0]["kind"] == "detector");
+  CHECK(param(d[0]["params"], "use_ground")["default"] == true);
+  CHECK(param(d[0]["params"], "noise_fit")["choices"] == nlohmann::ordered_json::array({"capped", "gaussian"}));
 }
 
 TEST_CASE("FLOWCALIB_PLUGIN_PATH adds a user's plugin folder") {

@@ -1,12 +1,16 @@
 #include "commands.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <sstream>
 #include <iostream>
 #include <memory>
 #include <tuple>
 
+#include <nlohmann/json.hpp>
+
+#include "flowcalib/config/scalars.hpp"
 #include "flowcalib/data/nuscenes_writer.hpp"
 #include "flowcalib/data/synthetic_world.hpp"
 #include "flowcalib/pipeline/injection.hpp"
@@ -33,6 +37,41 @@ void describe(const PluginDescriptor& p, const std::filesystem::path& library) {
   std::cout << p.name << " (" << to_string(p.kind) << " plugin, " << library.string() << ")\n" << p.description << "\nparameters:\n";
   for (const auto& spec : p.params) std::cout << param_line(spec);
   if (p.params.empty()) std::cout << "  (none)\n";
+}
+
+// A YAML scalar of a parameter's type as JSON: what --json prints for a default.
+nlohmann::ordered_json typed(const std::string& text, ParamType type) {
+  double number = 0;
+  switch (type) {
+    case ParamType::Bool: return text == "true";
+    case ParamType::Int:
+    case ParamType::Double:
+    case ParamType::DoubleList:
+      if (!scalar_double(text, number)) return text;
+      if (type == ParamType::Int) return static_cast<long long>(number);
+      return std::isfinite(number) ? nlohmann::ordered_json(number) : nlohmann::ordered_json(text);  // JSON has no infinity
+    default: return text;
+  }
+}
+
+// A parameter for machines (`--json`): its name, type, default (typed; the YAML text too), choices and doc.
+nlohmann::ordered_json param_json(const ParamSpec& p) {
+  const auto node = parse_yaml(p.default_value, "default of " + p.name);
+  nlohmann::ordered_json value;
+  if (node.kind == ConfigNode::Kind::List) {
+    value = nlohmann::ordered_json::array();
+    for (const auto& item : node.items) value.push_back(typed(item.value, p.type));
+  } else {
+    value = node.kind == ConfigNode::Kind::Null ? nlohmann::ordered_json(nullptr) : typed(node.value, p.type);
+  }
+  return {{"name", p.name}, {"type", to_string(p.type)}, {"default", value}, {"default_yaml", p.default_value},
+          {"choices", p.choices}, {"doc", p.doc}};
+}
+
+nlohmann::ordered_json plugin_json(const PluginDescriptor& p, const std::filesystem::path& library) {
+  auto params = nlohmann::ordered_json::array();
+  for (const auto& spec : p.params) params.push_back(param_json(spec));
+  return {{"name", p.name}, {"kind", to_string(p.kind)}, {"library", library.string()}, {"description", p.description}, {"params", params}};
 }
 
 }  // namespace
@@ -122,7 +161,15 @@ void add_data_commands(CLI::App& app, Globals& g) {
   auto a = std::make_shared<SynthArgs>();
   auto* synth = app.add_subcommand("synth", "write a synthetic dataset in the nuScenes layout (v1.0-synthetic)");
   synth->add_option("--out", a->out, "the dataset folder")->required()->check(not_empty());
-  synth->add_option("--scenes", a->scenes, "scenes (dataset.train_scenes, default 8)")->check(CLI::Range(1, 100000));
+  const CLI::Validator count(
+      [](std::string& text) {
+        int n = 0;
+        const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), n);
+        return error == std::errc() && end == text.data() + text.size() && n >= 1 ? std::string()
+                                                                                   : "'" + text + "' is not a whole number of 1 or more";
+      },
+      "N");
+  synth->add_option("--scenes", a->scenes, "scenes (dataset.train_scenes, default 8)")->check(count);
   synth->add_option("--seconds", a->seconds, "seconds per scene")->check(CLI::PositiveNumber);
   synth->add_option("--seed", a->seed, "the world's seed");
   synth->add_option("--misalign", a->misalign, "write calibrated_sensor off by these degrees (vehicle axes)")->type_name("R,P,Y");
@@ -177,7 +224,16 @@ void add_data_commands(CLI::App& app, Globals& g) {
 
 void add_info_commands(CLI::App& app, Globals& g) {
   auto* sections = app.add_subcommand("sections", "the keys of core's experiment sections, with defaults");
-  sections->callback([] {
+  auto sections_json = std::make_shared<bool>(false);
+  sections->add_flag("--json", *sections_json, "as JSON: each section's parameters, with their types, defaults, choices and docs");
+  sections->callback([sections_json] {
+    if (*sections_json) {
+      auto out = nlohmann::ordered_json::object();
+      for (const auto& [name, specs] : core_sections())
+        for (const auto& spec : specs) out[name].push_back(param_json(spec));
+      std::cout << out.dump(2) << "\n";
+      return;
+    }
     for (const auto& [name, specs] : core_sections()) {
       std::cout << name << ":\n";
       for (const auto& spec : specs) std::cout << param_line(spec);
@@ -194,17 +250,28 @@ void add_info_commands(CLI::App& app, Globals& g) {
   auto name = std::make_shared<std::string>();
   auto* describe_cmd = plugins->add_subcommand("describe", "the parameters of one plugin, by name or as a library file (PATH.so)");
   describe_cmd->add_option("NAME", *name, "a plugin's name, or the path of its .so")->required();
-  describe_cmd->callback([name] {
+  auto describe_json = std::make_shared<bool>(false);
+  describe_cmd->add_flag("--json", *describe_json, "as JSON: a list of the plugins of that name (kind, library, description, params)");
+  describe_cmd->callback([name, describe_json] {
+    auto json = nlohmann::ordered_json::array();
+    std::size_t found = 0;
+    const auto show = [&](const PluginDescriptor& p, const std::filesystem::path& library) {
+      if (*describe_json) json.push_back(plugin_json(p, library));
+      else std::cout << (found > 0 ? "\n" : ""), describe(p, library);
+      ++found;
+    };
+    const auto done = [&] {
+      if (*describe_json) std::cout << json.dump(2) << "\n";
+    };
     if (names_library(*name)) {
       const auto library = std::filesystem::absolute(*name);
-      describe(PluginRegistry::load_library(library), library);
-      return;
+      show(PluginRegistry::load_library(library), library);
+      return done();
     }
     const PluginRegistry registry(PluginRegistry::default_search_path());
-    bool found = false;  // plugins of two kinds may share a name (python: flow and detector): each is described
-    for (const auto* p : registry.plugins())
-      if (p->name == *name) std::cout << (found ? "\n" : ""), describe(*p, registry.library_of(*p)), found = true;
-    if (found) return;
+    for (const auto* p : registry.plugins())  // plugins of two kinds may share a name (python: flow and detector): each is described
+      if (p->name == *name) show(*p, registry.library_of(*p));
+    if (found > 0) return done();
     std::vector<std::string> known;
     for (const auto* p : registry.plugins()) known.push_back(p->name);
     throw Error("unknown plugin '" + *name + "'; available: " + (known.empty() ? "none" : join(known)));
