@@ -7,8 +7,9 @@ from drive to drive by tenths of a degree to more than one. The drive stage's fl
 spread (docs/DRIVE.md section 5). For each model NAME this runs experiments/real_floor.yaml
 with the model's detector on the given logs (each log judged with a drive stage fitted on the
 others, leave one log out), pools the three fits (per axis: the root mean square of their
-floors, the mean of their correlations and priors; for three logs that all read an axis, the
-floor of one fit on all of them) and writes it as the model's drive_model.yaml. The synthetic
+floors, the mean of their correlations and priors; each log's drives count in two of the
+three fits, so this is the floor one fit on all of them would give, up to the fits' own
+correlations and their clip at zero) and writes it as the model's drive_model.yaml. The synthetic
 world's own stays beside it as drive_model.synthetic.yaml (`detect --drive-model` takes it).
 
 Usage: scripts/fit_real_floor.py --logs NUSCENES_LOG KITTI_STRAIGHT_LOG KITTI_STOPPING_LOG [--model NAME ...]

@@ -53,11 +53,11 @@ int exit_code_of(AxisDecision worst, const std::string& fail_on) {
   return fail_on == "undecided" && worst != AxisDecision::Aligned ? kExitNotAligned : 0;
 }
 
-// Of several drives: misaligned when one is, aligned when all are, else undecided.
-AxisDecision worst_of(const std::vector<AxisDecision>& drives) {
-  if (std::find(drives.begin(), drives.end(), AxisDecision::Misaligned) != drives.end()) return AxisDecision::Misaligned;
-  const bool aligned = std::all_of(drives.begin(), drives.end(), [](AxisDecision d) { return d == AxisDecision::Aligned; });
-  return aligned ? AxisDecision::Aligned : AxisDecision::Undecided;
+// Of several drives, at their ends: misaligned when one is, aligned when all are, else undecided.
+AxisDecision worst_of(const std::vector<DriveOutcome>& drives) {
+  const auto is = [](AxisDecision d) { return [d](const DriveOutcome& o) { return o.timeline.back().overall() == d; }; };
+  if (std::any_of(drives.begin(), drives.end(), is(AxisDecision::Misaligned))) return AxisDecision::Misaligned;
+  return std::all_of(drives.begin(), drives.end(), is(AxisDecision::Aligned)) ? AxisDecision::Aligned : AxisDecision::Undecided;
 }
 
 // The corrected calibration of a drive in the input's own convention (Dataset::calibration_file),
@@ -235,13 +235,20 @@ ConfigNode detect_config(const DetectArgs& a) {
   return config;
 }
 
+// The provenance block of the model's metrics.json (what its run recorded), or an empty
+// object: runs from before it, or a file that is not JSON.
+nlohmann::ordered_json model_provenance(const fs::path& model) {
+  std::ifstream in(model / "metrics.json");
+  const auto json = in ? nlohmann::ordered_json::parse(in, nullptr, false) : nlohmann::ordered_json();
+  const bool has = !json.is_discarded() && json.is_object() && json.contains("provenance") && json["provenance"].is_object();
+  return has ? json["provenance"] : nlohmann::ordered_json::object();
+}
+
 // A module whose code is not the one the model was fitted with (a Python class edited, or
 // another module of its name imported) would judge with a model fitted on other features.
-void check_module_sources(const fs::path& model, const Experiment& e) {
-  std::ifstream in(model / "metrics.json");
-  const auto json = in ? nlohmann::json::parse(in, nullptr, false) : nlohmann::json();
-  if (json.is_discarded() || !json.contains("provenance") || !json["provenance"].contains("sources")) return;  // runs from before
-  const auto& fitted = json["provenance"]["sources"];
+void check_module_sources(const fs::path& model, const nlohmann::ordered_json& provenance, const Experiment& e) {
+  if (!provenance.contains("sources")) return;  // runs from before
+  const auto& fitted = provenance["sources"];
   for (const auto& [key, now] : module_sources(e)) {
     const auto then = fitted.contains(key) && fitted[key].is_string() ? fitted[key].get<std::string>() : std::string("none recorded");
     if (then != now)
@@ -250,13 +257,10 @@ void check_module_sources(const fs::path& model, const Experiment& e) {
   }
 }
 
-// The model's sweep rate, as its run recorded it (metrics.json's provenance), or 0.
-double model_sweep_rate(const fs::path& model) {
-  std::ifstream in(model / "metrics.json");
-  if (!in) return 0;
-  const auto json = nlohmann::json::parse(in, nullptr, false);
-  const auto* rate = json.is_discarded() ? nullptr : json.contains("provenance") ? &json["provenance"]["dataset"]["sweep_rate_hz"] : nullptr;
-  return rate != nullptr && rate->is_number() ? rate->get<double>() : 0;
+// The model's sweep rate, as its run recorded it, or 0.
+double model_sweep_rate(const nlohmann::ordered_json& provenance) {
+  const auto pointer = "/dataset/sweep_rate_hz"_json_pointer;
+  return provenance.contains(pointer) && provenance[pointer].is_number() ? provenance[pointer].get<double>() : 0;
 }
 
 // Each log's rate and the frames of its samples: the model's, or as many sweeps as a
@@ -317,18 +321,15 @@ std::map<std::string, CueCounts> cue_counts(const std::vector<SampleRecord>& rec
 }
 
 // verdict.json but for its drives: what judged the log, with what, and how.
-nlohmann::ordered_json verdict_document(const DetectArgs& a, const Experiment& e, const DriveCalibration& c, const std::string& file,
-                                        const DriveOptions& o, const Globals& g) {
+nlohmann::ordered_json verdict_document(const DetectArgs& a, const Experiment& e, const nlohmann::ordered_json& fitted,
+                                        const DriveCalibration& c, const std::string& file, const DriveOptions& o, const Globals& g) {
   const auto& build = build_info();
   auto input = nlohmann::ordered_json::object();
   for (const auto& [key, value] : flatten_config(e.resolved))
     if (key.starts_with("dataset.")) input[key.substr(8)] = value;
-  std::ifstream metrics(a.model / "metrics.json");
-  auto fitted = metrics ? nlohmann::ordered_json::parse(metrics, nullptr, false) : nlohmann::ordered_json();
   auto provenance = nlohmann::ordered_json::object();
-  if (!fitted.is_discarded() && fitted.contains("provenance"))
-    for (const char* key : {"flowcalib_version", "commit", "modified", "host", "written", "dataset"})
-      if (fitted["provenance"].contains(key)) provenance[key] = fitted["provenance"][key];
+  for (const char* key : {"flowcalib_version", "commit", "modified", "host", "written", "dataset"})
+    if (fitted.contains(key)) provenance[key] = fitted[key];
   auto stage = nlohmann::ordered_json::object();
   stage["file"] = file, stage["fitted_on"] = c.fitted_on;
   for (std::size_t k = 0; k < 3; ++k) {
@@ -411,21 +412,21 @@ void detect(DetectArgs a, Globals& g) {
   refuse_run_folder(a.out);
   const PluginRegistry registry(PluginRegistry::default_search_path());
   a.shipped = a.model.empty();
-  const bool shipped = a.shipped;
-  if (shipped) a.model = shipped_model(a.sensor.empty() ? kDefaultSensor : a.sensor);
+  if (a.shipped) a.model = shipped_model(a.sensor.empty() ? kDefaultSensor : a.sensor);
   auto run = read_log_for(a, registry);
-  if (shipped && a.sensor.empty()) {
+  if (a.shipped && a.sensor.empty()) {
     a.sensor = sensor_of_log(*run.data, g);
     if (a.sensor != kDefaultSensor) a.model = shipped_model(a.sensor), run = read_log_for(a, registry);
   }
-  if (shipped)
+  if (a.shipped)
     std::cout << "model: " << a.model.string() << " (shipped: " << shipped_name(a.sensor.empty() ? kDefaultSensor : a.sensor)
               << ", its PROVENANCE.md says what it was fitted on)\n";
   const auto& e = run.e;
   const auto& data = run.data;
-  check_module_sources(a.model, e);
+  const auto provenance = model_provenance(a.model);
+  check_module_sources(a.model, provenance, e);
   for (const auto& line : data->assumptions()) g.note("note: " + line);
-  note_log_rates(*data, e.sample.get_int("frames"), model_sweep_rate(a.model), g);
+  note_log_rates(*data, e.sample.get_int("frames"), model_sweep_rate(provenance), g);
   auto detector = make_detector(*e.detector.descriptor, e.detector.params);
   fs::create_directories(a.out);
   const auto log = [&g](const std::string& line) { g.note(line); };
@@ -454,7 +455,6 @@ void detect(DetectArgs a, Globals& g) {
   outcomes.reserve(drives.size());
   std::string text;
   auto drive_verdicts = nlohmann::ordered_json::array();
-  std::vector<AxisDecision> overall;
   for (const auto& d : drives) {
     outcomes.push_back(monitor_drive(d, options, calibration, detector->estimates_angles()));
     const auto& scenes = data->scenes();
@@ -465,10 +465,9 @@ void detect(DetectArgs a, Globals& g) {
     drive_verdicts.push_back(verdict_json(v, threshold));
     write_corrected_calibration(*data, static_cast<std::size_t>(scene - scenes.begin()), v, outcomes.size() - 1, drives.size(), a.out,
                                 drive_verdicts.back());
-    overall.push_back(outcomes.back().timeline.back().overall());
   }
-  const auto worst = worst_of(overall);
-  auto json = verdict_document(a, e, calibration, calibration_file, options, g);
+  const auto worst = worst_of(outcomes);
+  auto json = verdict_document(a, e, provenance, calibration, calibration_file, options, g);
   json["verdict"] = to_string(worst);
   json["drives"] = drive_verdicts;
   write_file_atomic(a.out / "timeline.csv", timeline_csv(outcomes));

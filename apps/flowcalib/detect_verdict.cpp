@@ -12,8 +12,7 @@
 namespace flowcalib::cli {
 namespace {
 
-// Which cues read which axis (motion_cues.hpp), what each is, and what one without evidence lacked.
-constexpr bool kReads[3][3] = {{false, true, true}, {true, true, false}, {true, true, false}};
+// What each cue (motion_cues.hpp) is, and what one without evidence lacked.
 constexpr std::array<const char*, 3> kCue = {"the direction of travel", "the turn axis", "the ground plane"};
 constexpr std::array<const char*, 3> kAbsent = {"the car stood", "no turn", "none found"};
 
@@ -21,7 +20,7 @@ std::string unobservable_because(std::size_t axis, const CueCounts& cues) {
   if (!cues.known) return "the detector gave no evidence for it";
   std::vector<std::string> parts;
   for (std::size_t c = 0; c < 3; ++c)
-    if (kReads[c][axis])
+    if (kCueReadsAxis[c][axis])
       parts.push_back(std::string(kCue[c]) + " (" +
                       (cues.with_evidence[c] == 0 ? std::string(kAbsent[c])
                                                   : "too weak in the " + std::to_string(cues.with_evidence[c]) + " that had some") +

@@ -22,9 +22,6 @@ namespace {
 using namespace flowcalib;
 using namespace flowcalib::motion_geometry;
 
-// Which axes each cue reads (flowcalib/geometry/motion_cues.hpp).
-constexpr bool kSees[3][3] = {{false, true, true}, {true, true, false}, {true, true, false}};
-
 struct Options {
   std::array<bool, 3> use_cue = {true, true, true};
   std::string cue_block = "motion_cues";
@@ -81,7 +78,7 @@ class MotionGeometry final : public Detector {
     std::vector<std::string> unfitted;
     for (int c = 0; c < 3; ++c)
       for (int a = 0; a < 3; ++a) {
-        if (!kSees[c][a]) continue;
+        if (!kCueReadsAxis[c][a]) continue;
         const auto& [residuals, weights] = residuals_of[c][a];
         fitted_.noise[c][a] = fit_noise_model(residuals, weights, o_.noise_fit);
         if (o_.use_cue[static_cast<std::size_t>(c)] && !fitted_.noise[c][a].fitted)
@@ -105,7 +102,7 @@ class MotionGeometry final : public Detector {
       const auto readings = cues_of(*set.samples[i]);
       for (std::size_t c = 0; c < 3; ++c)
         for (std::size_t a = 0; a < 3; ++a)
-          if (kSees[c][a] && readings[c].weight > 0) {
+          if (kCueReadsAxis[c][a] && readings[c].weight > 0) {
             out[c][a].first.push_back(readings[c].angle_deg[a] - truth.angles_deg[static_cast<Eigen::Index>(a)]);
             out[c][a].second.push_back(readings[c].weight);
           }
@@ -122,7 +119,7 @@ class MotionGeometry final : public Detector {
     for (std::size_t c = 0; c < 3; ++c)
       for (std::size_t a = 0; a < 3; ++a) {
         auto& n = fitted_.noise[c][a];
-        if (!kSees[c][a] || !n.fitted || !o_.use_cue[c]) continue;
+        if (!kCueReadsAxis[c][a] || !n.fitted || !o_.use_cue[c]) continue;
         const std::string name = std::string(kCueNames[c]) + " " + kAxisNames[a];
         const auto& residuals = residuals_of[c][a].first;
         if (residuals.size() < kMinReferenceSamples) {
@@ -190,7 +187,7 @@ class MotionGeometry final : public Detector {
       for (int c = 0; c < 3; ++c) {
         const auto& r = cues[static_cast<std::size_t>(c)];
         const auto& n = fitted_.noise[c][a];
-        if (!o_.use_cue[static_cast<std::size_t>(c)] || !kSees[c][a] || !n.fitted || r.weight <= 0) continue;
+        if (!o_.use_cue[static_cast<std::size_t>(c)] || !kCueReadsAxis[c][a] || !n.fitted || r.weight <= 0) continue;
         const double inv = 1.0 / n.variance(r.weight);
         information += inv;
         weighted += inv * (r.angle_deg[ua] - n.bias);

@@ -17,6 +17,8 @@
 namespace flowcalib {
 
 enum Cue : int { kTranslation = 0, kRotationAxis = 1, kGround = 2 };
+// Which axes (roll, pitch, yaw) each cue reads, as above.
+inline constexpr bool kCueReadsAxis[3][3] = {{false, true, true}, {true, true, false}, {true, true, false}};
 
 // One cue's reading of the angles (degrees) and the weight of its evidence; axes a cue does
 // not see have weight 0.
