@@ -77,6 +77,31 @@ TEST_CASE("ceres_rigid recovers a known rigid motion and follows the ego motion 
   CHECK_THROWS_WITH(test::flow_plugin("ceres_rigid", "{loss_scale: 0}"), Catch::Contains("flow.params.loss_scale: must be > 0"));
 }
 
+TEST_CASE("keyframes 0.5 s and 9 m apart register without a hint: the coarse radius covers max_speed x dt") {
+  SyntheticOptions o;
+  o.train_scenes = 1, o.test_scenes = 0, o.seconds = 2;
+  const SyntheticDataset data(o);
+  const Matrix3X src = synthetic_frame(data, 10);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();  // 18 m/s turning 7 degrees a second, 2 Hz
+  T.linear() = rotation_from_rpy(0, 0, -3.5 * kDegToRad);
+  T.translation() << -9, 0.11, 0;
+  const Matrix3X dst = test::moved(T, src);
+  FlowHint two_hertz;
+  two_hertz.dt = 0.5;
+  for (const std::string plugin : {"icp", "ceres_rigid"}) {
+    INFO(plugin);
+    const auto error_of = [&](const std::string& params) {
+      const PairFlow pair = test::flow_plugin(plugin, params)->estimate(src, dst, two_hertz);
+      return (pair.transform->translation() - T.translation()).norm();
+    };
+    CHECK(error_of("{}") < 0.01);
+    CHECK(error_of("{max_speed: 0}") > 0.5);  // the coarse radius alone, 2.5 m: out of reach
+  }
+  CHECK(coarse_radius_for(RigidStages{}, 0) == 2.5);
+  CHECK(coarse_radius_for(RigidStages{}, 0.5) == 12.5);
+  CHECK_THROWS_WITH(test::flow_plugin("icp", "{max_speed: -1}"), Catch::Contains("flow.params.max_speed: must be >= 0"));
+}
+
 TEST_CASE("too few points is a clear error") {
   const Matrix3X tiny = Matrix3X::Random(3, 5);
   CHECK_THROWS_WITH(icp()->estimate(tiny, tiny, {}), Catch::Contains("icp: needs at least"));

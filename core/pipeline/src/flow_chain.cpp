@@ -18,6 +18,7 @@ FlowField chain_flow(FlowEstimator& estimator, const std::vector<Matrix3X>& fram
   FlowHint hint;
   for (std::size_t k = frames.size() - 1; k-- > 0;) {
     // Backward: where each anchored point of frame k + 1 was in frame k.
+    hint.dt = field.dt[k];
     const PairFlow pair = estimator.estimate(current, frames[k], hint);
     if (pair.flow.cols() != current.cols())
       throw Error("flow: the estimator returned " + std::to_string(pair.flow.cols()) + " vectors for " +

@@ -23,6 +23,7 @@ struct Options {
   double max_correspondence = 0.3;     // m, fine rounds
   double coarse_correspondence = 2.5;  // m, coarse rounds (no hint)
   double coarse_voxel = 1.0;           // m
+  double max_speed = 25.0;             // m/s: the coarse radius covers max_speed x dt (ours)
   int outer_iterations = 15;           // correspondence rounds per stage
   int solver_iterations = 2;           // Levenberg-Marquardt steps per round (the residuals are linear)
   RobustLoss loss = RobustLoss::Cauchy;
@@ -37,6 +38,7 @@ struct Options {
     if (!(max_correspondence > 0)) throw Error("max_correspondence: must be > 0");
     if (!(coarse_correspondence > 0)) throw Error("coarse_correspondence: must be > 0");
     if (!(coarse_voxel >= 0)) throw Error("coarse_voxel: must be >= 0");
+    if (!(max_speed >= 0)) throw Error("max_speed: must be >= 0");
     if (outer_iterations < 1) throw Error("outer_iterations: must be >= 1");
     if (solver_iterations < 1) throw Error("solver_iterations: must be >= 1");
     if (!(loss_scale > 0)) throw Error("loss_scale: must be > 0");
@@ -78,7 +80,7 @@ class CeresRigidFlow final : public FlowEstimator {
 
   PairFlow estimate(const Matrix3X& source, const Matrix3X& target, const FlowHint& hint) override {
     check_pair("ceres_rigid", source, target, o_.min_points);
-    const RigidStages stages{o_.use_hint, o_.coarse_voxel, o_.coarse_correspondence, o_.max_correspondence, o_.source_voxel};
+    const RigidStages stages{o_.use_hint, o_.coarse_voxel, o_.coarse_correspondence, o_.max_correspondence, o_.source_voxel, o_.max_speed};
     return register_rigid(source, target, hint, stages,
                           [&](const Matrix3X& s, const Matrix3X& t, const Eigen::Isometry3d& guess, double radius,
                               bool from_far, int& rounds) { return align(s, t, guess, radius, from_far, rounds); });
@@ -153,6 +155,8 @@ const ParamTable<Options>& table() {
     t.add("max_correspondence", [](auto& o) -> auto& { return o.max_correspondence; }, "correspondence radius of the fine rounds, m")
         .add("coarse_correspondence", [](auto& o) -> auto& { return o.coarse_correspondence; },
              "correspondence radius of the coarse rounds (used without a hint), m")
+        .add("max_speed", [](auto& o) -> auto& { return o.max_speed; },
+             "the fastest the vehicle travels, m/s: without a hint the coarse radius is at least this times the pair's time gap")
         .add("coarse_voxel", [](auto& o) -> auto& { return o.coarse_voxel; }, "voxel size of the coarse rounds, m")
         .add("outer_iterations", [](auto& o) -> auto& { return o.outer_iterations; }, "correspondence rounds per stage")
         .add("solver_iterations", [](auto& o) -> auto& { return o.solver_iterations; }, "Ceres iterations per round")

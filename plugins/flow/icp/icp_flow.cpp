@@ -19,7 +19,7 @@ class IcpFlow final : public FlowEstimator {
   PairFlow estimate(const Matrix3X& source, const Matrix3X& target, const FlowHint& hint) override {
     check_pair("icp", source, target, o_.min_points);
     const auto align = o_.method == Method::PointToPlane ? align_point_to_plane : align_pcl_point_to_point;
-    const RigidStages stages{o_.use_hint, o_.coarse_voxel, o_.coarse_correspondence, o_.max_correspondence, o_.source_voxel};
+    const RigidStages stages{o_.use_hint, o_.coarse_voxel, o_.coarse_correspondence, o_.max_correspondence, o_.source_voxel, o_.max_speed};
     return register_rigid(source, target, hint, stages,
                           [&](const Matrix3X& s, const Matrix3X& t, const Eigen::Isometry3d& guess, double radius,
                               bool /*from_far: the Tukey kernel always narrows from the radius*/, int& iterations) {
@@ -44,6 +44,8 @@ const ParamTable<Options>& table() {
              "correspondence radius of the fine stage, m")
         .add("coarse_correspondence", [](auto& o) -> auto& { return o.coarse_correspondence; },
              "correspondence radius of the coarse stage (used without a hint), m")
+        .add("max_speed", [](auto& o) -> auto& { return o.max_speed; },
+             "the fastest the vehicle travels, m/s: without a hint the coarse radius is at least this times the pair's time gap")
         .add("coarse_voxel", [](auto& o) -> auto& { return o.coarse_voxel; }, "voxel size of the coarse stage, m")
         .add("max_iterations", [](auto& o) -> auto& { return o.max_iterations; }, "ICP iterations per stage")
         .add("robust_kernel", [](auto& o) -> auto& { return o.robust_kernel; },
@@ -77,6 +79,7 @@ void flowcalib::icp::Options::validate() const {
   if (!(max_correspondence > 0)) throw Error("max_correspondence: must be > 0");
   if (!(coarse_correspondence > 0)) throw Error("coarse_correspondence: must be > 0");
   if (!(coarse_voxel >= 0)) throw Error("coarse_voxel: must be >= 0");
+  if (!(max_speed >= 0)) throw Error("max_speed: must be >= 0");
   if (max_iterations < 1) throw Error("max_iterations: must be >= 1");
   if (!(robust_kernel > 0)) throw Error("robust_kernel: must be > 0");
   if (normal_neighbours < 3) throw Error("normal_neighbours: must be >= 3");

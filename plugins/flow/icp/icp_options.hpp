@@ -18,6 +18,7 @@ struct Options {
   double max_correspondence = 0.3;     // m, fine stage
   double coarse_correspondence = 2.5;  // m, coarse stage (no hint)
   double coarse_voxel = 1.0;           // m
+  double max_speed = 25.0;             // m/s: the coarse radius covers max_speed x dt (ours)
   int max_iterations = 30;             // per stage
   double robust_kernel = 0.1;          // m, Tukey's c on point-to-plane residuals
   int normal_neighbours = 20;          // enough to span two LiDAR rings on the ground

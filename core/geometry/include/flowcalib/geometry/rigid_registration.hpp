@@ -10,10 +10,16 @@ namespace flowcalib {
 // The stages the rigid estimators (icp, ceres_rigid) share: start from the hint when there
 // is one, else align voxel-thinned clouds with a wide radius; then the fine stage, on the
 // source thinned to one point per `source_voxel` (0: every point). Flow = T x - x.
+// The coarse radius covers what the vehicle can travel between the two sweeps, `max_speed`
+// times the hint's dt, where that is wider than `coarse_radius`: ICP from the identity finds
+// a motion only within its radius, and keyframes 0.5 s apart are 3-4 m apart in town
+// (docs/RESULTS.md, "Yaw at a turn").
 struct RigidStages {
   bool use_hint = true;
-  double coarse_voxel = 1.0, coarse_radius = 2.5, fine_radius = 0.3, source_voxel = 0.0;
+  double coarse_voxel = 1.0, coarse_radius = 2.5, fine_radius = 0.3, source_voxel = 0.0, max_speed = 25.0;
 };
+// The coarse stage's radius for a pair `dt` seconds apart (0: not known).
+double coarse_radius_for(const RigidStages& stages, double dt);
 // One stage: the motion from `guess` with correspondences up to `radius`, adding its
 // iterations to `iterations`; `from_far` is set when the start may be far off.
 using RigidStage = std::function<Eigen::Isometry3d(const Matrix3X& source, const Matrix3X& target,

@@ -69,6 +69,7 @@ struct PairFlow {
 struct FlowHint {
   // A guess of the motion source -> target (e.g. the previous step's), when there is one.
   std::optional<Eigen::Isometry3d> initial_motion;
+  double dt = 0;  // seconds from the source's sweep to the target's (0: not known)
 };
 
 // Named feature blocks; each row of a block is one vector (one row for global features).
