@@ -43,12 +43,12 @@ find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OpenBLAS REQUIRED openblas)  # cblas.h only: core opens the library at run time
 find_package(PCL 1.13 REQUIRED COMPONENTS common sample_consensus kdtree search registration filters)
+# Debian's interpreter, which python3-numpy, python3-pytest and python3-jsonschema serve (a
+# pyenv or venv python earlier on the PATH has none of them); -DPython3_EXECUTABLE=PATH picks another.
+if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
 if(FLOWCALIB_BUILD_PYTHON)
-  # Debian's interpreter, which python3-numpy and python3-pytest serve (a pyenv or venv python
-  # earlier on the PATH has neither); -DPython3_EXECUTABLE=PATH picks another.
-  if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
-    set(Python3_EXECUTABLE /usr/bin/python3)
-  endif()
   find_package(Python3 COMPONENTS Interpreter Development.Module Development.Embed REQUIRED)
   find_package(pybind11 CONFIG REQUIRED)  # the module (python/) and the `python` flow plugin
 endif()

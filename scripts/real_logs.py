@@ -8,9 +8,15 @@ estimate moved from the calibrated run's.
 
 With --cues, instead: per log, the median of each cue's own reading over the keyframes where it
 has evidence (detect's cues.csv, before the model's references), beside the reference the model
-subtracts (its model.fcm's noise biases): where a log's zero goes, cue by cue.
+subtracts (its model.fcm's noise biases): where a log's zero goes, cue by cue. In brackets: the
+keyframes with evidence; the keyframes more than 1 degree from that median.
 
-Usage: scripts/real_logs.py LOG [LOG...] [--model M] [--degrees 1] [--cues] [--set KEY=VALUE ...]
+With --arc, instead: per log, from its poses.tum alone, how well the vehicle's origin follows
+the translation cue's arc model between consecutive sweeps (the chord along the half-turned
+forward axis, docs/PROTOCOL.md section 1): the chord's yaw against that axis (lever arm and
+side slip together), with the speed, turn rate and travel per interval.
+
+Usage: scripts/real_logs.py LOG [LOG...] [--model M] [--degrees 1] [--cues | --arc] [--set KEY=VALUE ...]
                             [--flowcalib build/bin/flowcalib]
 """
 import argparse
@@ -112,9 +118,54 @@ def cue_table(args):
         for cue, axis in columns:
             weight = CUES[cue][1]
             values = [float(r[f"{cue}_{axis}_deg"]) for r in rows if float(r[weight]) > 0]
-            cells.append(f"{statistics.median(values):+.2f} ({len(values)})" if values else "n/a")
+            median = statistics.median(values) if values else 0
+            far = sum(abs(v - median) > 1 for v in values)
+            cells.append(f"{median:+.2f} ({len(values)}; {far})" if values else "n/a")
         offset = statistics.median(float(r["ground_offset_m"]) for r in rows)
         print(f"| {log.name} | " + " | ".join(cells) + f" | {offset:.2f} |")
+
+
+def quaternion_rotate(q, v):
+    """v rotated by the unit quaternion q = (x, y, z, w)."""
+    x, y, z, w = q
+    u = (y * v[2] - z * v[1], z * v[0] - x * v[2], x * v[1] - y * v[0])
+    uu = (y * u[2] - z * u[1], z * u[0] - x * u[2], x * u[1] - y * u[0])
+    return [v[i] + 2 * (w * u[i] + uu[i]) for i in range(3)]
+
+
+def quaternion_product(a, b):
+    ax, ay, az, aw = a
+    bx, by, bz, bw = b
+    return (aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw, aw * bw - ax * bx - ay * by - az * bz)
+
+
+def arc_rows(log):
+    """(time, speed m/s, turn deg/s, travel m, chord yaw against the half-turned axis deg) per interval."""
+    poses = [[float(v) for v in line.split()] for line in (log / "poses.tum").read_text().splitlines() if line.strip()]
+    rows = []
+    for a, b in zip(poses, poses[1:]):
+        inverse = (-a[4], -a[5], -a[6], a[7])
+        q = quaternion_product(inverse, b[4:8])
+        q = q if q[3] >= 0 else tuple(-c for c in q)
+        chord = quaternion_rotate(inverse, [b[i] - a[i] for i in (1, 2, 3)])
+        norm = math.sqrt(q[0] ** 2 + q[1] ** 2 + q[2] ** 2 + (q[3] + 1) ** 2)
+        half_inverse = (-q[0] / norm, -q[1] / norm, -q[2] / norm, (q[3] + 1) / norm)
+        d = quaternion_rotate(half_inverse, chord)
+        turn = math.degrees(2 * math.atan2(math.copysign(math.hypot(*q[:3]), q[2]), q[3]))
+        dt, travel = b[0] - a[0], math.sqrt(sum(c * c for c in chord))
+        rows.append((b[0], travel / dt, turn / dt, travel, math.degrees(math.atan2(d[1], d[0]))))
+    return rows
+
+
+def arc_table(args):
+    print("| log | intervals | speed (m/s) | turn rate, largest (deg/s) | travel an interval (m) | chord yaw against the arc model (deg) |")
+    print("| --- | ---: | --- | ---: | --- | --- |")
+    for log in args.logs:
+        rows = arc_rows(log)
+        span = lambda k, f="{:.2f}": f"{f.format(min(r[k] for r in rows))} to {f.format(max(r[k] for r in rows))}"
+        turn = max(abs(r[2]) for r in rows)
+        print(f"| {log.name} | {len(rows)} | {span(1, '{:.1f}')} | {turn:.1f} | {span(3)} | {span(4, '{:+.2f}')} |")
 
 
 def cell(row, axis):
@@ -129,12 +180,15 @@ def main():
     parser.add_argument("--degrees", type=float, default=1.0)
     parser.add_argument("--flowcalib", default="build/bin/flowcalib")
     parser.add_argument("--cues", action="store_true", help="each cue's own reading per log, beside the model's reference")
+    parser.add_argument("--arc", action="store_true", help="per log, from its poses alone: the vehicle's path against the arc model")
     parser.add_argument("--set", action="append", default=[], help="a key of the model's config for detect: key.path=value")
     parser.add_argument("--leave-one-out", action="store_true",
                         help="judge each log with the model's references refitted on the other logs (one car's drives)")
     args = parser.parse_args()
     if args.cues:
         return cue_table(args)
+    if args.arc:
+        return arc_table(args)
     print("| log | extrinsic | seconds | roll (deg) | pitch (deg) | yaw (deg) | verdict | moved by |")
     print("| --- | --- | ---: | --- | --- | --- | --- | ---: |")
     for log in args.logs:

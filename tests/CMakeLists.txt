@@ -86,6 +86,9 @@ set_tests_properties("slurm: three shards and a merge job on a one-node cluster 
                      PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 RUN_SERIAL TRUE)
 add_test(NAME "the scripts behind the real-log figures run on the first sweeps of the development logs"
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/real_logs_scripts.sh $<TARGET_FILE:flowcalib> ${PROJECT_SOURCE_DIR})
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME "flowcalib schema validates every shipped experiment file and fails misspelt keys and wrong values (python3-jsonschema)"
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/schema/check_schema.py $<TARGET_FILE:flowcalib> ${PROJECT_SOURCE_DIR})
 add_subdirectory(layers)
 add_test(NAME "a header of a layer above, or of one not linked, fails the build, and the layers below compile"
          COMMAND layers/check_layers.sh ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/layers/cases.txt

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The scripts behind docs/RESULTS.md's "Real logs" figures, run on the real logs' first sweeps
-# (tests/data/real): scripts/real_logs.py (as published and rotated, --cues, --leave-one-out)
+# (tests/data/real): scripts/real_logs.py (as published and rotated, --cues, --arc, --leave-one-out)
 # and scripts/drive_targets.py on experiments/real_logs.yaml's drives. Usage: SCRIPT FLOWCALIB SOURCE_DIR
 set -euo pipefail
 flowcalib=$1 source_dir=$2
@@ -18,6 +18,11 @@ awk -F'|' '/\| (roll|pitch|yaw) \+1 \|/ { m = $(NF - 1) + 0; if (m < 0.85 || m >
 scripts/real_logs.py --flowcalib "$flowcalib" --cues $real/*/ >"$work/out.txt"
 grep -q "^| the model's reference | +0.15 | +0.01 | -1.19 | +0.42 | -0.94 | +0.01 | |" "$work/out.txt" || fail "no reference row of the shipped model"
 [ "$(grep -c '^| \(kitti\|nuscenes\)' "$work/out.txt")" = 3 ] || fail "expected a row a log"
+
+# From the poses alone: nuScenes' first two intervals, 6.2 and 6.0 m/s, chords within a degree of the arc model.
+scripts/real_logs.py --arc $real/nuscenes-scene-0523 >"$work/out.txt"
+grep -q '^| nuscenes-scene-0523 | 2 | 6.0 to 6.2 | [0-9.]* | [0-9.]* to [0-9.]* | -0\.[0-9]* to -0\.[0-9]* |$' "$work/out.txt" ||
+  fail "no --arc row of nuScenes' first two intervals"
 
 scripts/real_logs.py --flowcalib "$flowcalib" --leave-one-out $real/kitti-raw-straight $real/kitti-raw-stopping >"$work/out.txt"
 [ "$(grep -c '| as published |' "$work/out.txt")" = 2 ] || fail "expected each log judged with the other's references"
