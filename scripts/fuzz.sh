@@ -4,13 +4,15 @@
 # tests/fuzz/corpus, FUZZ_JOBS targets at a time (default: one a CPU; a fuzzer uses one).
 # A crash, a sanitizer report, a leak, an escaped exception, a hang past 10 s or more than
 # 2 GiB fails the script; the input that did it is kept in build-fuzz/findings/TARGET/.
-# Usage: scripts/fuzz.sh [TARGET...]   (default: every target)
+# Usage: scripts/fuzz.sh [TARGET...]   (default: every target); scripts/fuzz.sh --build-only
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${FUZZ_SECONDS:-25} jobs=${FUZZ_JOBS:-$(nproc)}
 for var in FUZZ_SECONDS:"$seconds" FUZZ_JOBS:"$jobs"; do
   [[ ${var#*:} =~ ^[1-9][0-9]{0,5}$ ]] || { echo "fuzz: ${var%%:*} must be a whole number from 1, not '${var#*:}'" >&2; exit 2; }
 done
+build_only=false
+[[ ${1:-} == --build-only ]] && { build_only=true; shift; }
 targets=("$@")
 ((${#targets[@]})) || targets=(kitti_bin nuscenes_bin pcd nuscenes_table table_rows experiment_yaml model_file cache_record log_files drive_model)
 for t in "${targets[@]}"; do
@@ -19,6 +21,7 @@ done
 scripts/setup.sh --fuzz --no-build
 cmake --preset fuzz > /dev/null
 cmake --build --preset fuzz
+$build_only && exit 0
 
 # Fuzzes one target; its exit status goes to build-fuzz/fuzz_TARGET.status. New inputs go to
 # build-fuzz/corpus (kept between runs), never into the repository's seeds.
