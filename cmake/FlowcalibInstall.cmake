@@ -13,6 +13,9 @@ install(TARGETS ${flowcalib_installed} EXPORT flowcalibTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY plot/include/flowcalib runner/include/flowcalib DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# The experiment files and the example plugins beside the models (apps/flowcalib installs those):
+# share/flowcalib/{experiments,examples,models}.
+install(DIRECTORY experiments examples DESTINATION ${CMAKE_INSTALL_DATADIR}/flowcalib)
 install(TARGETS flowcalib RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(EXPORT flowcalibTargets NAMESPACE flowcalib:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/flowcalib)
 configure_package_config_file(cmake/flowcalibConfig.cmake.in

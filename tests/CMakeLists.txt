@@ -72,8 +72,10 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   set_tests_properties("Linear's products through the AVX2 kernels" PROPERTIES ENVIRONMENT FLOWCALIB_DENSE_KERNEL=avx2)
 endif()
 
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
 add_test(NAME install_and_build_example
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_and_build_example.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_and_build_example.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+                 $<$<BOOL:${FLOWCALIB_BUILD_PYTHON}>:${Python3_EXECUTABLE}>)
 # A real one-node Slurm cluster: 3 shards and a merge job against one process (skips, exit
 # 77, where no cluster can start).
 add_test(NAME "every file of a run, a comparison, plots, a benchmark and a detect parses strictly"
@@ -86,7 +88,6 @@ set_tests_properties("slurm: three shards and a merge job on a one-node cluster 
                      PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 RUN_SERIAL TRUE)
 add_test(NAME "the scripts behind the real-log figures run on the first sweeps of the development logs"
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/real_logs_scripts.sh $<TARGET_FILE:flowcalib> ${PROJECT_SOURCE_DIR})
-find_package(Python3 COMPONENTS Interpreter REQUIRED)
 add_test(NAME "flowcalib schema validates every shipped experiment file and fails misspelt keys and wrong values (python3-jsonschema)"
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/schema/check_schema.py $<TARGET_FILE:flowcalib> ${PROJECT_SOURCE_DIR})
 add_subdirectory(layers)

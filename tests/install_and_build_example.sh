@@ -3,7 +3,7 @@
 # dataset plugin) against the installed CMake package, and has the installed flowcalib load
 # them: the out-of-tree path. The dataset plugin, loaded by its path, indexes a tiny log.
 set -euo pipefail
-build_dir=$1 source_dir=$2
+build_dir=$1 source_dir=$2 python=${3:-}  # the interpreter of the Python module, if the build has one
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cmake --install "$build_dir" --prefix "$work/prefix" >/dev/null
@@ -51,3 +51,26 @@ echo "installed flowcalib indexes a log through the out-of-tree dataset plugin p
 grep -q "model: $work/prefix/share/flowcalib/models/synthetic-hdl64e/default (shipped: synthetic-hdl64e/default" "$work/detect.txt" ||
   { cat "$work/detect.txt"; exit 1; }
 echo "installed flowcalib judges a real log folder with the model installed in share/flowcalib/models"
+
+# The Python module under the prefix (where the interpreter's scheme puts site-packages there),
+# its native part finding the installed libraries and plugins; the experiments and examples,
+# the manual page and the bash completion in share/.
+if [ -n "$python" ]; then
+  module=$(find "$work/prefix" -path '*/flowcalib/__init__.py')
+  [ -n "$module" ] || { echo "no Python module under the prefix"; exit 1; }
+  version=$("$flowcalib" --version | awk '{ print $2 }')
+  PYTHONPATH=$(dirname "$(dirname "$module")") "$python" -c 'import flowcalib, sys
+assert flowcalib.__version__ == sys.argv[1], flowcalib.__version__
+assert any(p["name"] == "icp" for p in flowcalib.plugins())' "$version"
+  echo "the installed Python module (${module#"$work/prefix/"}) is flowcalib $version and finds the installed plugins"
+fi
+(cd "$work/prefix/share/flowcalib/experiments" && "$flowcalib" -q validate quickstart.yaml) || exit 1
+[ -f "$work/prefix/share/flowcalib/examples/mean_flow_plugin/CMakeLists.txt" ]
+grep -q '^\.SS "flowcalib detect"' "$work/prefix/share/man/man1/flowcalib.1"
+completes() {  # the words the completion offers for the command line "$@", the last one being typed
+  bash -c 'source "$1"; shift; COMP_WORDS=("$@"); COMP_CWORD=$(($# - 1)); _flowcalib; echo "${COMPREPLY[*]}"' _ \
+    "$work/prefix/share/bash-completion/completions/flowcalib" "$@"
+}
+[ "$(completes flowcalib det)" = detect ] || { echo "completion of 'flowcalib det': $(completes flowcalib det)"; exit 1; }
+[ "$(completes flowcalib -q detect --fail)" = --fail-on ] || { echo "completion of 'detect --fail': $(completes flowcalib -q detect --fail)"; exit 1; }
+echo "installed: share/flowcalib/{experiments,examples,models}, the manual page and the bash completion"

@@ -28,6 +28,7 @@ void add_experiment_options(CLI::App& command, RunRequest& request, bool run_opt
 void add_run_commands(CLI::App& app, Globals& g);      // run, validate, status (commands.cpp)
 void add_info_commands(CLI::App& app, Globals& g);     // plugins, sections (commands.cpp)
 void add_schema_command(CLI::App& app, Globals& g);    // schema_command.cpp
+void add_docs_commands(CLI::App& app, Globals& g);     // man, completion (docs_command.cpp)
 void add_data_commands(CLI::App& app, Globals& g);     // synth, compare (commands.cpp)
 void add_slurm_command(CLI::App& app, Globals& g);     // slurm_command.cpp
 void add_detect_command(CLI::App& app, Globals& g);    // detect_command.cpp

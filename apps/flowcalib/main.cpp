@@ -104,6 +104,7 @@ int main(int argc, char** argv) {
   flowcalib::cli::add_bench_command(app, g);
   flowcalib::cli::add_info_commands(app, g);
   flowcalib::cli::add_schema_command(app, g);
+  flowcalib::cli::add_docs_commands(app, g);
   try {
     if (argc >= 2 && std::string(argv[1]) == "help") return help_command(app, g.argv);
     app.parse(argc, argv);

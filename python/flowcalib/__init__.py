@@ -13,7 +13,7 @@ import pathlib
 import numpy as np
 
 from . import _flowcalib
-from ._flowcalib import Error, describe, flow, plugins, read_points
+from ._flowcalib import Error, __version__, describe, flow, plugins, read_points
 
 __all__ = ["Error", "Run", "describe", "flow", "plugins", "read_points", "run"]
 

@@ -16,6 +16,7 @@
 #include "flowcalib/config/config.hpp"
 #include "flowcalib/data/point_files.hpp"
 #include "flowcalib/plugin/registry.hpp"
+#include "flowcalib/runner/build_info.hpp"
 #include "flowcalib/runner/runner.hpp"
 #include "flowcalib/util/error.hpp"
 #include "flowcalib/util/interrupt.hpp"
@@ -218,6 +219,7 @@ PYBIND11_MODULE(_flowcalib, m) {
   using namespace flowcalib;
   m.doc() = "FlowCalib's native part: point files, flow plugins on numpy arrays, the plugins";
   py::register_exception<Error>(m, "Error", PyExc_RuntimeError);
+  m.attr("__version__") = build_info().version;
   m.def("read_points", &read_points, py::arg("path"),
         "The points of a .bin (KITTI), .pcd.bin (nuScenes) or .pcd file as an (N, 3) float64 array");
   m.def("flow", &flow, py::arg("source"), py::arg("target"), py::kw_only(), py::arg("plugin") = "icp",
