@@ -73,3 +73,4 @@ if(FLOWCALIB_FUZZ)
 endif()
 
 include(FlowcalibInstall)
+include(FlowcalibPackage)

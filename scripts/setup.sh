@@ -20,7 +20,7 @@ done
 packages=(cmake ninja-build g++ libeigen3-dev libpcl-dev libboost-dev
           libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libfccp-dev libnanoflann-dev libsimdjson-dev libcairo2-dev pkg-config catch2
           libopenblas-dev libceres-dev pybind11-dev python3-dev python3-numpy)
-$with_tests && packages+=(slurm-wlm munge python3 python3-yaml python3-pytest python3-pandas python3-jsonschema)
+$with_tests && packages+=(slurm-wlm munge python3 python3-yaml python3-pytest python3-pandas python3-jsonschema dpkg-dev)
 $with_fuzz && packages+=(clang-14 libclang-rt-14-dev)
 missing=()
 for p in "${packages[@]}"; do

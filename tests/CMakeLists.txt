@@ -73,6 +73,9 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
 endif()
 
 find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME "cpack -G DEB makes a package of the install: its files, its dependencies, and unpacked it runs"
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package/check_deb.sh ${PROJECT_BINARY_DIR}
+                 $<$<BOOL:${FLOWCALIB_BUILD_PYTHON}>:${Python3_EXECUTABLE}>)
 add_test(NAME install_and_build_example
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_and_build_example.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
                  $<$<BOOL:${FLOWCALIB_BUILD_PYTHON}>:${Python3_EXECUTABLE}>)

@@ -64,7 +64,7 @@ assert flowcalib.__version__ == sys.argv[1], flowcalib.__version__
 assert any(p["name"] == "icp" for p in flowcalib.plugins())' "$version"
   echo "the installed Python module (${module#"$work/prefix/"}) is flowcalib $version and finds the installed plugins"
 fi
-(cd "$work/prefix/share/flowcalib/experiments" && "$flowcalib" -q validate quickstart.yaml) || exit 1
+(cd "$work/prefix/share/flowcalib/experiments" && "$flowcalib" -q validate quickstart.yaml >/dev/null)
 [ -f "$work/prefix/share/flowcalib/examples/mean_flow_plugin/CMakeLists.txt" ]
 grep -q '^\.SS "flowcalib detect"' "$work/prefix/share/man/man1/flowcalib.1"
 completes() {  # the words the completion offers for the command line "$@", the last one being typed
