@@ -37,6 +37,8 @@ if(FLOWCALIB_BUILD_TESTS)
   flowcalib_add_pytest("the Python module: point files, flow on numpy arrays, runs read back, errors (pytest)" test_flowcalib.py)
   flowcalib_add_pytest("the python flow plugin beside icp, from the command line and from Python, its errors skip samples (pytest)"
                        test_python_flow.py)
+  flowcalib_add_pytest("flowcalib.detect, synth and plot run the command line's commands and read back what they wrote (pytest)"
+                       test_commands.py)
   flowcalib_add_pytest("the python detector plugin beside motion_geometry: what it is given, its errors name the sample (pytest)"
                        test_python_detector.py)
 endif()

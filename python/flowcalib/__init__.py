@@ -6,16 +6,15 @@ experiment files run and their run folders read back.
     run = flowcalib.run("experiments/quickstart.yaml", overrides={"dataset.test_scenes": 4})
     run.metrics["motion_and_ground"]["metrics"]
 """
-import csv
 import json
 import pathlib
 
-import numpy as np
-
 from . import _flowcalib
 from ._flowcalib import Error, __version__, describe, flow, plugins, read_points
+from .commands import Verdict, detect, plot, synth
+from .tables import columns
 
-__all__ = ["Error", "Run", "describe", "flow", "plugins", "read_points", "run"]
+__all__ = ["Error", "Run", "Verdict", "describe", "detect", "flow", "plot", "plugins", "read_points", "run", "synth"]
 
 
 def _override_list(overrides):
@@ -46,28 +45,6 @@ def run(path, overrides=None, out=None, variant=None):
     return Run(folder if variant is None else folder / variant)
 
 
-def _columns(csv_file):
-    """A predictions.csv as {column: numpy array}: float64 where every value is a number
-    ("nan" included), str otherwise; a pandas DataFrame when pandas is importable."""
-    with open(csv_file, newline="") as f:
-        rows = list(csv.reader(f))
-    if not rows:
-        raise Error(f"{csv_file}: empty, not a predictions table")
-    header, body = rows[0], rows[1:]
-    columns = {}
-    for i, name in enumerate(header):
-        values = [r[i] for r in body]
-        try:
-            columns[name] = np.array([float(v) for v in values], dtype=np.float64)
-        except ValueError:
-            columns[name] = np.array(values, dtype=str)
-    try:
-        import pandas
-    except ImportError:
-        return columns
-    return pandas.DataFrame(columns)
-
-
 class Run:
     """A run folder (or one variant's folder) read back: `variants` (their names, sorted),
     `metrics` ({variant: its metrics.json}) and `predictions` ({variant: its test
@@ -85,7 +62,7 @@ class Run:
             raise Error(f"{self.folder}: not a run folder (no variant folder with a metrics.json)")
         self.variants = list(found)
         self.metrics = {v: _json(d / "metrics.json") for v, d in found.items()}
-        self.predictions = {v: _columns(d / "predictions.csv") for v, d in found.items()}
+        self.predictions = {v: columns(d / "predictions.csv") for v, d in found.items()}
 
     def __repr__(self):
         return f"Run({str(self.folder)!r}, variants={self.variants})"
