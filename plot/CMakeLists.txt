@@ -4,5 +4,6 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 flowcalib_add_library(plot SOURCES
   src/figure.cpp
   src/plots.cpp
-  src/predictions_csv.cpp)
+  src/predictions_csv.cpp
+  src/timeline.cpp)
 target_link_libraries(flowcalib_plot PUBLIC flowcalib_core PRIVATE PkgConfig::CAIRO)

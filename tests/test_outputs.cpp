@@ -193,6 +193,42 @@ TEST_CASE("plots: the four figures as PNG of their size, SVG and PDF, evaluation
   CHECK_THAT(refused.output, Catch::Contains("predictions.csv"));
 }
 
+TEST_CASE("plot draws a detect folder's timeline: a panel an axis, decisions and change points; a broken timeline is named") {
+  const auto dir = test::temp_dir("timeline-plot");
+  fs::create_directories(dir / "out"), fs::create_directories(dir / "bad");
+  const std::string header = "drive,time,roll_deg,roll_low_deg,roll_high_deg,roll_p_misaligned,roll_decision,roll_keyframes,"
+                             "pitch_deg,pitch_low_deg,pitch_high_deg,pitch_p_misaligned,pitch_decision,pitch_keyframes,"
+                             "yaw_deg,yaw_low_deg,yaw_high_deg,yaw_p_misaligned,yaw_decision,yaw_keyframes,decision,change\n";
+  std::string rows;
+  for (int k = 1; k <= 8; ++k) {  // pitch decided misaligned from 2 s, yaw unobservable, a roll change point at 3.5 s
+    const auto t = std::to_string(0.5 * k);
+    rows += "\"drive, one\"," + t + ",0.1,-0.5,0.7,0.2,undecided," + std::to_string(k) + "," + (k < 4 ? "0.6" : "1.2") +
+            ",0.2,1.6,0.9," + (k < 4 ? "undecided" : "misaligned") + "," + std::to_string(k) + ",,,,0.5,unobservable,0," +
+            (k < 4 ? "undecided" : "misaligned") + "," + (k == 8 ? "roll@3.500" : "") + "\n";
+  }
+  test::write(dir / "out" / "timeline.csv", header + rows);
+  test::write(dir / "out" / "verdict.json", R"({"verdict": "misaligned", "drives": [{"drive": "drive, one", "p_threshold_deg": 0.45}]})");
+  const auto c = test::run_flowcalib("plot " + (dir / "out").string() + " --format png,svg --out " + (dir / "plots").string());
+  INFO(c.output);
+  REQUIRE(c.status == 0);
+  CHECK(png_size(dir / "plots" / "timeline.png") == std::pair<unsigned, unsigned>{880, 722});  // 3 panels, title and legend
+  const auto svg = test::read(dir / "plots" / "timeline.svg");
+  CHECK_THAT(svg, Catch::Contains("<svg"));
+  CHECK_FALSE(fs::exists(dir / "plots" / "roc.png"));
+  // Bad timelines: a cell that is not a number, a change that names no axis, a detect folder beside a run.
+  test::write(dir / "bad" / "verdict.json", "{}");
+  test::write(dir / "bad" / "timeline.csv", header + "d,0.5,x" + std::string(19, ',') + "\n");
+  const auto bad = test::run_flowcalib("plot " + (dir / "bad").string() + " --out " + (dir / "p2").string());
+  CHECK(bad.status == 1);
+  CHECK_THAT(bad.output, Catch::Contains("timeline.csv:2: 'x' is not a number"));
+  test::write(dir / "bad" / "timeline.csv", header + "d,0.5" + std::string(20, ',') + "tilt@1\n");
+  CHECK_THAT(test::run_flowcalib("plot " + (dir / "bad").string() + " --out " + (dir / "p2").string()).output,
+             Catch::Contains("change 'tilt@1' is not AXIS@TIME"));
+  const auto two = test::run_flowcalib("plot " + (dir / "out").string() + " " + (dir / "bad").string() + " --out " + (dir / "p3").string());
+  CHECK(two.status == 1);
+  CHECK_THAT(two.output, Catch::Contains("a detect folder's timeline is drawn alone"));
+}
+
 TEST_CASE("a plugin library path in an experiment file is relative to the file, plugins describe takes a .so") {
   const auto file = experiment(kRun);
   const auto library = fs::path(FLOWCALIB_TEST_PLUGIN_DIR) / "flowcalib_test_zero_flow.so";

@@ -31,4 +31,14 @@ struct PlotOptions {
 std::vector<std::filesystem::path> write_plots(const std::vector<std::filesystem::path>& paths, const std::filesystem::path& out_dir,
                                                const PlotOptions& options = {});
 
+// A `flowcalib detect` output folder (timeline.csv and verdict.json in it).
+bool is_detect_folder(const std::filesystem::path& dir);
+
+// detect's timeline: per drive one figure, `timeline` (`timeline_K` for the K-th of several),
+// per axis a panel of the estimate and its 95 % interval over the drive, shaded where the axis
+// stood decided misaligned (red) or aligned (green), the threshold of P(|angle| > t) dashed,
+// change points as vertical lines; a line breaks where an axis had no estimate. The files written.
+std::vector<std::filesystem::path> write_timeline_plots(const std::filesystem::path& detect_out, const std::filesystem::path& out_dir,
+                                                        const PlotOptions& options = {});
+
 }  // namespace flowcalib
