@@ -193,7 +193,7 @@ TEST_CASE("plots: the four figures as PNG of their size, SVG and PDF, evaluation
   CHECK_THAT(refused.output, Catch::Contains("predictions.csv"));
 }
 
-TEST_CASE("plot draws a detect folder's timeline: a panel an axis, decisions and change points; a broken timeline is named") {
+TEST_CASE("plot draws a detect folder's timeline: a panel an axis, decisions and change points, and a broken timeline is named") {
   const auto dir = test::temp_dir("timeline-plot");
   fs::create_directories(dir / "out"), fs::create_directories(dir / "bad");
   const std::string header = "drive,time,roll_deg,roll_low_deg,roll_high_deg,roll_p_misaligned,roll_decision,roll_keyframes,"
