@@ -59,10 +59,11 @@ target_compile_definitions(flowcalib_tests PRIVATE
   FLOWCALIB_BUILD_DIR="${PROJECT_BINARY_DIR}"
   FLOWCALIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 flowcalib_set_warnings(flowcalib_tests)
-# Every plugin, the test ones included: `cmake --build --target flowcalib_tests` (the sanitizer
-# stage's build) then has all that the tests load.
+# Every plugin, the test ones included, and the man page and completion that install copies:
+# `cmake --build --target flowcalib_tests` (the sanitizer stage's build) then has all that the
+# tests load or install.
 get_property(plugin_targets GLOBAL PROPERTY FLOWCALIB_PLUGIN_TARGETS)
-add_dependencies(flowcalib_tests flowcalib flowcalib_not_a_plugin ${plugin_targets})
+add_dependencies(flowcalib_tests flowcalib flowcalib_man_and_completion flowcalib_not_a_plugin ${plugin_targets})
 catch_discover_tests(flowcalib_tests)
 # The same products through each path, whichever the machine picks by itself.
 add_test(NAME "Linear's products through BLAS" COMMAND flowcalib_tests "Linear's products*")
